@@ -1,0 +1,492 @@
+"""Safe loader for the RL-Zoo-format hyperparameter files in ``zoo_hparams/``.
+
+A file ``zoo_hparams/<algo>.yml`` maps gymnasium ids (``RanchPatrol-v0``, ``RanchInterception-v0``,
+``RanchHerding-v0``, see :mod:`sb3_ranch.registration`) to one mapping of hyperparameters, exactly like
+rl_zoo3's ``hyperparams/<algo>.yml``, with one difference: nothing is ever a Python expression.
+rl_zoo3 ``eval``\\ s strings such as ``policy_kwargs: "dict(net_arch=[64, 64])"``; here
+``policy_kwargs`` is a YAML mapping and every class is picked by name from a fixed whitelist.
+
+Rules applied to every entry:
+
+- the file is read with ``yaml.safe_load`` only; no string is evaluated or imported;
+- unknown keys are rejected with a ``ValueError`` naming every one of them (also inside
+  ``policy_kwargs``, ``replay_buffer_kwargs`` and ``env_kwargs``);
+- types and ranges are checked (``buffer_size: 1e5`` is a *string* for YAML 1.1 and is rejected with a
+  hint; write ``100000``);
+- zoo keys (``n_timesteps``, ``n_envs``, ``env_kwargs``, ``noise_type``, ``noise_std``) are separated from
+  the algorithm's constructor keyword arguments, which are converted to Python objects:
+  ``train_freq: [4, step]`` -> tuple, ``policy_kwargs.activation_fn: relu`` -> ``torch.nn.ReLU``,
+  ``replay_buffer_class: PrioritizedReplayBuffer`` -> the class, ``noise_type``/``noise_std`` ->
+  ``action_noise``.
+
+Public API (the runner/CLI and the RL Zoo bridge call these):
+
+- ``ALGO_NAMES``: ``("iddqn", "ddqn", "dqn", "td3", "per_ddqn")``; ``HPARAMS_DIR``: the ``zoo_hparams/``
+  folder (override with the environment variable ``SB3_RANCH_HPARAMS_DIR``).
+- ``load_hparams(algo, env_id, path=None, overrides=None, n_actions=2) -> dict``: constructor kwargs,
+  ready for ``algorithm_class(algo)(env=vec_env, **kwargs)`` (``policy`` included).
+- ``load_entry(algo, env_id, path=None, overrides=None) -> HyperparamEntry``: everything, including
+  ``n_timesteps``, ``n_envs`` (copies of the game, each with ``n_robots`` robots) and ``env_kwargs``.
+- ``parse_entry(algo, env_id, mapping) -> HyperparamEntry``: validate an in-memory mapping.
+- ``algorithm_class(algo) -> type``: ``IDDQN``, ``DDQN``, SB3 ``DQN``, SB3 ``TD3``, ``DDQN`` (per_ddqn).
+
+``overrides`` (e.g. from a preset or the zoo's ``-params``) are merged onto the file's entry before
+validation; nested mappings (``env_kwargs``, ``policy_kwargs``, ``replay_buffer_kwargs``) are merged key by
+key, everything else is replaced.
+"""
+
+from __future__ import annotations
+
+import inspect
+import os
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from sb3_ranch.registration import task_of
+
+ALGO_NAMES: tuple[str, ...] = ("iddqn", "ddqn", "dqn", "td3", "per_ddqn")
+_REPO_HPARAMS = Path(__file__).resolve().parents[2] / "zoo_hparams"
+HPARAMS_DIR = Path(os.environ.get("SB3_RANCH_HPARAMS_DIR", _REPO_HPARAMS))
+#: keys read by the zoo / runner, not passed to the algorithm's constructor
+ZOO_KEYS = frozenset({"n_timesteps", "n_envs", "env_kwargs", "noise_type", "noise_std"})
+#: constructor arguments that belong to the caller, never to a hyperparameter file
+RESERVED_KEYS = {
+    "env": "the env is built by the runner / zoo",
+    "seed": "pass the seed on the command line",
+    "verbose": "pass verbosity on the command line",
+    "device": "pass the device on the command line",
+    "tensorboard_log": "pass the TensorBoard folder on the command line",
+    "_init_setup_model": "internal SB3 argument",
+    "action_noise": "use noise_type and noise_std",
+}
+#: keyword arguments every replay buffer receives from SB3 itself
+_BUFFER_RESERVED = frozenset({"self", "buffer_size", "observation_space", "action_space", "device", "n_envs"})
+
+
+class HyperparamError(ValueError):
+    """A hyperparameter file or override is invalid (unknown key, wrong type, out of range)."""
+
+
+@dataclass(frozen=True)
+class _Range:
+    """Type and closed/open bounds of one scalar hyperparameter."""
+
+    kind: type
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+
+    def describe(self) -> str:
+        left = "(" if self.low_open else "["
+        low = "-inf" if self.low is None else f"{self.low:g}"
+        high = "inf" if self.high is None else f"{self.high:g}"
+        return f"{self.kind.__name__} in {left}{low}, {high}]"
+
+    def check(self, name: str, value: Any) -> Any:
+        _check_type(name, value, self.kind)
+        too_low = self.low is not None and (value <= self.low if self.low_open else value < self.low)
+        if too_low or (self.high is not None and value > self.high):
+            raise HyperparamError(f"{name} must be {self.describe()}, got {value!r}")
+        return float(value) if self.kind is float else value
+
+
+_UNIT = _Range(float, 0.0, 1.0)
+_SCALARS: dict[str, _Range] = {
+    "n_timesteps": _Range(int, 1),
+    "n_envs": _Range(int, 1),
+    "learning_rate": _Range(float, 0.0, low_open=True),
+    "buffer_size": _Range(int, 1),
+    "learning_starts": _Range(int, 0),
+    "batch_size": _Range(int, 1),
+    "tau": _Range(float, 0.0, 1.0, low_open=True),
+    "gamma": _UNIT,
+    "gradient_steps": _Range(int, -1),
+    "target_update_interval": _Range(int, 1),
+    "exploration_fraction": _UNIT,
+    "exploration_initial_eps": _UNIT,
+    "exploration_final_eps": _UNIT,
+    "max_grad_norm": _Range(float, 0.0, low_open=True),
+    "n_steps": _Range(int, 1),
+    "stats_window_size": _Range(int, 1),
+    "policy_delay": _Range(int, 1),
+    "target_policy_noise": _Range(float, 0.0),
+    "target_noise_clip": _Range(float, 0.0),
+    "noise_std": _Range(float, 0.0),
+    "optimize_memory_usage": _Range(bool),
+    # env_kwargs of the ranch tasks (docs/development.md)
+    "n_robots": _Range(int, 1, 10),
+    "n_cattle": _Range(int, 1),
+    "max_cycles": _Range(int, 1),
+    "continuous_actions": _Range(bool),
+}
+_NOISE_TYPES = {"normal": "normal", "ornstein-uhlenbeck": "ornstein-uhlenbeck"}
+_TRAIN_FREQ_UNITS = {"step": "step", "episode": "episode"}
+
+
+def _check_type(name: str, value: Any, kind: type) -> None:
+    """Raise unless ``value`` is a ``kind`` (ints count as floats, bools never count as numbers)."""
+    ok = isinstance(value, kind) and not (kind is not bool and isinstance(value, bool))
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        ok = True
+    if not ok:
+        hint = ""
+        if isinstance(value, str) and kind in (int, float):
+            hint = " (YAML 1.1 reads 1e5 as a string: write 100000 or 1.0e5)"
+        raise HyperparamError(f"{name} must be {kind.__name__}, got {type(value).__name__} {value!r}{hint}")
+
+
+def _reject_unknown(where: str, keys: Any, allowed: Any) -> None:
+    unknown = sorted(set(keys) - set(allowed))
+    if unknown:
+        raise HyperparamError(
+            f"unknown key(s) in {where}: {', '.join(unknown)}; allowed: {', '.join(sorted(allowed))}"
+        )
+
+
+def _as_mapping(name: str, value: Any) -> dict[str, Any]:
+    if not isinstance(value, Mapping):
+        raise HyperparamError(f"{name} must be a mapping, got {type(value).__name__} {value!r}")
+    return dict(value)
+
+
+# ----- whitelists: names in YAML -> Python objects ------------------------------------------------------
+def _activation(name: str) -> type:
+    from torch import nn
+
+    table = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU, "leaky_relu": nn.LeakyReLU, "silu": nn.SiLU}
+    return _pick("policy_kwargs.activation_fn", name, table)
+
+
+def _optimizer(name: str) -> type:
+    import torch
+
+    table = {"adam": torch.optim.Adam, "adamw": torch.optim.AdamW, "rmsprop": torch.optim.RMSprop}
+    return _pick("policy_kwargs.optimizer_class", name, table)
+
+
+def replay_buffer_classes() -> dict[str, type]:
+    """The whitelist of ``replay_buffer_class`` names (imports ``sb3_ranch.buffers`` lazily)."""
+    from stable_baselines3.common.buffers import ReplayBuffer
+
+    from sb3_ranch import buffers
+
+    table: dict[str, type] = {"ReplayBuffer": ReplayBuffer}
+    for name in ("PrioritizedReplayBuffer", "TSValueReplayBuffer"):
+        if hasattr(buffers, name):
+            table[name] = getattr(buffers, name)
+    return table
+
+
+def _pick(name: str, value: Any, table: Mapping[str, Any]) -> Any:
+    if not isinstance(value, str) or value not in table:
+        raise HyperparamError(f"{name} must be one of {', '.join(table)}, got {value!r}")
+    return table[value]
+
+
+def algorithm_class(algo: str) -> type:
+    """The algorithm class behind a file name: ``iddqn`` -> ``IDDQN``, ``per_ddqn`` -> ``DDQN``, ...
+
+    :param algo: one of :data:`ALGO_NAMES`
+    :return: the class (imported lazily, so this module loads before the algorithms exist)
+    """
+    if algo in ("dqn", "td3"):
+        import stable_baselines3
+
+        return getattr(stable_baselines3, algo.upper())
+    if algo in ("iddqn", "ddqn", "per_ddqn"):
+        import sb3_ranch
+
+        return getattr(sb3_ranch, "IDDQN" if algo == "iddqn" else "DDQN")
+    raise HyperparamError(f"algo must be one of {', '.join(ALGO_NAMES)}, got {algo!r}")
+
+
+def _constructor_defaults(cls: type) -> dict[str, Any]:
+    """Keyword arguments of ``cls.__init__`` with their defaults (``inspect.Parameter.empty`` if none)."""
+    params = inspect.signature(cls.__init__).parameters.items()
+    return {name: p.default for name, p in params if name != "self" and p.kind is p.POSITIONAL_OR_KEYWORD}
+
+
+# ----- validation of one entry ----------------------------------------------------------------------------
+def _check_by_default(name: str, value: Any, default: Any) -> Any:
+    """Validate a key without an explicit rule by the type of its default value."""
+    if isinstance(default, (bool, int, float, str)):
+        _check_type(name, value, type(default))
+        return float(value) if isinstance(default, float) else value
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    raise HyperparamError(f"{name} must be a scalar (bool, int, float, str or null), got {value!r}")
+
+
+def _train_freq(value: Any) -> int | tuple[int, str]:
+    if isinstance(value, list) and len(value) == 2:
+        freq, unit = value
+        return (_Range(int, 1).check("train_freq[0]", freq), _pick("train_freq[1]", unit, _TRAIN_FREQ_UNITS))
+    return _Range(int, 1).check("train_freq", value)
+
+
+def _net_arch(value: Any) -> list[int] | dict[str, list[int]]:
+    if isinstance(value, Mapping):
+        _reject_unknown("policy_kwargs.net_arch", value, ("pi", "qf"))
+        return {key: _net_arch(layers) for key, layers in value.items()}  # type: ignore[misc]
+    if not isinstance(value, list) or not value:
+        raise HyperparamError(f"policy_kwargs.net_arch must be a non-empty list of sizes, got {value!r}")
+    return [_Range(int, 1).check("policy_kwargs.net_arch[i]", size) for size in value]
+
+
+_POLICY_KWARGS: dict[str, Callable[[Any], Any]] = {
+    "net_arch": _net_arch,
+    "activation_fn": _activation,
+    "optimizer_class": _optimizer,
+    "n_critics": lambda v: _Range(int, 1).check("policy_kwargs.n_critics", v),
+    "share_features_extractor": lambda v: _Range(bool).check("policy_kwargs.share_features_extractor", v),
+    "normalize_images": lambda v: _Range(bool).check("policy_kwargs.normalize_images", v),
+    "optimizer_kwargs": lambda v: {
+        k: _check_by_default(f"policy_kwargs.optimizer_kwargs.{k}", x, None)
+        for k, x in _as_mapping("policy_kwargs.optimizer_kwargs", v).items()
+    },
+}
+
+
+def _policy_kwargs(value: Any) -> dict[str, Any]:
+    mapping = _as_mapping("policy_kwargs", value)
+    _reject_unknown("policy_kwargs", mapping, _POLICY_KWARGS)
+    return {key: _POLICY_KWARGS[key](item) for key, item in mapping.items()}
+
+
+def _buffer_kwargs(value: Any, buffer_cls: type) -> dict[str, Any]:
+    mapping = _as_mapping("replay_buffer_kwargs", value)
+    defaults = {k: v for k, v in _constructor_defaults(buffer_cls).items() if k not in _BUFFER_RESERVED}
+    _reject_unknown(f"replay_buffer_kwargs of {buffer_cls.__name__}", mapping, defaults)
+    return {k: _check_by_default(f"replay_buffer_kwargs.{k}", v, defaults[k]) for k, v in mapping.items()}
+
+
+def _default_buffer_class(algo_cls: type) -> type:
+    """The buffer an algorithm builds when ``replay_buffer_class`` is not given."""
+    default = getattr(algo_cls, "default_replay_buffer_class", None)
+    if default is not None:
+        return default
+    from stable_baselines3.common.buffers import ReplayBuffer
+
+    return ReplayBuffer
+
+
+def _env_kwargs(value: Any, env_id: str) -> dict[str, Any]:
+    mapping = _as_mapping("env_kwargs", value)
+    if task_of(env_id) is None:  # a foreign id: its env validates its own kwargs
+        return mapping
+    allowed = set(_env_signature(task_of(env_id))) - {"render_mode"}
+    _reject_unknown(f"env_kwargs of {env_id}", mapping, allowed)
+    checked = {k: _check_by_default(f"env_kwargs.{k}", v, None) for k, v in mapping.items()}
+    checked.update({k: _SCALARS[k].check(f"env_kwargs.{k}", v) for k, v in mapping.items() if k in _SCALARS})
+    return checked
+
+
+def _env_signature(task: str | None) -> list[str]:
+    """Constructor arguments of the task's PettingZoo env (the documented common ones as a fallback)."""
+    common = ["n_robots", "n_cattle", "max_cycles", "continuous_actions", "render_mode"]
+    try:
+        import importlib
+
+        module = importlib.import_module(f"sb3_ranch.envs.{task}_v0")  # task comes from ENV_IDS only
+    except ImportError:
+        return common
+    for factory in (getattr(module, "parallel_env", None), getattr(module, "raw_env", None)):
+        try:
+            params = inspect.signature(factory).parameters  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            continue
+        names = [n for n, p in params.items() if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+        if names:
+            return names
+    return common
+
+
+@dataclass(frozen=True)
+class HyperparamEntry:
+    """One validated entry of a hyperparameter file.
+
+    :param algo: file name (one of :data:`ALGO_NAMES`)
+    :param env_id: gymnasium id the entry is keyed by
+    :param n_timesteps: SB3 timesteps to train (one vec-env step of the ranch envs is
+        ``n_envs * n_robots`` timesteps)
+    :param n_envs: copies of the game run side by side (each has ``n_robots`` robots)
+    :param env_kwargs: keyword arguments of ``sb3_ranch.envs.make_vec_env`` / the PettingZoo env
+    :param model_kwargs: converted constructor kwargs, without ``action_noise``
+    :param noise_type: ``"normal"``, ``"ornstein-uhlenbeck"`` or ``None`` (TD3 exploration)
+    :param noise_std: standard deviation of that noise
+    :param raw: the validated entry as plain YAML data (what ``config.yml`` stores)
+    """
+
+    algo: str
+    env_id: str
+    n_timesteps: int
+    n_envs: int
+    env_kwargs: dict[str, Any]
+    model_kwargs: dict[str, Any]
+    noise_type: str | None
+    noise_std: float
+    raw: dict[str, Any]
+
+    def constructor_kwargs(self, n_actions: int = 2) -> dict[str, Any]:
+        """Fresh constructor kwargs including ``action_noise`` (ranch continuous actions: ``n_actions=2``).
+
+        :param n_actions: action dimension for the noise object
+        """
+        kwargs = {k: dict(v) if isinstance(v, dict) else v for k, v in self.model_kwargs.items()}
+        if self.noise_type is not None:
+            from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+
+            noise_cls = NormalActionNoise if self.noise_type == "normal" else OrnsteinUhlenbeckActionNoise
+            kwargs["action_noise"] = noise_cls(np.zeros(n_actions), self.noise_std * np.ones(n_actions))
+        return kwargs
+
+    def zoo_hyperparams(self) -> dict[str, Any]:
+        """The mapping rl_zoo3's ``ExperimentManager`` expects from ``read_hyperparameters`` (objects
+        already resolved, so rl_zoo3 finds no string to ``eval``)."""
+        zoo = {"n_timesteps": self.n_timesteps, "n_envs": self.n_envs, **self.constructor_kwargs()}
+        zoo.pop("action_noise", None)
+        if self.env_kwargs:
+            zoo["env_kwargs"] = dict(self.env_kwargs)
+        if self.noise_type is not None:
+            zoo.update(noise_type=self.noise_type, noise_std=self.noise_std)
+        return zoo
+
+
+def merge_overrides(entry: Mapping[str, Any], overrides: Mapping[str, Any] | None) -> dict[str, Any]:
+    """``entry`` with ``overrides`` applied (nested mappings merged key by key, other values replaced)."""
+    merged = dict(entry)
+    for key, value in (overrides or {}).items():
+        if isinstance(value, Mapping) and isinstance(merged.get(key), Mapping):
+            merged[key] = {**merged[key], **value}
+        else:
+            merged[key] = value
+    return merged
+
+
+def parse_entry(algo: str, env_id: str, mapping: Mapping[str, Any]) -> HyperparamEntry:
+    """Validate and convert one entry (see the module docstring for the rules).
+
+    :param algo: one of :data:`ALGO_NAMES`
+    :param env_id: gymnasium id (ranch ids get their ``env_kwargs`` checked)
+    :param mapping: the entry as loaded by ``yaml.safe_load`` (plus overrides)
+    :raises HyperparamError: unknown keys (all named), wrong types, values out of range
+    """
+    algo_cls = algorithm_class(algo)
+    raw = _as_mapping(f"{algo}.yml[{env_id}]", mapping)
+    ctor = _constructor_defaults(algo_cls)
+    reserved = sorted(set(raw) & set(RESERVED_KEYS))
+    if reserved:
+        reasons = "; ".join(f"{k}: {RESERVED_KEYS[k]}" for k in reserved)
+        raise HyperparamError(f"key(s) not allowed in a hyperparameter file: {reasons}")
+    _reject_unknown(f"{algo}.yml[{env_id}]", raw, (set(ctor) | ZOO_KEYS) - set(RESERVED_KEYS))
+    if "n_timesteps" not in raw:
+        raise HyperparamError(f"{algo}.yml[{env_id}] must set n_timesteps")
+    kwargs: dict[str, Any] = {"policy": raw.get("policy", "MlpPolicy")}
+    _pick("policy", kwargs["policy"], algo_cls.policy_aliases)
+    buffer_cls = None
+    if raw.get("replay_buffer_class") is not None:
+        buffer_cls = _pick("replay_buffer_class", raw["replay_buffer_class"], replay_buffer_classes())
+        kwargs["replay_buffer_class"] = buffer_cls
+    for key, value in raw.items():
+        if key in ZOO_KEYS or key in ("policy", "replay_buffer_class"):
+            continue
+        if key == "train_freq":
+            kwargs[key] = _train_freq(value)
+        elif key == "policy_kwargs":
+            kwargs[key] = _policy_kwargs(value)
+        elif key == "replay_buffer_kwargs":
+            kwargs[key] = _buffer_kwargs(value, buffer_cls or _default_buffer_class(algo_cls))
+        elif key in _SCALARS:
+            kwargs[key] = _SCALARS[key].check(key, value)
+        else:
+            kwargs[key] = _check_by_default(key, value, ctor[key])
+    env_kwargs = _env_kwargs(raw.get("env_kwargs", {}), env_id)
+    noise_type = raw.get("noise_type")
+    if noise_type is not None:
+        if "action_noise" not in ctor:
+            raise HyperparamError(f"noise_type: {algo} has no action noise (only td3 does)")
+        _pick("noise_type", noise_type, _NOISE_TYPES)
+    _check_action_mode(algo, env_id, env_kwargs)
+    return HyperparamEntry(
+        algo=algo,
+        env_id=env_id,
+        n_timesteps=_SCALARS["n_timesteps"].check("n_timesteps", raw["n_timesteps"]),
+        n_envs=_SCALARS["n_envs"].check("n_envs", raw.get("n_envs", 1)),
+        env_kwargs=env_kwargs,
+        model_kwargs=kwargs,
+        noise_type=noise_type,
+        noise_std=_SCALARS["noise_std"].check("noise_std", raw.get("noise_std", 0.1)),
+        raw=raw,
+    )
+
+
+def _check_action_mode(algo: str, env_id: str, env_kwargs: Mapping[str, Any]) -> None:
+    """TD3 needs the ranch envs' continuous actions, the DQN family their discrete ones."""
+    if task_of(env_id) is None:
+        return
+    continuous = bool(env_kwargs.get("continuous_actions", False))
+    if continuous != (algo == "td3"):
+        want = "true" if algo == "td3" else "false (the default)"
+        raise HyperparamError(f"env_kwargs.continuous_actions must be {want} for {algo} on {env_id}")
+
+
+def hparams_path(algo: str) -> Path:
+    """``zoo_hparams/<algo>.yml``.
+
+    :param algo: one of :data:`ALGO_NAMES`
+    """
+    if algo not in ALGO_NAMES:
+        raise HyperparamError(f"algo must be one of {', '.join(ALGO_NAMES)}, got {algo!r}")
+    return HPARAMS_DIR / f"{algo}.yml"
+
+
+def read_file(path: str | os.PathLike) -> dict[str, Any]:
+    """``yaml.safe_load`` of a hyperparameter file: a mapping of env id -> entry.
+
+    :param path: the YAML file
+    """
+    with open(path, encoding="utf-8") as stream:
+        content = yaml.safe_load(stream)
+    if not isinstance(content, Mapping):
+        raise HyperparamError(f"{path} must hold a mapping of env ids to hyperparameters")
+    return dict(content)
+
+
+def load_entry(
+    algo: str, env_id: str, path: str | os.PathLike | None = None, overrides: Mapping[str, Any] | None = None
+) -> HyperparamEntry:
+    """Read, merge overrides into, validate and convert the entry of ``env_id``.
+
+    :param algo: one of :data:`ALGO_NAMES`
+    :param env_id: gymnasium id, e.g. ``"RanchHerding-v0"``
+    :param path: YAML file (default ``zoo_hparams/<algo>.yml``)
+    :param overrides: values replacing (or, for mappings, updating) the file's
+    """
+    path = hparams_path(algo) if path is None else Path(path)
+    content = read_file(path)
+    if env_id not in content:
+        raise HyperparamError(f"env_id {env_id!r} not in {path}; ids there: {', '.join(map(str, content))}")
+    return parse_entry(algo, env_id, merge_overrides(content[env_id], overrides))
+
+
+def load_hparams(
+    algo: str,
+    env_id: str,
+    path: str | os.PathLike | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    n_actions: int = 2,
+) -> dict[str, Any]:
+    """Constructor kwargs of ``algorithm_class(algo)`` for ``env_id`` (``policy`` included).
+
+    :param algo: one of :data:`ALGO_NAMES`
+    :param env_id: gymnasium id, e.g. ``"RanchHerding-v0"``
+    :param path: YAML file (default ``zoo_hparams/<algo>.yml``)
+    :param overrides: values replacing (or, for mappings, updating) the file's
+    :param n_actions: action dimension for TD3's ``action_noise`` (2 for the ranch envs)
+    """
+    return load_entry(algo, env_id, path, overrides).constructor_kwargs(n_actions)
