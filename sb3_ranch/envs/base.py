@@ -1,0 +1,334 @@
+"""Shared ParallelEnv base of the three ranch scenarios: arguments, spaces, the step pipeline, infos.
+
+A scenario subclass implements the hooks ``_initial_positions``, ``_reset_task``, ``_update_task``,
+``_reward_terms``, ``_task_observation``, ``_task_metrics`` and ``_render_targets``; everything else
+(physics, herd, predators, observations of the shared part, validation, infos, rendering) lives here.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import EzPickle, seeding
+from pettingzoo import ParallelEnv
+
+from sb3_ranch.envs.config import HerdConfig, PredatorConfig, WorldConfig, check_int
+from sb3_ranch.envs.herd import Herd
+from sb3_ranch.envs.pasture import Pasture
+from sb3_ranch.envs.predators import Predators
+
+N_DISCRETE_ACTIONS = 9
+# Discrete action k: 0 = stay, k = 1..8 = full speed toward heading (k - 1) * 45 deg (1 = east, 3 = north).
+_ANGLES = np.deg2rad(45.0 * np.arange(8))
+ACTION_HEADINGS = np.vstack([[0.0, 0.0], np.stack([np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)])
+RENDER_MODES = ("human", "rgb_array")
+
+
+class RanchParallelEnv(ParallelEnv, EzPickle):
+    """Base class; see a scenario module (``patrol.py``, ``interception.py``, ``herding.py``) for docs.
+
+    :param n_robots: number of robots (1-10)
+    :param n_cattle: herd size (1-200)
+    :param max_cycles: steps before truncation (1-100000)
+    :param continuous_actions: ``Box(-1, 1, (2,))`` velocity commands instead of ``Discrete(9)``
+    :param render_mode: ``None``, ``"human"`` or ``"rgb_array"``
+    :param k_nearest: animals listed individually in each observation (1-50, capped by ``n_cattle``)
+    :param world: pasture/physics parameters
+    :param herd: cattle behaviour parameters
+    :param predators: predator parameters (used by scenarios that have predators)
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": list(RENDER_MODES),
+        "name": "ranch_base",
+        "is_parallelizable": True,
+        "render_fps": 10,
+    }
+    task_obs_dim: int = 0
+
+    def __init__(
+        self,
+        n_robots: int = 3,
+        n_cattle: int = 20,
+        max_cycles: int = 500,
+        continuous_actions: bool = False,
+        render_mode: str | None = None,
+        k_nearest: int = 5,
+        world: WorldConfig | None = None,
+        herd: HerdConfig | None = None,
+        predators: PredatorConfig | None = None,
+        **task_kwargs: Any,
+    ) -> None:
+        EzPickle.__init__(
+            self, n_robots, n_cattle, max_cycles, continuous_actions, render_mode, k_nearest, world, herd,
+            predators, **task_kwargs,
+        )  # fmt: skip
+        check_int("n_robots", n_robots, 1, 10)
+        check_int("n_cattle", n_cattle, 1, 200)
+        check_int("max_cycles", max_cycles, 1, 100_000)
+        check_int("k_nearest", k_nearest, 1, 50)
+        if not isinstance(continuous_actions, bool):
+            raise ValueError(f"continuous_actions must be True or False, got {continuous_actions!r}")
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise ValueError(f"render_mode must be one of None, {RENDER_MODES}, got {render_mode!r}")
+        for name, value, cls in (("world", world, WorldConfig), ("herd", herd, HerdConfig)):
+            if value is not None and not isinstance(value, cls):
+                raise ValueError(f"{name} must be a {cls.__name__} or None, got {type(value).__name__}")
+        self.n_robots, self.n_cattle, self.max_cycles = n_robots, n_cattle, max_cycles
+        self.continuous_actions, self.render_mode = continuous_actions, render_mode
+        self.k_nearest = min(k_nearest, n_cattle)
+        self.world, self.herd_config = world or WorldConfig(), herd or HerdConfig()
+        self.predator_config = predators or PredatorConfig()
+        self._configure_task(**task_kwargs)
+        self.possible_agents = [f"robot_{i}" for i in range(n_robots)]
+        self.agents: list[str] = []
+        dim = 5 + 4 * (n_robots - 1) + 5 + 4 * self.k_nearest + self.task_obs_dim
+        obs_space = spaces.Box(-1.0, 1.0, (dim,), np.float32)
+        if continuous_actions:
+            act_space: spaces.Space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        else:
+            act_space = spaces.Discrete(N_DISCRETE_ACTIONS)
+        self.observation_spaces = dict.fromkeys(self.possible_agents, obs_space)
+        self.action_spaces = dict.fromkeys(self.possible_agents, act_space)
+        others = np.array([[j for j in range(n_robots) if j != i] for i in range(n_robots)], dtype=np.int64)
+        self._others = others.reshape(n_robots, n_robots - 1)
+        self.np_random, self._np_random_seed = seeding.np_random(None)
+        self.pasture: Pasture | None = None
+        self._renderer = None
+
+    # ------------------------------------------------------------------ PettingZoo API
+    def observation_space(self, agent: str) -> spaces.Space:
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self.action_spaces[agent]
+
+    def reset(
+        self, seed: int | None = None, options: dict | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
+        if seed is not None:
+            self.np_random, self._np_random_seed = seeding.np_random(seed)
+        rng = self.np_random
+        self.agents = self.possible_agents[:]
+        self.steps = 0
+        robot_pos, cattle_pos = self._initial_positions()
+        self.pasture = Pasture(self.world, robot_pos, cattle_pos, self.n_predators)
+        self.herd = Herd(self.herd_config, self.n_cattle, rng)
+        self.predators = Predators(self.predator_config, self.n_predators, self.world.size, rng)
+        m = self.n_robots
+        self.start_pos = self.pasture.robot_pos.copy()
+        self.path_length = np.zeros(m)
+        self.collisions = np.zeros(m, dtype=np.int64)
+        self.prev_action = np.zeros((m, 2))
+        self.speed_history: deque[np.ndarray] = deque(maxlen=64)
+        self.trails: deque[np.ndarray] = deque(maxlen=300)
+        self.succeeded = self.failed = False
+        self._reset_task()
+        if self.render_mode is not None:
+            self.trails.append(self.pasture.robot_pos.copy())
+        obs = self._observations()
+        return obs, {a: {} for a in self.agents}
+
+    def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
+        if not self.agents or self.pasture is None:
+            raise RuntimeError("step() called on a finished episode: call reset() first")
+        command = self._decode_actions(actions)
+        p, w = self.pasture, self.world
+        delta = command * w.robot_max_speed - p.robot_vel
+        max_change = w.robot_accel * w.dt
+        norm = np.linalg.norm(delta, axis=1, keepdims=True)
+        robot_vel = p.robot_vel + delta * np.minimum(1.0, max_change / np.maximum(norm, 1e-9))
+        self.predators.spawn_due(self.time, p)
+        cattle_vel = self.herd.velocities(p.cattle_pos, p.robot_pos, self.np_random, *self._runaways())
+        predator_vel = self.predators.velocities(p.predator_pos, p.cattle_pos)
+        prev_pos = p.robot_pos.copy()
+        p.step(robot_vel, cattle_vel, predator_vel)
+        self.steps += 1
+        step_length = np.linalg.norm(p.robot_pos - prev_pos, axis=1)
+        self.path_length += step_length
+        self.collisions += p.step_collisions
+        self.speed_history.append(np.linalg.norm(p.robot_vel, axis=1))
+        if self.render_mode is not None:
+            self.trails.append(p.robot_pos.copy())
+        self._update_task()
+        terms = self._reward_terms(command, step_length)
+        self.prev_action = command
+        total = np.sum(list(terms.values()), axis=0)
+        done = self.succeeded or self.failed
+        truncated = not done and self.steps >= self.max_cycles
+        infos = self._infos(terms, done or truncated)
+        agents = self.agents
+        obs = self._observations()
+        rewards = {a: float(total[i]) for i, a in enumerate(agents)}
+        terminations = dict.fromkeys(agents, done)
+        truncations = dict.fromkeys(agents, truncated)
+        if done or truncated:
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return obs, rewards, terminations, truncations, infos
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            import warnings
+
+            warnings.warn("render() called without a render_mode; pass render_mode=...", stacklevel=2)
+            return None
+        if self.pasture is None:
+            raise RuntimeError("render() needs reset() first")
+        if self._renderer is None:
+            from sb3_ranch.envs.render import Renderer
+
+            self._renderer = Renderer(self.world.size, self.render_mode, self.metadata["render_fps"])
+        return self._renderer.draw(self)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def state(self) -> np.ndarray:
+        """Global state: every body's position and velocity, scaled like the observations."""
+        p, half = self.pasture, self.world.size / 2.0
+        parts = [p.robot_pos, p.cattle_pos, p.predator_pos]
+        return np.concatenate(
+            [(np.vstack(parts) - half) / half, np.vstack([p.robot_vel, p.cattle_vel])], None
+        )
+
+    # ------------------------------------------------------------------ shared pieces
+    @property
+    def time(self) -> float:
+        """Simulated seconds since reset."""
+        return self.steps * self.world.dt
+
+    @property
+    def herd_centre(self) -> np.ndarray:
+        return self.pasture.cattle_pos.mean(axis=0)
+
+    def _decode_actions(self, actions: dict[str, Any]) -> np.ndarray:
+        """Velocity commands ``(n_robots, 2)`` in units of top speed; raise ValueError on bad actions."""
+        command = np.zeros((self.n_robots, 2))
+        for agent, action in actions.items():
+            if agent not in self.possible_agents:
+                raise ValueError(f"unknown agent {agent!r}; agents are {self.possible_agents}")
+            i = int(agent.rsplit("_", 1)[1])
+            command[i] = self._decode_one(agent, action)
+        return command
+
+    def _decode_one(self, agent: str, action: Any) -> np.ndarray:
+        if self.continuous_actions:
+            a = np.asarray(action, dtype=np.float64)
+            if a.shape != (2,) or not np.all(np.isfinite(a)) or np.any(np.abs(a) > 1.0 + 1e-6):
+                raise ValueError(
+                    f"action for {agent} must be a finite array of shape (2,) in [-1, 1] (Box(-1, 1, (2,))), "
+                    f"got {action!r}"
+                )
+            norm = np.linalg.norm(a)
+            return a / norm if norm > 1.0 else a
+        a = np.asarray(action)
+        if a.shape != () or not np.issubdtype(a.dtype, np.integer) or not 0 <= int(a) < N_DISCRETE_ACTIONS:
+            raise ValueError(f"action for {agent} must be an integer in [0, 8] (Discrete(9)), got {action!r}")
+        return ACTION_HEADINGS[int(a)]
+
+    def _observations(self) -> dict[str, np.ndarray]:
+        """Shared observation part + the scenario block, clipped to [-1, 1] (layout: see module docs)."""
+        p, size = self.pasture, self.world.size
+        vmax, half, m = self.world.robot_max_speed, size / 2.0, self.n_robots
+        pos, vel = p.robot_pos, p.robot_vel
+        time_left = np.full((m, 1), 1.0 - 2.0 * self.steps / self.max_cycles)
+        rel = (pos[None, :, :] - pos[:, None, :])[np.arange(m)[:, None], self._others] / size
+        rel_vel = (vel[None, :, :] - vel[:, None, :])[np.arange(m)[:, None], self._others] / (2 * vmax)
+        centre = self.herd_centre
+        spread = np.linalg.norm(p.cattle_pos - centre, axis=1).mean() / (size / 4.0)
+        herd = np.concatenate([p.cattle_vel.mean(axis=0) / vmax, [spread]])
+        d = np.linalg.norm(p.cattle_pos[None, :, :] - pos[:, None, :], axis=-1)
+        k = self.k_nearest
+        nearest = np.argpartition(d, k - 1, axis=1)[:, :k] if k < self.n_cattle else np.argsort(d, axis=1)
+        order = np.take_along_axis(d, nearest, axis=1).argsort(axis=1)
+        nearest = np.take_along_axis(nearest, order, axis=1)
+        near_rel = (p.cattle_pos[nearest] - pos[:, None, :]) / size
+        near_vel = p.cattle_vel[nearest] / vmax
+        obs = np.concatenate(
+            [
+                (pos - half) / half,
+                vel / vmax,
+                time_left,
+                rel.reshape(m, -1),
+                rel_vel.reshape(m, -1),
+                (centre - pos) / size,
+                np.broadcast_to(herd, (m, 3)),
+                near_rel.reshape(m, -1),
+                near_vel.reshape(m, -1),
+                self._task_observation(),
+            ],
+            axis=1,
+        )
+        obs = np.clip(obs, -1.0, 1.0).astype(np.float32)
+        return {a: obs[i] for i, a in enumerate(self.possible_agents)}
+
+    def _infos(self, terms: dict[str, np.ndarray], episode_end: bool) -> dict[str, dict]:
+        infos = {}
+        metrics = self._episode_metrics() if episode_end else None
+        for i, agent in enumerate(self.possible_agents):
+            info: dict[str, Any] = {"reward_terms": {name: float(v[i]) for name, v in terms.items()}}
+            if metrics is not None:
+                info.update(metrics)
+                info["path_length"] = float(self.path_length[i])
+                info["collisions"] = int(self.collisions[i])
+            infos[agent] = info
+        return infos
+
+    def _episode_metrics(self) -> dict[str, Any]:
+        return {
+            "is_success": bool(self.succeeded),
+            "completion_time": float(self.time),
+            "team_path_length": float(self.path_length.mean()),
+            "team_collisions": int(self.collisions.sum()),
+            **self._task_metrics(),
+        }
+
+    def _runaways(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Runaway mask and escape directions for the herd model (interception only)."""
+        return None, None
+
+    # ------------------------------------------------------------------ scenario hooks
+    n_predators: int = 0
+
+    def _configure_task(self, **task_kwargs: Any) -> None:
+        """Validate and store the scenario's own arguments."""
+        if task_kwargs:
+            raise TypeError(f"unexpected arguments {sorted(task_kwargs)}")
+
+    def _initial_positions(self) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def _reset_task(self) -> None:
+        raise NotImplementedError
+
+    def _update_task(self) -> None:
+        raise NotImplementedError
+
+    def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+        raise NotImplementedError
+
+    def _task_observation(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _task_metrics(self) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def _render_targets(self) -> list[tuple]:
+        """Scenario drawing primitives: ``("circle", centre, radius, rgb, width)`` or ``("rect", ...)``."""
+        return []
+
+    def herd_disc(self, centre: np.ndarray, spacing: float = 1.6) -> np.ndarray:
+        """Initial herd positions: a jittered sunflower disc around ``centre`` (no overlapping bodies)."""
+        n = self.n_cattle
+        k = np.arange(n) + 0.5
+        radius = spacing * 0.55 * np.sqrt(k)
+        angle = k * np.pi * (3.0 - np.sqrt(5.0)) + self.np_random.uniform(0, 2 * np.pi)
+        disc = np.stack([np.cos(angle), np.sin(angle)], axis=1) * radius[:, None]
+        return centre + disc + self.np_random.uniform(-0.15, 0.15, (n, 2))

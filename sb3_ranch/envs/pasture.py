@@ -1,0 +1,137 @@
+"""The pasture core: a pymunk world in metres and seconds.
+
+The square pasture ``[0, size]^2`` is closed by four static fence segments. Robots and cattle are dynamic
+circles that collide with each other and with the fences; predators are sensor circles (they pass through
+everything and only their positions matter). All bodies are read and written at once per control step
+through ``pymunk.batch`` (one read of positions + velocities, one write of velocities), so the cost of a
+step does not grow with per-body Python attribute access.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pymunk
+import pymunk.batch as batch
+
+from sb3_ranch.envs.config import WorldConfig
+
+ROBOT, CATTLE, FENCE, PREDATOR = 1, 2, 3, 4
+_READ = batch.BodyFields.POSITION | batch.BodyFields.VELOCITY
+_WRITE_VELOCITY = batch.BodyFields.VELOCITY
+
+
+def parked_position(index: int) -> tuple[float, float]:
+    """Where an inactive predator waits: outside the pasture, below its lower fence."""
+    return (-5.0 - 3.0 * index, -10.0)
+
+
+class Pasture:
+    """A pymunk space with ``n_robots`` robots, ``n_cattle`` animals and ``n_predators`` predators.
+
+    Body state is exposed as numpy views refreshed after every :meth:`step`: ``robot_pos``, ``robot_vel``
+    (``(n_robots, 2)``), ``cattle_pos``, ``cattle_vel``, ``predator_pos``. ``step_collisions[i]`` counts the
+    contacts robot ``i`` started (with robots, cattle or fences) during the last step.
+
+    :param world: world configuration
+    :param robot_pos: initial robot positions ``(n_robots, 2)``
+    :param cattle_pos: initial animal positions ``(n_cattle, 2)``
+    :param n_predators: number of predator bodies (parked outside the pasture until placed)
+    """
+
+    def __init__(
+        self, world: WorldConfig, robot_pos: np.ndarray, cattle_pos: np.ndarray, n_predators: int
+    ) -> None:
+        self.world = world
+        self.n_robots, self.n_cattle, self.n_predators = len(robot_pos), len(cattle_pos), n_predators
+        self.space = pymunk.Space()
+        self._add_fences()
+        self._predator_bodies: list[pymunk.Body] = []
+        for i, pos in enumerate(robot_pos):
+            self._add_circle(pos, world.robot_radius, ROBOT, index=i)
+        for pos in cattle_pos:
+            self._add_circle(pos, world.cattle_radius, CATTLE)
+        for k in range(n_predators):
+            body = self._add_circle(parked_position(k), world.predator_radius, PREDATOR)
+            self._predator_bodies.append(body)
+        self.step_collisions = np.zeros(self.n_robots, dtype=np.int64)
+        self.space.on_collision(ROBOT, ROBOT, begin=self._count_robot_robot)
+        self.space.on_collision(ROBOT, CATTLE, begin=self._count_robot_other)
+        self.space.on_collision(ROBOT, FENCE, begin=self._count_robot_other)
+        self._setup_batch()
+
+    def _add_fences(self) -> None:
+        s, r = self.world.size, self.world.fence_radius
+        corners = [(0.0, 0.0), (s, 0.0), (s, s), (0.0, s)]
+        for a, b in zip(corners, corners[1:] + corners[:1], strict=True):
+            # Centre the fence outside the pasture so its inner face lies exactly on the boundary.
+            shift = np.array([[0.0, -r], [r, 0.0], [0.0, r], [-r, 0.0]])[corners.index(a)]
+            seg = pymunk.Segment(self.space.static_body, tuple(a + shift), tuple(b + shift), r)
+            seg.collision_type = FENCE
+            seg.elasticity, seg.friction = 0.0, 0.0
+            self.space.add(seg)
+
+    def _add_circle(self, pos: np.ndarray, radius: float, kind: int, index: int = -1) -> pymunk.Body:
+        body = pymunk.Body(1.0, float("inf"))
+        body.position = (float(pos[0]), float(pos[1]))
+        shape = pymunk.Circle(body, radius)
+        shape.collision_type = kind
+        shape.elasticity, shape.friction = 0.0, 0.0
+        shape.sensor = kind == PREDATOR
+        shape.robot_index = index
+        self.space.add(body, shape)
+        return body
+
+    def _count_robot_robot(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict) -> None:
+        for shape in arbiter.shapes:
+            self.step_collisions[shape.robot_index] += 1
+
+    def _count_robot_other(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict) -> None:
+        self.step_collisions[arbiter.shapes[0].robot_index] += 1
+
+    def _setup_batch(self) -> None:
+        """Find the batch row of every body once: batch rows follow pymunk's native body order."""
+        ids = batch.Buffer()
+        batch.get_space_bodies(self.space, batch.BodyFields.BODY_ID, ids)
+        row_of = {int(body_id): row for row, body_id in enumerate(np.frombuffer(ids.int_buf(), np.uintp))}
+        bodies = [s.body for s in self.space.shapes if s.body.body_type == pymunk.Body.DYNAMIC]
+        rows = np.array([row_of[b.id] for b in bodies])
+        if not np.array_equal(rows, np.arange(len(bodies))):
+            raise RuntimeError("pymunk.batch body order differs from insertion order")
+        self._n_rows = len(row_of)
+        self._read_buffer = batch.Buffer()
+        self._velocity_out = np.zeros((self._n_rows, 2))
+        self._write_buffer = batch.Buffer()
+        self._write_buffer.set_float_buf(self._velocity_out)
+        self._read_state()
+
+    def _read_state(self) -> None:
+        self._read_buffer.clear()
+        batch.get_space_bodies(self.space, _READ, self._read_buffer)
+        state = np.frombuffer(self._read_buffer.float_buf(), dtype=np.float64).reshape(-1, 4).copy()
+        m, n = self.n_robots, self.n_cattle
+        self.robot_pos, self.robot_vel = state[:m, :2], state[:m, 2:]
+        self.cattle_pos, self.cattle_vel = state[m : m + n, :2], state[m : m + n, 2:]
+        self.predator_pos = state[m + n : m + n + self.n_predators, :2]
+
+    def place_predator(self, index: int, pos: np.ndarray | tuple[float, float]) -> None:
+        """Move predator ``index`` to ``pos`` (spawn at the fence, or park outside the pasture)."""
+        body = self._predator_bodies[index]
+        body.position = (float(pos[0]), float(pos[1]))
+        self.predator_pos[index] = pos
+
+    def step(self, robot_vel: np.ndarray, cattle_vel: np.ndarray, predator_vel: np.ndarray) -> None:
+        """Write all velocities, advance the world by ``dt`` and read the new state.
+
+        :param robot_vel: robot velocities ``(n_robots, 2)`` (m/s)
+        :param cattle_vel: animal velocities ``(n_cattle, 2)``
+        :param predator_vel: predator velocities ``(n_predators, 2)``
+        """
+        m, n = self.n_robots, self.n_cattle
+        out = self._velocity_out
+        out[:m], out[m : m + n], out[m + n : m + n + self.n_predators] = robot_vel, cattle_vel, predator_vel
+        batch.set_space_bodies(self.space, _WRITE_VELOCITY, self._write_buffer)
+        self.step_collisions[:] = 0
+        h = self.world.dt / self.world.substeps
+        for _ in range(self.world.substeps):
+            self.space.step(h)
+        self._read_state()

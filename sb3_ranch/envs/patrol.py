@@ -1,0 +1,238 @@
+# noqa: D212, D415
+"""
+# Ranch Patrol
+
+| Import             | `from sb3_ranch.envs import patrol_v0`                   |
+|--------------------|----------------------------------------------------------|
+| Actions            | Discrete/Continuous                                      |
+| Parallel API       | Yes (native `ParallelEnv`)                               |
+| Manual Control     | No                                                       |
+| Agents             | `agents= [robot_0, robot_1, robot_2]`                    |
+| Agent Count        | 3 (1-10)                                                 |
+| Action Shape       | (1) / (2)                                                |
+| Action Values      | Discrete(9) / Box(-1.0, 1.0, (2,))                       |
+| Observation Shape  | (55,) with the defaults                                  |
+| Observation Values | [-1, 1]                                                  |
+
+The robots patrol a 100 m x 100 m fenced pasture point by point: every patrol waypoint must be visited
+(a robot within `waypoint_radius` of it), and every predator that appears at the fence must be detected
+(inside a robot's 12 m sensor range) before it reaches the grazing herd. Predators appear at random times
+in the first 20 s and walk at 1 m/s toward the nearest animal; a detected predator is driven off.
+
+**Success** (`terminated=True`, `is_success=True`): every waypoint visited and every predator detected.
+**Failure** (`terminated=True`, `is_success=False`): a predator comes within 4 m of an animal.
+**Time limit**: `max_cycles` steps of 0.2 s (`truncated=True`, `is_success=False`).
+
+### Dynamics
+Robots are pymunk circles (radius 0.5 m, top speed 2 m/s, acceleration 6 m/s^2) that collide with each
+other, the cattle and the fences. The herd follows the Stroembom-based cattle model of `herd.py`: it
+grazes until a robot enters an animal's flight zone (about 9 m), then flees at 1.6 m/s.
+
+### Reward (eq. (8), per robot i)
+`JL(i, t) = alpha * S_cover,i(t) / S_total + delta * (1 - b_i/b_max) + psi * coll(i, t) + kappa * jc(i, t)
+- tau * U(i, t)` with the target area the union of the waypoint discs (S_cover,i(t): waypoint discs first
+reached by robot i at step t), b_i the distance to the herd centre, coll the contacts started, jc the
+predators detected, U the metres moved that did not bring the robot closer to its nearest open target
+(unvisited waypoint or undetected predator; the herd's guard ring once none is left).
+`infos[agent]["reward_terms"]` has the five terms.
+
+### Observation (per robot, all in [-1, 1])
+`[own position (2), own velocity (2), time left (1), other robots' relative positions (2 * (n-1)) and
+relative velocities (2 * (n-1)), herd centre relative (2), herd mean velocity (2), herd spread (1),
+k nearest animals' relative positions (2k) and velocities (2k), waypoints: relative position + visited
+flag (3 * n_waypoints), predators: relative position + active flag (3 * n_predators)]`.
+Positions are divided by the pasture size, velocities by the robots' top speed.
+
+### Actions
+Discrete: 0 = stay, 1-8 = full speed toward heading (k-1) * 45 degrees (1 = +x, 3 = +y). Continuous: a
+velocity command in units of top speed (norm clipped to 1).
+
+### Arguments
+
+``` python
+patrol_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actions=False,
+                       render_mode=None, k_nearest=5, world=None, herd=None, predators=None,
+                       n_waypoints=6, n_predators=2, waypoint_radius=3.0, reward=None)
+```
+
+`n_robots`: number of robots, 1-10.
+
+`n_cattle`: herd size, 1-200.
+
+`max_cycles`: steps (0.2 s each) until truncation.
+
+`continuous_actions`: `Box(-1, 1, (2,))` velocity commands instead of `Discrete(9)`.
+
+`render_mode`: `None`, `"human"` (pygame window) or `"rgb_array"`.
+
+`k_nearest`: number of nearest animals listed in the observation.
+
+`world`, `herd`, `predators`: `WorldConfig`, `HerdConfig`, `PredatorConfig` overrides.
+
+`n_waypoints`: patrol waypoints, 1-20, drawn at least 15 m apart.
+
+`n_predators`: predators per episode, 0-10.
+
+`waypoint_radius`: a waypoint is visited when a robot is this close (m).
+
+`reward`: a `PatrolRewardConfig` with the eq. (8) coefficients.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sb3_ranch.envs import rewards
+from sb3_ranch.envs.base import RanchParallelEnv
+from sb3_ranch.envs.config import PatrolRewardConfig, check_int, check_range
+
+GUARD_RADIUS = 15.0  # once every target is done, "closer to the target" means toward this ring (m)
+
+
+def spaced_points(rng: np.random.Generator, n: int, low: float, high: float, spacing: float) -> np.ndarray:
+    """``n`` random points in ``[low, high]^2`` at least ``spacing`` apart (spacing relaxed if crowded)."""
+    points: list[np.ndarray] = []
+    while len(points) < n:
+        for _ in range(200):
+            p = rng.uniform(low, high, 2)
+            if all(np.linalg.norm(p - q) >= spacing for q in points):
+                points.append(p)
+                break
+        else:
+            spacing *= 0.8
+    return np.array(points)
+
+
+class PatrolEnv(RanchParallelEnv):
+    metadata = {**RanchParallelEnv.metadata, "name": "patrol_v0"}
+
+    def __init__(
+        self,
+        n_robots: int = 3,
+        n_cattle: int = 20,
+        max_cycles: int = 500,
+        continuous_actions: bool = False,
+        render_mode: str | None = None,
+        k_nearest: int = 5,
+        world: Any = None,
+        herd: Any = None,
+        predators: Any = None,
+        n_waypoints: int = 6,
+        n_predators: int = 2,
+        waypoint_radius: float = 3.0,
+        reward: PatrolRewardConfig | None = None,
+    ) -> None:
+        super().__init__(
+            n_robots,
+            n_cattle,
+            max_cycles,
+            continuous_actions,
+            render_mode,
+            k_nearest,
+            world,
+            herd,
+            predators,
+            n_waypoints=n_waypoints,
+            n_predators=n_predators,
+            waypoint_radius=waypoint_radius,
+            reward=reward,
+        )
+
+    def _configure_task(
+        self, n_waypoints: int, n_predators: int, waypoint_radius: float, reward: Any
+    ) -> None:
+        check_int("n_waypoints", n_waypoints, 1, 20)
+        check_int("n_predators", n_predators, 0, 10)
+        check_range("waypoint_radius", waypoint_radius, 0.5, 20.0)
+        if reward is not None and not isinstance(reward, PatrolRewardConfig):
+            raise ValueError(f"reward must be a PatrolRewardConfig or None, got {type(reward).__name__}")
+        self.n_waypoints, self.n_predators, self.waypoint_radius = n_waypoints, n_predators, waypoint_radius
+        self.reward_config = reward or PatrolRewardConfig()
+        self.task_obs_dim = 3 * n_waypoints + 3 * n_predators
+
+    def _initial_positions(self) -> tuple[np.ndarray, np.ndarray]:
+        rng, size = self.np_random, self.world.size
+        self.waypoints = spaced_points(rng, self.n_waypoints, 0.1 * size, 0.9 * size, 15.0)
+        centre = rng.uniform(0.35 * size, 0.65 * size, 2)
+        base = centre + rng.uniform(-1.0, 1.0, 2) * 0.1 * size
+        robots = base + np.stack(
+            [np.arange(self.n_robots) * 2.0 - self.n_robots + 1.0, np.zeros(self.n_robots)], 1
+        )
+        return robots, self.herd_disc(centre)
+
+    def _reset_task(self) -> None:
+        self.visited = np.zeros(self.n_waypoints, dtype=bool)
+        self.detected_by = np.zeros(self.n_robots)
+        self._target_dist = self._open_target_distance()
+
+    def _open_target_distance(self) -> np.ndarray:
+        """Distance of every robot to its nearest open target (see module docs)."""
+        p = self.pasture
+        targets = np.vstack([self.waypoints[~self.visited], p.predator_pos[self.predators.active]])
+        if len(targets) == 0:
+            d_herd = np.linalg.norm(p.robot_pos - self.herd_centre, axis=1)
+            return np.maximum(d_herd - GUARD_RADIUS, 0.0)
+        return np.linalg.norm(p.robot_pos[:, None, :] - targets[None, :, :], axis=-1).min(axis=1)
+
+    def _update_task(self) -> None:
+        p = self.pasture
+        self._progress = self._target_dist - self._open_target_distance()
+        d = np.linalg.norm(p.robot_pos[:, None, :] - self.waypoints[None, :, :], axis=-1)
+        reached = (d <= self.waypoint_radius) & ~self.visited[None, :]
+        self.new_waypoints = reached.sum(axis=1)
+        self.visited |= reached.any(axis=0)
+        self.new_detections = self.predators.detect(p, self.world.sensor_range)
+        self.detected_by += self.new_detections
+        self.predators.check_reached(p.predator_pos, p.cattle_pos)
+        self.failed = bool(self.predators.reached.any())
+        all_detected = self.predators.detected.all()
+        self.succeeded = bool(not self.failed and self.visited.all() and all_detected)
+        self._target_dist = self._open_target_distance()
+
+    def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+        c, p = self.reward_config, self.pasture
+        wp_area = np.pi * self.waypoint_radius**2
+        dist_to_herd = np.linalg.norm(p.robot_pos - self.herd_centre, axis=1)
+        return {
+            "coverage": rewards.coverage_term(
+                self.new_waypoints * wp_area, self.n_waypoints * wp_area, c.coverage
+            ),
+            "herd_closeness": rewards.herd_closeness_term(dist_to_herd, c.monitor_distance, c.herd_closeness),
+            "collision": rewards.collision_term(p.step_collisions, c.collision),
+            "predator_detected": rewards.predator_detection_term(self.new_detections, c.predator_detected),
+            "unnecessary_movement": rewards.unnecessary_movement_term(
+                rewards.unnecessary_movement(step_length, self._progress), c.unnecessary_movement
+            ),
+        }
+
+    def _task_observation(self) -> np.ndarray:
+        p, size, m = self.pasture, self.world.size, self.n_robots
+        wp_rel = (self.waypoints[None, :, :] - p.robot_pos[:, None, :]) / size
+        visited = np.broadcast_to(self.visited.astype(np.float64), (m, self.n_waypoints))[..., None]
+        active = self.predators.active.astype(np.float64)
+        pr_rel = (p.predator_pos[None, :, :] - p.robot_pos[:, None, :]) / size * active[None, :, None]
+        pr_flag = np.broadcast_to(active, (m, self.n_predators))[..., None]
+        return np.concatenate(
+            [
+                np.concatenate([wp_rel, visited], 2).reshape(m, -1),
+                np.concatenate([pr_rel, pr_flag], 2).reshape(m, -1),
+            ],
+            axis=1,
+        )
+
+    def _task_metrics(self) -> dict[str, Any]:
+        return {
+            "coverage": float(self.visited.mean()),
+            "waypoints_visited": int(self.visited.sum()),
+            "predators_detected": int(self.predators.detected.sum()),
+            "predators_total": int(self.n_predators),
+            "predator_reached_herd": bool(self.failed),
+        }
+
+    def _render_targets(self) -> list[tuple]:
+        out: list[tuple] = []
+        for wp, done in zip(self.waypoints, self.visited, strict=True):
+            out.append(("circle", wp, self.waypoint_radius, (60, 160, 60) if done else (230, 140, 30), 2))
+        return out
