@@ -1,0 +1,243 @@
+# noqa: D212, D415
+"""
+# Ranch Interception
+
+| Import             | `from sb3_ranch.envs import interception_v0`             |
+|--------------------|----------------------------------------------------------|
+| Actions            | Discrete/Continuous                                      |
+| Parallel API       | Yes (native `ParallelEnv`)                               |
+| Manual Control     | No                                                       |
+| Agents             | `agents= [robot_0, robot_1, robot_2]`                    |
+| Agent Count        | 3 (1-10)                                                 |
+| Action Shape       | (1) / (2)                                                |
+| Action Values      | Discrete(9) / Box(-1.0, 1.0, (2,))                       |
+| Observation Shape  | (56,) with the defaults                                  |
+| Observation Values | [-1, 1]                                                  |
+
+The herd grazes in the middle of the pasture inside a designated area (a disc of `area_radius` = 30 m).
+At random times in the first 20 s, `n_runaways` animals break away from the edge of the herd and walk
+(1.1 m/s) straight for the area boundary. A runaway is **turned back** when a robot stands inside its
+flight zone in front of its shoulder (the point of balance): it then flees back toward the herd. A robot
+that chases it from behind drives it on. An animal that leaves the area has **escaped**.
+
+**Success** (`terminated=True`, `is_success=True`): every runaway turned back, none escaped.
+**Failure** (`terminated=True`, `is_success=False`): any animal leaves the designated area.
+**Time limit**: `max_cycles` steps of 0.2 s (`truncated=True`, `is_success=False`).
+
+### Dynamics
+As in `patrol`: pymunk circles, robots at most 2 m/s, the Stroembom-based herd model of `herd.py`.
+
+### Reward (eq. (9), per robot i)
+`LJ(t) = TJ * exp(-c * d_ijl) + KJ / (WX + CS) - PX * ||a_t - a_{t-1}||^2 + nu * mean_j cos(a_i, a_j)
+- BM * sum_j 1 / (o_ij + beta)^2 + WC * 1[success]` with d_ijl the distance from robot i to the
+interception point of the nearest loose runaway (6 m ahead of it; with no runaway loose, the distance to
+a 12 m guard ring around the herd), WX the seconds a runaway had been loose when robot i turned it back
+(the term is paid on that step only), a the velocity commands in units of top speed, o_ij the distance
+from robot i to animal j. `infos[agent]["reward_terms"]` has the six terms.
+
+### Observation (per robot, all in [-1, 1])
+The shared part (see `patrol`), then: area centre relative (2), own distance from the area centre in
+units of `area_radius` (1), per runaway slot: relative position (2), escape direction (2), loose flag (1).
+
+### Arguments
+
+``` python
+interception_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actions=False,
+                             render_mode=None, k_nearest=5, world=None, herd=None, predators=None,
+                             n_runaways=3, area_radius=30.0, breakaway_window=(2.0, 20.0), reward=None)
+```
+
+`n_robots`, `n_cattle`, `max_cycles`, `continuous_actions`, `render_mode`, `k_nearest`, `world`, `herd`:
+as in `patrol`. `predators` is accepted for a uniform signature; this scenario has no predators.
+
+`n_runaways`: animals that break away per episode, 1-10 (at most `n_cattle`).
+
+`area_radius`: radius of the designated area around the pasture centre (m), 15-49.
+
+`breakaway_window`: (earliest, latest) break-away time (s).
+
+`reward`: an `InterceptionRewardConfig` with the eq. (9) coefficients.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sb3_ranch.envs import rewards
+from sb3_ranch.envs.base import RanchParallelEnv
+from sb3_ranch.envs.config import InterceptionRewardConfig, check_int, check_range
+
+LEAD = 6.0  # the interception point lies this far ahead of a loose runaway (m)
+ROBOT_START_DISTANCE = 14.0  # the robots start side by side this far from the herd centre (m)
+GUARD_RADIUS = 12.0  # with no runaway loose, robots are drawn to this ring around the herd (m)
+
+
+class InterceptionEnv(RanchParallelEnv):
+    metadata = {**RanchParallelEnv.metadata, "name": "interception_v0"}
+
+    def __init__(
+        self,
+        n_robots: int = 3,
+        n_cattle: int = 20,
+        max_cycles: int = 500,
+        continuous_actions: bool = False,
+        render_mode: str | None = None,
+        k_nearest: int = 5,
+        world: Any = None,
+        herd: Any = None,
+        predators: Any = None,
+        n_runaways: int = 3,
+        area_radius: float = 30.0,
+        breakaway_window: tuple[float, float] = (2.0, 20.0),
+        reward: InterceptionRewardConfig | None = None,
+    ) -> None:
+        super().__init__(
+            n_robots,
+            n_cattle,
+            max_cycles,
+            continuous_actions,
+            render_mode,
+            k_nearest,
+            world,
+            herd,
+            predators,
+            n_runaways=n_runaways,
+            area_radius=area_radius,
+            breakaway_window=breakaway_window,
+            reward=reward,
+        )
+
+    def _configure_task(
+        self, n_runaways: int, area_radius: float, breakaway_window: tuple[float, float], reward: Any
+    ) -> None:
+        check_int("n_runaways", n_runaways, 1, min(10, self.n_cattle))
+        check_range("area_radius", area_radius, 15.0, 49.0)
+        if len(breakaway_window) != 2:
+            raise ValueError(f"breakaway_window must be a pair (earliest, latest), got {breakaway_window!r}")
+        check_range("breakaway_window[0]", breakaway_window[0], 0.0, 1e5)
+        check_range("breakaway_window[1]", breakaway_window[1], breakaway_window[0], 1e5)
+        if reward is not None and not isinstance(reward, InterceptionRewardConfig):
+            raise ValueError(
+                f"reward must be an InterceptionRewardConfig or None, got {type(reward).__name__}"
+            )
+        self.n_runaways, self.area_radius = n_runaways, area_radius
+        self.breakaway_window = tuple(float(x) for x in breakaway_window)
+        self.reward_config = reward or InterceptionRewardConfig()
+        self.task_obs_dim = 3 + 5 * n_runaways
+
+    def _initial_positions(self) -> tuple[np.ndarray, np.ndarray]:
+        rng, size = self.np_random, self.world.size
+        self.area_centre = np.full(2, size / 2.0)
+        herd_centre = self.area_centre + rng.uniform(-4.0, 4.0, 2)
+        angle = rng.uniform(0, 2 * np.pi)
+        outward = np.array([np.cos(angle), np.sin(angle)])
+        across = np.array([-outward[1], outward[0]])
+        offsets = (np.arange(self.n_robots) - (self.n_robots - 1) / 2.0)[:, None] * 2.0 * across
+        robots = herd_centre + ROBOT_START_DISTANCE * outward + offsets
+        return robots, self.herd_disc(herd_centre)
+
+    def _reset_task(self) -> None:
+        r = self.n_runaways
+        self.break_time = np.sort(self.np_random.uniform(*self.breakaway_window, r))
+        angle = self.np_random.uniform(0, 2 * np.pi, r)
+        self.escape_dir = np.stack([np.cos(angle), np.sin(angle)], axis=1)
+        self.runaway_animal = np.full(r, -1, dtype=np.int64)
+        self.loose = np.zeros(r, dtype=bool)
+        self.turned = np.zeros(r, dtype=bool)
+        self.credit = np.zeros((self.n_robots, r), dtype=bool)
+        self.loose_time = np.zeros(r)
+        self.escaped = np.zeros(self.n_cattle, dtype=bool)
+
+    def _start_breakaways(self) -> None:
+        """Runaways whose time has come pick the animal at the herd's edge toward their escape direction."""
+        due = (self.runaway_animal < 0) & (self.break_time <= self.time)
+        pos = self.pasture.cattle_pos
+        for r in np.flatnonzero(due):
+            reach = (pos - self.herd_centre) @ self.escape_dir[r]
+            reach[self.runaway_animal[self.runaway_animal >= 0]] = -np.inf
+            self.runaway_animal[r] = int(np.argmax(reach))
+            self.loose[r] = True
+
+    def _runaways(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        self._start_breakaways()
+        mask = np.zeros(self.n_cattle, dtype=bool)
+        direction = np.zeros((self.n_cattle, 2))
+        idx = self.runaway_animal[self.loose]
+        mask[idx] = True
+        direction[idx] = self.escape_dir[self.loose]
+        return mask, direction
+
+    def _update_task(self) -> None:
+        p = self.pasture
+        idx = np.maximum(self.runaway_animal, 0)
+        ahead = self.herd.robot_ahead[idx].T & self.loose[None, :]  # (M, R)
+        turned_now = ahead.any(axis=0)
+        self.credit = ahead
+        self.loose_time = np.where(turned_now, self.time - self.break_time, 0.0)
+        self.turned |= turned_now
+        self.loose &= ~turned_now
+        self.escaped |= np.linalg.norm(p.cattle_pos - self.area_centre, axis=1) > self.area_radius
+        self.failed = bool(self.escaped.any())
+        self.succeeded = bool(not self.failed and self.turned.all())
+
+    def interception_points(self) -> np.ndarray:
+        """``(n_runaways, 2)``: the point ``LEAD`` metres ahead of each runaway on its escape line."""
+        pos = self.pasture.cattle_pos[np.maximum(self.runaway_animal, 0)]
+        return pos + LEAD * self.escape_dir
+
+    def _interception_distance(self) -> np.ndarray:
+        """d_ijl: robot to the nearest loose runaway's interception point (or to the herd's guard ring)."""
+        p = self.pasture
+        if self.loose.any():
+            points = self.interception_points()[self.loose]
+            return np.linalg.norm(p.robot_pos[:, None, :] - points[None, :, :], axis=-1).min(axis=1)
+        return np.abs(np.linalg.norm(p.robot_pos - self.herd_centre, axis=1) - GUARD_RADIUS)
+
+    def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+        c, p = self.reward_config, self.pasture
+        return {
+            "decayed_distance": rewards.decayed_distance_term(
+                self._interception_distance(), c.distance, c.decay
+            ),
+            "interception": rewards.interception_term(
+                self.credit, self.loose_time, c.interception, c.interception_const
+            ),
+            "smoothness": rewards.action_smoothness_term(command, self.prev_action, c.smoothness),
+            "cooperation": rewards.action_cooperation_term(command, c.cooperation),
+            "proximity": rewards.proximity_term(p.robot_pos, p.cattle_pos, c.proximity, c.proximity_beta),
+            "completion": rewards.completion_term(self.n_robots, self.succeeded, c.completion),
+        }
+
+    def _task_observation(self) -> np.ndarray:
+        p, size, m = self.pasture, self.world.size, self.n_robots
+        centre_rel = (self.area_centre - p.robot_pos) / size
+        radial = np.linalg.norm(p.robot_pos - self.area_centre, axis=1, keepdims=True) / self.area_radius
+        loose = self.loose.astype(np.float64)
+        run_pos = p.cattle_pos[np.maximum(self.runaway_animal, 0)]
+        rel = (run_pos[None, :, :] - p.robot_pos[:, None, :]) / size * loose[None, :, None]
+        slots = np.concatenate(
+            [
+                rel,
+                np.broadcast_to(self.escape_dir * loose[:, None], (m, self.n_runaways, 2)),
+                np.broadcast_to(loose[:, None], (m, self.n_runaways, 1)),
+            ],
+            axis=2,
+        )
+        return np.concatenate([centre_rel, radial, slots.reshape(m, -1)], axis=1)
+
+    def _task_metrics(self) -> dict[str, Any]:
+        return {
+            "animals_escaped": int(self.escaped.sum()),
+            "runaways_turned": int(self.turned.sum()),
+            "runaways_total": int(self.n_runaways),
+        }
+
+    def _render_targets(self) -> list[tuple]:
+        out: list[tuple] = [("circle", self.area_centre, self.area_radius, (200, 60, 60), 2)]
+        pos = self.pasture.cattle_pos
+        for r in np.flatnonzero(self.runaway_animal >= 0):
+            colour = (220, 40, 40) if self.loose[r] else (60, 160, 60)
+            out.append(("circle", pos[self.runaway_animal[r]], 1.6, colour, 2))
+        return out
