@@ -64,8 +64,10 @@ RESERVED_KEYS = {
     "_init_setup_model": "internal SB3 argument",
     "action_noise": "use noise_type and noise_std",
 }
-#: keyword arguments every replay buffer receives from SB3 itself
-_BUFFER_RESERVED = frozenset({"self", "buffer_size", "observation_space", "action_space", "device", "n_envs"})
+#: replay buffer arguments set by SB3 / the algorithm (the buffer's seed comes from the algorithm's)
+_BUFFER_RESERVED = frozenset(
+    {"buffer_size", "observation_space", "action_space", "device", "n_envs", "optimize_memory_usage", "seed"}
+)
 
 
 class HyperparamError(ValueError):
@@ -208,7 +210,8 @@ def algorithm_class(algo: str) -> type:
 def _constructor_defaults(cls: type) -> dict[str, Any]:
     """Keyword arguments of ``cls.__init__`` with their defaults (``inspect.Parameter.empty`` if none)."""
     params = inspect.signature(cls.__init__).parameters.items()
-    return {name: p.default for name, p in params if name != "self" and p.kind is p.POSITIONAL_OR_KEYWORD}
+    kinds = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+    return {name: p.default for name, p in params if name != "self" and p.kind in kinds}
 
 
 # ----- validation of one entry ----------------------------------------------------------------------------

@@ -27,7 +27,6 @@ import argparse
 import contextlib
 import sys
 import time
-from collections import OrderedDict
 from collections.abc import Iterator, Sequence
 from typing import Any
 
@@ -83,9 +82,9 @@ class RanchExperimentManager(ExperimentManager):
         if self.storage and self.study_name and self.trial_id:
             print("Loading from Optuna study...")
             hyperparams.update(self.load_trial(self.storage, self.study_name, self.trial_id))
-        saved = OrderedDict((key, entry.raw[key]) for key in sorted(entry.raw))
-        saved["env_kwargs"] = dict(entry.env_kwargs)
-        return hyperparams, saved
+        # plain data (not rl_zoo3's OrderedDict), so config.yml stays readable by yaml.safe_load
+        saved = {**entry.raw, "env_kwargs": dict(entry.env_kwargs)}
+        return hyperparams, {key: saved[key] for key in sorted(saved)}
 
     def _preprocess_hyperparams(self, hyperparams: dict[str, Any]):
         processed = super()._preprocess_hyperparams(hyperparams)
@@ -185,7 +184,10 @@ def register_algorithms() -> None:
     from sb3_ranch.experiments.hparams import algorithm_class
 
     for algo in ("iddqn", "ddqn", "per_ddqn"):
-        ALGOS[algo] = algorithm_class(algo)
+        try:
+            ALGOS[algo] = algorithm_class(algo)
+        except (ImportError, AttributeError):  # an algorithm missing from this install: not offered
+            continue
         HYPERPARAMS_SAMPLER[algo] = sample_ddqn_params
         HYPERPARAMS_CONVERTER[algo] = convert_ddqn_params
 

@@ -1,0 +1,202 @@
+"""The safe hyperparameter loader and the gymnasium ids: every shipped file loads for every id and
+builds a real model, nothing is ever evaluated, unknown keys are named, types and ranges are checked."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import pytest
+import yaml
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.noise import NormalActionNoise
+from torch import nn
+
+from sb3_ranch.experiments.hparams import (
+    ALGO_NAMES,
+    HyperparamError,
+    algorithm_class,
+    hparams_path,
+    load_entry,
+    load_hparams,
+    parse_entry,
+    read_file,
+)
+from sb3_ranch.registration import ENV_IDS, SingleRobotEnv
+
+PAPER = {"gamma": 0.9, "batch_size": 128, "learning_rate": 0.006, "tau": 0.01, "buffer_size": 100_000}
+
+
+def _write(tmp_path, entry: dict, env_id: str = "RanchPatrol-v0"):
+    path = tmp_path / "h.yml"
+    path.write_text(yaml.safe_dump({env_id: entry}))
+    return path
+
+
+def _base(**extra) -> dict:
+    return {"n_timesteps": 1000, "policy": "MlpPolicy", **extra}
+
+
+@pytest.mark.parametrize("algo", ALGO_NAMES)
+def test_every_shipped_file_loads_for_every_id_and_builds_the_model(algo):
+    from sb3_ranch.envs import make_vec_env
+
+    assert set(read_file(hparams_path(algo))) == set(ENV_IDS)
+    for env_id, task in ENV_IDS.items():
+        entry = load_entry(algo, env_id)
+        kwargs = entry.constructor_kwargs()
+        for key, value in PAPER.items():
+            assert kwargs[key] == value, (algo, env_id, key)
+        assert kwargs["policy_kwargs"]["net_arch"] == [32, 32]
+        assert entry.env_kwargs["n_robots"] == 3
+        env_kwargs = dict(entry.env_kwargs)
+        continuous = env_kwargs.pop("continuous_actions", False)
+        env = make_vec_env(task, n_envs=1, seed=0, continuous_actions=continuous, **env_kwargs)
+        model = algorithm_class(algo)(env=env, seed=0, **kwargs)
+        assert model.gamma == 0.9 and model.batch_size == 128
+        if "replay_buffer_class" in kwargs:
+            assert isinstance(model.replay_buffer, kwargs["replay_buffer_class"])
+        env.close()
+
+
+def test_dqn_family_target_interval_and_td3_policy_delay_follow_the_paper():
+    for algo in ("iddqn", "ddqn", "dqn", "per_ddqn"):
+        assert load_hparams(algo, "RanchHerding-v0")["target_update_interval"] == 2
+    td3 = load_hparams("td3", "RanchHerding-v0")
+    assert td3["policy_delay"] == 2
+    assert isinstance(td3["action_noise"], NormalActionNoise)
+    assert td3["target_policy_noise"] == pytest.approx(0.01**0.5)
+
+
+def test_yaml_tags_are_never_constructed(tmp_path):
+    marker = tmp_path / "pwned"
+    path = tmp_path / "evil.yml"
+    path.write_text(f'RanchPatrol-v0: !!python/object/apply:os.system ["touch {marker}"]\n')
+    with pytest.raises(yaml.constructor.ConstructorError):
+        load_entry("dqn", "RanchPatrol-v0", path)
+    assert not marker.exists()
+
+
+@pytest.mark.parametrize(
+    "entry, message",
+    [
+        (_base(policy_kwargs="dict(net_arch=[64, 64])"), "policy_kwargs must be a mapping"),
+        (_base(replay_buffer_class="__import__('os').system('touch {marker}')"), "replay_buffer_class"),
+        (_base(replay_buffer_class="stable_baselines3.HerReplayBuffer"), "replay_buffer_class"),
+        (_base(policy_kwargs={"activation_fn": "nn.ReLU"}), "activation_fn"),
+        (_base(policy="stable_baselines3.dqn.policies.DQNPolicy"), "policy must be one of"),
+    ],
+)
+def test_strings_are_never_evaluated_or_imported(tmp_path, entry, message):
+    marker = tmp_path / "pwned"
+    entry = {k: v.format(marker=marker) if isinstance(v, str) else v for k, v in entry.items()}
+    with pytest.raises(HyperparamError, match=message):
+        load_entry("dqn", "RanchPatrol-v0", _write(tmp_path, entry))
+    assert not marker.exists()
+
+
+def test_unknown_keys_are_rejected_and_all_named(tmp_path):
+    with pytest.raises(HyperparamError) as error:
+        entry = _base(lerning_rate=0.1, foo=1, learning_rate=0.1)
+        load_entry("dqn", "RanchPatrol-v0", _write(tmp_path, entry))
+    assert "foo" in str(error.value) and "lerning_rate" in str(error.value)
+    assert "learning_rate" in str(error.value).split("allowed:")[1]
+
+
+@pytest.mark.parametrize(
+    "entry, name",
+    [
+        (_base(policy_kwargs={"net_arc": [32]}), "net_arc"),
+        (_base(env_kwargs={"n_robot": 3}), "n_robot"),
+        (_base(replay_buffer_class="PrioritizedReplayBuffer", replay_buffer_kwargs={"alpah": 0.5}), "alpah"),
+        (_base(replay_buffer_kwargs={"alpha": 0.5}), "alpha"),  # SB3's ReplayBuffer has no alpha
+    ],
+)
+def test_unknown_nested_keys_are_named(tmp_path, entry, name):
+    with pytest.raises(HyperparamError, match=f"unknown key.*{name}"):
+        load_entry("ddqn", "RanchPatrol-v0", _write(tmp_path, entry))
+
+
+@pytest.mark.parametrize(
+    "entry, message",
+    [
+        (_base(buffer_size="1e5"), "buffer_size must be int.*write 100000"),
+        (_base(batch_size=12.5), "batch_size must be int"),
+        (_base(batch_size=True), "batch_size must be int"),
+        (_base(gamma=1.5), r"gamma must be float in \[0, 1\]"),
+        (_base(tau=0.0), r"tau must be float in \(0, 1\]"),
+        (_base(learning_rate=-1), "learning_rate"),
+        (_base(exploration_fraction="a lot"), "exploration_fraction must be float"),
+        (_base(train_freq=[4, "stepz"]), r"train_freq\[1\]"),
+        (_base(train_freq=0), "train_freq"),
+        (_base(policy_kwargs={"net_arch": [32, -1]}), "net_arch"),
+        (_base(env_kwargs={"n_robots": 11}), r"n_robots must be int in \[1, 10\]"),
+        (_base(env_kwargs={"continuous_actions": True}), "continuous_actions must be false"),
+        (_base(seed=3), "seed: pass the seed on the command line"),
+        (_base(action_noise=0.1), "use noise_type and noise_std"),
+        (_base(noise_type="normal"), "only td3"),
+        ({"policy": "MlpPolicy"}, "must set n_timesteps"),
+    ],
+)
+def test_types_ranges_and_reserved_keys(tmp_path, entry, message):
+    with pytest.raises(HyperparamError, match=message):
+        load_entry("dqn", "RanchPatrol-v0", _write(tmp_path, entry))
+
+
+def test_td3_needs_continuous_actions_and_noise_names_are_checked():
+    with pytest.raises(HyperparamError, match="continuous_actions must be true"):
+        load_entry("td3", "RanchPatrol-v0", overrides={"env_kwargs": {"continuous_actions": False}})
+    with pytest.raises(HyperparamError, match="noise_type must be one of"):
+        load_entry("td3", "RanchPatrol-v0", overrides={"noise_type": "pink"})
+
+
+def test_conversions_to_constructor_objects():
+    entry = parse_entry(
+        "ddqn",
+        "RanchHerding-v0",
+        _base(
+            train_freq=[4, "episode"],
+            policy_kwargs={"net_arch": [64, 64], "activation_fn": "tanh", "optimizer_class": "adamw"},
+            replay_buffer_class="PrioritizedReplayBuffer",
+            replay_buffer_kwargs={"alpha": 0.7},
+        ),
+    )
+    from torch.optim import AdamW
+
+    from sb3_ranch.buffers import PrioritizedReplayBuffer
+
+    kwargs = entry.constructor_kwargs()
+    assert kwargs["train_freq"] == (4, "episode")
+    policy_kwargs = {"net_arch": [64, 64], "activation_fn": nn.Tanh, "optimizer_class": AdamW}
+    assert kwargs["policy_kwargs"] == policy_kwargs
+    assert kwargs["replay_buffer_class"] is PrioritizedReplayBuffer
+    assert kwargs["replay_buffer_kwargs"] == {"alpha": 0.7}
+    assert entry.n_envs == 1 and entry.n_timesteps == 1000
+
+
+def test_overrides_merge_nested_mappings_key_by_key():
+    overrides = {"env_kwargs": {"n_robots": 2}, "learning_rate": 1e-3}
+    entry = load_entry("td3", "RanchHerding-v0", overrides=overrides)
+    assert entry.env_kwargs == {"n_robots": 2, "continuous_actions": True}
+    assert entry.model_kwargs["learning_rate"] == 1e-3
+    first, second = entry.constructor_kwargs(n_actions=2), entry.constructor_kwargs(n_actions=2)
+    assert first["action_noise"] is not second["action_noise"]  # no noise state shared between models
+
+
+def test_bad_algo_and_missing_id_are_clear_errors():
+    with pytest.raises(HyperparamError, match="algo must be one of"):
+        load_hparams("ppo", "RanchHerding-v0")
+    with pytest.raises(HyperparamError, match="CartPole-v1.*not in"):
+        load_hparams("dqn", "CartPole-v1")
+
+
+def test_gymnasium_ids_make_a_checked_single_robot_env():
+    for env_id, task in ENV_IDS.items():
+        assert env_id in gym.registry
+        env = gym.make(env_id)
+        assert isinstance(env.unwrapped, SingleRobotEnv)
+        check_env(env.unwrapped, skip_render_check=True)
+        obs, _ = env.reset(seed=1)
+        obs2, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs2) and isinstance(reward, float), task
+        env.close()
+    with pytest.raises(ValueError, match="n_robots must be 1"):
+        gym.make("RanchHerding-v0", n_robots=3)
