@@ -1,0 +1,312 @@
+"""Shared machinery of the priority replay buffers: explicit-index sampling, pending new slots, IS weights,
+statistics, the TD-error hook and pickling.
+
+Both :class:`~sb3_ranch.buffers.PrioritizedReplayBuffer` and
+:class:`~sb3_ranch.buffers.TSValueReplayBuffer` derive from :class:`PriorityReplayBase`, itself an SB3
+:class:`~stable_baselines3.common.buffers.ReplayBuffer`: the ``(rows, n_envs, ...)`` numpy storage of SB3
+is kept unchanged, and a transition's *flat index* is ``row * n_envs + env`` (C order of that layout).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.type_aliases import ReplayBufferSamples
+from stable_baselines3.common.vec_env import VecNormalize
+
+from sb3_ranch.buffers._validation import check_bool, check_range
+from sb3_ranch.buffers.sum_tree import SumTree
+
+TDErrorFn = Callable[[ReplayBufferSamples], np.ndarray]
+
+
+class PrioritizedReplayBufferSamples(NamedTuple):
+    """SB3's six :class:`ReplayBufferSamples` fields, then the flat ``indices`` and IS ``weights``."""
+
+    observations: th.Tensor
+    actions: th.Tensor
+    next_observations: th.Tensor
+    dones: th.Tensor
+    rewards: th.Tensor
+    discounts: th.Tensor | None
+    indices: np.ndarray
+    weights: th.Tensor
+
+
+class PriorityReplayBase(ReplayBuffer):
+    """SB3 ``ReplayBuffer`` with per-transition priorities kept in a :class:`SumTree` (see subclasses).
+
+    Direct mode (used by PER, and by the TS buffer with ``use_ts_staging=False``): :meth:`add` is SB3's row
+    write plus a counter; the new slots get the maximum priority seen so far, applied in one batched tree
+    update at the next :meth:`sample` (never per added transition).
+
+    :param buffer_size: maximum number of transitions (split over ``n_envs`` like SB3).
+    :param observation_space: observation space.
+    :param action_space: action space.
+    :param device: torch device of the sampled tensors.
+    :param n_envs: number of parallel environments.
+    :param optimize_memory_usage: not supported (priority writes need obs and next obs stored per slot):
+        ``True`` raises ``ValueError``.
+    :param handle_timeout_termination: treat ``TimeLimit.truncated`` as non-terminal, as SB3 does.
+    :param prioritized_sampling: keep a sampling tree (else sample uniformly).
+    :param importance_sampling: return IS weights ``(N P(i))^-beta / max_batch`` (else all ones).
+    :param beta0: initial IS exponent, annealed linearly to 1 by :meth:`set_training_progress`.
+    :param seed: seed of the buffer's own ``np.random.Generator``; ``None`` draws it from NumPy's global
+        RNG (seeded by SB3's ``set_random_seed``).
+    """
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        n_envs: int = 1,
+        optimize_memory_usage: bool = False,
+        handle_timeout_termination: bool = True,
+        *,
+        prioritized_sampling: bool = True,
+        importance_sampling: bool = False,
+        beta0: float = 0.4,
+        seed: int | None = None,
+    ) -> None:
+        check_range("buffer_size", buffer_size, 1, np.inf, integer=True)
+        check_range("n_envs", n_envs, 1, np.inf, integer=True)
+        if optimize_memory_usage:
+            raise ValueError(
+                f"{type(self).__name__} does not support optimize_memory_usage=True (it writes transitions "
+                "to arbitrary slots, so next observations cannot share the observation array); use False"
+            )
+        check_bool("importance_sampling", importance_sampling)
+        check_range("beta0", beta0, 0.0, 1.0)
+        if seed is not None:
+            check_range("seed", seed, 0, 2**63 - 1, integer=True)
+        super().__init__(
+            buffer_size, observation_space, action_space, device, n_envs, False, handle_timeout_termination
+        )
+        self.capacity = self.buffer_size * self.n_envs
+        self.importance_sampling = bool(importance_sampling)
+        self.beta0 = float(beta0)
+        # NumPy's global RNG is what SB3's set_random_seed seeds: runs stay reproducible
+        self.seed = int(np.random.randint(2**31)) if seed is None else int(seed)  # noqa: NPY002
+        self.rng = np.random.default_rng(self.seed)
+        self._sample_tree = SumTree(self.capacity) if prioritized_sampling else None
+        self._td_error_fn: TDErrorFn | None = None
+        self._normalize_env: VecNormalize | None = None
+        self._reset_bookkeeping()
+
+    # ------------------------------------------------------------------ state
+    def _reset_bookkeeping(self) -> None:
+        self._priority = np.zeros(self.capacity, dtype=np.float64)  # current priority of each slot
+        self._birth = np.zeros(self.capacity, dtype=np.int64)  # add() call that collected the slot
+        self._count = 0  # valid slots are [0, _count) (filled in order)
+        self._n_adds = 0
+        self._pending_rows = 0  # direct mode: rows written since the last tree update
+        self._max_priority = 1.0
+        self._priority_sum = 0.0
+        self._progress = 0.0
+        self._last_sample_age = 0.0
+        self.n_admitted = 0
+        self.n_evicted = 0
+        if self._sample_tree is not None:
+            self._sample_tree.rebuild(np.empty(0))
+
+    def reset(self) -> None:
+        """Empty the buffer (storage, priorities, counters)."""
+        super().reset()
+        self._reset_bookkeeping()
+
+    def size(self) -> int:
+        """Number of stored rows, as SB3 counts them (stored transitions / ``n_envs``, rounded up)."""
+        self._apply_pending()
+        return -(-self._count // self.n_envs)
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_td_error_fn"] = None  # the algorithm re-attaches it after load_replay_buffer
+        state["_normalize_env"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+
+    # ------------------------------------------------------------------ hooks
+    def attach_td_error_fn(self, fn: TDErrorFn | None) -> None:
+        """Attach ``fn(samples: ReplayBufferSamples) -> np.ndarray`` returning TD errors (eq. (3)), shape
+        ``(batch,)``. Not pickled: re-attach after loading."""
+        if fn is not None and not callable(fn):
+            raise ValueError(f"fn must be callable or None, got {fn!r}")
+        self._td_error_fn = fn
+
+    def set_training_progress(self, fraction_done: float) -> None:
+        """Anneal the IS exponent: ``beta = beta0 + (1 - beta0) * fraction_done``."""
+        check_range("fraction_done", fraction_done, 0.0, 1.0)
+        self._progress = float(fraction_done)
+
+    @property
+    def beta(self) -> float:
+        """Current importance-sampling exponent."""
+        return self.beta0 + (1.0 - self.beta0) * self._progress
+
+    # ------------------------------------------------------------------ subclass interface
+    def _priority_from_td(self, td_errors: np.ndarray) -> np.ndarray:
+        """Priority of a transition with TD error ``td_errors``."""
+        raise NotImplementedError
+
+    def _sampling_weight(self, priority: np.ndarray) -> np.ndarray:
+        """Sampling-tree leaf value of a slot with ``priority`` (PER: the priority itself)."""
+        return priority
+
+    def _write_slots(self, slots: np.ndarray, priority: np.ndarray) -> None:
+        """Record new ``priority`` values for ``slots`` (distinct, all valid); subclasses extend it."""
+        self._priority_sum += float(priority.sum() - self._priority[slots].sum())
+        self._priority[slots] = priority
+        if self._sample_tree is not None:
+            self._sample_tree.update(slots, self._sampling_weight(priority))
+
+    def _admit_slots(self, slots: np.ndarray, priority: np.ndarray) -> None:
+        """Record newly stored transitions in ``slots`` with their first ``priority``."""
+        self._write_slots(slots, priority)
+
+    def _on_sampled(self, indices: np.ndarray) -> None:
+        """Called by :meth:`update_priorities` with the (possibly repeated) trained indices."""
+
+    # ------------------------------------------------------------------ add (direct mode)
+    def _add_direct(
+        self,
+        obs: np.ndarray,
+        next_obs: np.ndarray,
+        action: np.ndarray,
+        reward: np.ndarray,
+        done: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> None:
+        flat = self.pos * self.n_envs
+        self._birth[flat : flat + self.n_envs] = self._n_adds
+        ReplayBuffer.add(self, obs, next_obs, action, reward, done, infos)
+        self._pending_rows = min(self._pending_rows + 1, self.buffer_size)
+
+    def _apply_pending(self) -> None:
+        """Give the rows written since the last call the maximum priority, in one batched update."""
+        if self._pending_rows == 0:
+            return
+        rows = (self.pos - self._pending_rows + np.arange(self._pending_rows)) % self.buffer_size
+        slots = (rows[:, None] * self.n_envs + np.arange(self.n_envs)).reshape(-1)
+        new_count = self.capacity if self.full else self.pos * self.n_envs
+        n_overwritten = int(np.count_nonzero(slots < self._count))
+        self._count = new_count
+        self._pending_rows = 0
+        self.n_admitted += slots.size
+        self.n_evicted += n_overwritten
+        self._admit_slots(slots, np.full(slots.size, self._max_priority))
+
+    # ------------------------------------------------------------------ sampling
+    def _samples_at(
+        self, source: ReplayBuffer, rows: np.ndarray, envs: np.ndarray, env: VecNormalize | None = None
+    ) -> ReplayBufferSamples:
+        """SB3's ``ReplayBuffer._get_samples`` with explicit env indices (SB3 2.9 draws them at random)."""
+        data = (
+            self._normalize_obs(source.observations[rows, envs, :], env),
+            source.actions[rows, envs, :],
+            self._normalize_obs(source.next_observations[rows, envs, :], env),
+            # Only use dones that are not due to timeouts
+            (source.dones[rows, envs] * (1 - source.timeouts[rows, envs])).reshape(-1, 1),
+            self._normalize_reward(source.rewards[rows, envs].reshape(-1, 1), env),
+        )
+        return ReplayBufferSamples(*tuple(map(self.to_torch, data)))
+
+    def _evaluate_td(self, source: ReplayBuffer, flat: np.ndarray) -> np.ndarray:
+        """TD errors (eq. (3)) of ``source``'s flat slots, from the attached hook, in one call."""
+        if self._td_error_fn is None:
+            raise RuntimeError(
+                f"{type(self).__name__} needs TD errors (eq. (3)) now but no function is attached: call "
+                "buffer.attach_td_error_fn(fn) (IDDQN does this itself, also after load_replay_buffer)"
+            )
+        samples = self._samples_at(source, flat // self.n_envs, flat % self.n_envs, self._normalize_env)
+        td = np.asarray(self._td_error_fn(samples), dtype=np.float64).reshape(-1)
+        if td.shape != flat.shape or not np.isfinite(td).all():
+            raise ValueError(
+                f"the TD-error function must return {flat.size} finite values, got shape {td.shape}"
+            )
+        return td
+
+    def _draw_indices(self, batch_size: int) -> np.ndarray:
+        if self._sample_tree is None:
+            return self.rng.integers(0, self._count, size=batch_size)
+        return self._sample_tree.sample(batch_size, self.rng)
+
+    def _importance_weights(self, indices: np.ndarray) -> np.ndarray:
+        """``(N P(i))^-beta`` normalised by the batch maximum (Dopamine's choice; weights <= 1)."""
+        if not self.importance_sampling or self._sample_tree is None:
+            return np.ones(indices.size, dtype=np.float32)
+        prob = self._sample_tree.get(indices) / self._sample_tree.total
+        weights = (self._count * prob) ** (-self.beta)
+        return (weights / weights.max()).astype(np.float32)
+
+    def _prepare_sampling(self) -> None:
+        """Hook run at the start of :meth:`sample` (after pending slots are applied)."""
+
+    def sample(self, batch_size: int, env: VecNormalize | None = None) -> PrioritizedReplayBufferSamples:
+        """Draw ``batch_size`` transitions (with replacement) by priority, or uniformly.
+
+        :param batch_size: number of transitions.
+        :param env: optional ``VecNormalize`` used to normalise observations and rewards (also remembered
+            for the TD evaluations of later flushes).
+        :return: SB3's six fields, then ``indices`` (flat int64) and ``weights`` (tensor ``(batch, 1)``).
+        """
+        check_range("batch_size", batch_size, 1, np.inf, integer=True)
+        self._normalize_env = env
+        self._apply_pending()
+        self._prepare_sampling()
+        if self._count == 0:
+            raise ValueError(f"cannot sample from an empty {type(self).__name__}: add transitions first")
+        indices = self._draw_indices(batch_size)
+        samples = self._samples_at(self, indices // self.n_envs, indices % self.n_envs, env)
+        self._last_sample_age = float(self._n_adds - self._birth[indices].mean())
+        weights = self.to_torch(self._importance_weights(indices).reshape(-1, 1))
+        return PrioritizedReplayBufferSamples(*samples, indices=indices, weights=weights)
+
+    def update_priorities(self, indices: np.ndarray, td_errors: np.ndarray) -> None:
+        """Give the sampled ``indices`` the priority of their new TD errors (one batched tree update).
+
+        Repeated indices: the last TD error wins for the priority; subclasses count every occurrence.
+
+        :param indices: flat indices returned by :meth:`sample`.
+        :param td_errors: new TD errors (sign ignored), same length.
+        """
+        indices = np.asarray(indices, dtype=np.int64).reshape(-1)
+        td_errors = np.asarray(td_errors, dtype=np.float64).reshape(-1)
+        if indices.shape != td_errors.shape:
+            raise ValueError(
+                f"indices and td_errors must have the same length, got {indices.size} and {td_errors.size}"
+            )
+        if indices.size == 0:
+            return
+        if indices.min() < 0 or indices.max() >= self._count:
+            raise ValueError(f"indices must lie in [0, {self._count}) (stored transitions)")
+        if not np.isfinite(td_errors).all():
+            raise ValueError("td_errors must be finite")
+        last_first, where = np.unique(indices[::-1], return_index=True)
+        priority = self._priority_from_td(td_errors[::-1][where])
+        self._max_priority = max(self._max_priority, float(priority.max()))
+        self._on_sampled(indices)
+        self._write_slots(last_first, priority)
+
+    # ------------------------------------------------------------------ statistics
+    def stats(self) -> dict[str, float]:
+        """Cheap logging statistics (``buffer/...`` keys)."""
+        self._apply_pending()
+        count = self._count
+        return {
+            "buffer/size": float(count),
+            "buffer/admitted": float(self.n_admitted),
+            "buffer/evicted": float(self.n_evicted),
+            "buffer/priority_mean": self._priority_sum / count if count else 0.0,
+            "buffer/priority_max": float(self._priority[:count].max()) if count else 0.0,
+            "buffer/sample_age_mean": self._last_sample_age,
+        }
