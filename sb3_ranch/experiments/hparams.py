@@ -37,6 +37,7 @@ key, everything else is replaced.
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import os
 from collections.abc import Callable, Mapping
@@ -120,6 +121,7 @@ _SCALARS: dict[str, _Range] = {
     "target_noise_clip": _Range(float, 0.0),
     "noise_std": _Range(float, 0.0),
     "optimize_memory_usage": _Range(bool),
+    "env_complexity": _Range(float, 0.0, 1.0),  # IDDQN's adaptive target update
     # env_kwargs of the ranch tasks (docs/development.md)
     "n_robots": _Range(int, 1, 10),
     "n_cattle": _Range(int, 1),
@@ -261,21 +263,49 @@ def _policy_kwargs(value: Any) -> dict[str, Any]:
     return {key: _POLICY_KWARGS[key](item) for key, item in mapping.items()}
 
 
+def _dataclass_defaults(cls: type) -> dict[str, Any]:
+    return {f.name: f.default for f in dataclasses.fields(cls)}
+
+
+def _checked_options(name: str, value: Any, defaults: Mapping[str, Any]) -> dict[str, Any]:
+    """A mapping of keyword options: keys must be in ``defaults``, types follow the defaults."""
+    mapping = _as_mapping(name, value)
+    _reject_unknown(name, mapping, defaults)
+    return {k: _check_by_default(f"{name}.{k}", v, defaults[k]) for k, v in mapping.items()}
+
+
+def _buffer_options(buffer_cls: type) -> dict[str, Any]:
+    """Settable keyword arguments of a replay buffer (the TS buffer takes its config's fields)."""
+    options = {k: v for k, v in _constructor_defaults(buffer_cls).items() if k not in _BUFFER_RESERVED}
+    if buffer_cls.__name__ == "TSValueReplayBuffer":
+        from sb3_ranch.buffers.config import TSValueConfig
+
+        options.update(_dataclass_defaults(TSValueConfig))
+    return options
+
+
 def _buffer_kwargs(value: Any, buffer_cls: type) -> dict[str, Any]:
-    mapping = _as_mapping("replay_buffer_kwargs", value)
-    defaults = {k: v for k, v in _constructor_defaults(buffer_cls).items() if k not in _BUFFER_RESERVED}
-    _reject_unknown(f"replay_buffer_kwargs of {buffer_cls.__name__}", mapping, defaults)
-    return {k: _check_by_default(f"replay_buffer_kwargs.{k}", v, defaults[k]) for k, v in mapping.items()}
+    """Checked ``replay_buffer_kwargs``; the TS buffer's config dataclass validates its ranges right away."""
+    kwargs = _checked_options("replay_buffer_kwargs", value, _buffer_options(buffer_cls))
+    if buffer_cls.__name__ == "TSValueReplayBuffer":
+        from sb3_ranch.buffers.config import TSValueConfig
+
+        try:
+            TSValueConfig(**{k: v for k, v in kwargs.items() if k in TSValueConfig.__dataclass_fields__})
+        except ValueError as error:
+            raise HyperparamError(f"replay_buffer_kwargs: {error}") from error
+    return kwargs
 
 
-def _default_buffer_class(algo_cls: type) -> type:
+def _target_update_options() -> dict[str, Any]:
+    from sb3_ranch.algos.target_update import AdaptiveTargetUpdateConfig
+
+    return _dataclass_defaults(AdaptiveTargetUpdateConfig)
+
+
+def _default_buffer_class(algo: str) -> type:
     """The buffer an algorithm builds when ``replay_buffer_class`` is not given."""
-    default = getattr(algo_cls, "default_replay_buffer_class", None)
-    if default is not None:
-        return default
-    from stable_baselines3.common.buffers import ReplayBuffer
-
-    return ReplayBuffer
+    return replay_buffer_classes()["TSValueReplayBuffer" if algo == "iddqn" else "ReplayBuffer"]
 
 
 def _env_kwargs(value: Any, env_id: str) -> dict[str, Any]:
@@ -403,7 +433,9 @@ def parse_entry(algo: str, env_id: str, mapping: Mapping[str, Any]) -> Hyperpara
         elif key == "policy_kwargs":
             kwargs[key] = _policy_kwargs(value)
         elif key == "replay_buffer_kwargs":
-            kwargs[key] = _buffer_kwargs(value, buffer_cls or _default_buffer_class(algo_cls))
+            kwargs[key] = _buffer_kwargs(value, buffer_cls or _default_buffer_class(algo))
+        elif key == "target_update_kwargs":
+            kwargs[key] = _checked_options(key, value, _target_update_options())
         elif key in _SCALARS:
             kwargs[key] = _SCALARS[key].check(key, value)
         else:

@@ -200,3 +200,27 @@ def test_gymnasium_ids_make_a_checked_single_robot_env():
         env.close()
     with pytest.raises(ValueError, match="n_robots must be 1"):
         gym.make("RanchHerding-v0", n_robots=3)
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        ({"replay_buffer_kwargs": {"admission_ratio": 1.5}}, "admission_ratio"),
+        ({"replay_buffer_kwargs": {"use_ts_stageing": False}}, "unknown key.*use_ts_stageing"),
+        ({"replay_buffer_kwargs": {"use_refresh": "no"}}, "use_refresh must be bool"),
+        ({"target_update_kwargs": {"tau_mni": 0.1}}, "unknown key.*tau_mni"),
+        ({"env_complexity": 2.0}, "env_complexity"),
+    ],
+)
+def test_iddqn_buffer_and_target_update_options_are_checked_at_load_time(overrides, message):
+    with pytest.raises(HyperparamError, match=message):
+        load_entry("iddqn", "RanchHerding-v0", overrides=overrides)
+
+
+def test_iddqn_ablation_override_switches_one_mechanism_off_and_keeps_the_rest():
+    kwargs = load_hparams(
+        "iddqn", "RanchHerding-v0", overrides={"replay_buffer_kwargs": {"use_refresh": False}}
+    )
+    assert kwargs["replay_buffer_kwargs"]["use_refresh"] is False
+    assert kwargs["replay_buffer_kwargs"]["admission_ratio"] == 0.7
+    assert kwargs["replay_buffer_kwargs"]["use_ts_staging"] is True
