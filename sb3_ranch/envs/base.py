@@ -142,7 +142,9 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         norm = np.linalg.norm(delta, axis=1, keepdims=True)
         robot_vel = p.robot_vel + delta * np.minimum(1.0, max_change / np.maximum(norm, 1e-9))
         self.predators.spawn_due(self.time, p)
-        cattle_vel = self.herd.velocities(p.cattle_pos, p.robot_pos, self.np_random, *self._runaways())
+        cattle_vel = self.herd.velocities(
+            p.cattle_pos, p.cattle_vel, p.robot_pos, self.np_random, *self._runaways()
+        )
         predator_vel = self.predators.velocities(p.predator_pos, p.cattle_pos)
         prev_pos = p.robot_pos.copy()
         p.step(robot_vel, cattle_vel, predator_vel)

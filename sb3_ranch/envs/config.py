@@ -74,8 +74,11 @@ class HerdConfig(_Validated):
     speed along ``inertia*h + attraction*C + repulsion*R_a + robot_repulsion*R_s + balance*B + noise*e``
     (C: unit vector to the local centre of mass of its ``n_neighbours`` nearest neighbours, R_a: repulsion
     from neighbours closer than ``repulsion_radius``, R_s: away from the robots, B: the point-of-balance
-    term, +heading if the robot is behind the shoulder, -heading if in front). Undisturbed animals graze:
-    they stand, or with probability ``graze_move_prob`` per step take a slow step.
+    term, +heading if the robot is behind the shoulder, -heading if in front). An undisturbed animal with
+    moving neighbours (within ``follow_radius``, faster than ``follow_threshold``) follows them at
+    ``follow_gain`` times their mean speed (allelomimetic herd movement; the gain < 1 makes the wave die out
+    once no robot presses). Other undisturbed animals graze: they stand, or with probability
+    ``graze_move_prob`` per step take a slow step.
     """
 
     walk_speed: float = 1.1  # m/s
@@ -97,6 +100,9 @@ class HerdConfig(_Validated):
     graze_move_prob: float = 0.05  # probability of a grazing step per control step
     graze_speed: float = 0.3  # m/s
     cohesion_radius: float = 12.0  # a grazing animal farther than this from the herd centre walks back (m)
+    follow_radius: float = 4.0  # an undisturbed animal follows moving neighbours within this distance (m)
+    follow_gain: float = 0.9  # a follower walks at this fraction of its moving neighbours' mean speed
+    follow_threshold: float = 0.3  # neighbours faster than this (m/s) count as moving
 
     _ranges = {
         "flight_zone_spread": (0.0, 0.9),
@@ -104,6 +110,7 @@ class HerdConfig(_Validated):
         "blind_spot_factor": (0.0, 1.0),
         "n_neighbours": (1, 1000),
         "graze_move_prob": (0.0, 1.0),
+        "follow_gain": (0.0, 0.99),
     }
 
     def __post_init__(self) -> None:

@@ -8,7 +8,8 @@ Per animal (all animals at once, no Python loop over animals):
   ``h * heading + c * C + rho_a * R_a + rho_s * R_s + balance * B + e * noise`` with the **point of
   balance** term ``B = +heading`` when the robots push from behind the shoulder (the animal walks on) and
   ``B = -heading`` when they stand in front of it (the animal turns back);
-- an undisturbed animal **grazes**: it stands still, takes a slow grazing step with probability
+- an undisturbed animal with moving neighbours **follows** them (allelomimetic movement, damped);
+- any other undisturbed animal **grazes**: it stands still, takes a slow grazing step with probability
   ``graze_move_prob`` per step, and walks back at walking speed toward its neighbours when it has strayed
   farther than ``cohesion_radius`` from the herd centre;
 - a **runaway** (interception scenario) walks along its escape direction ignoring the herd until turned.
@@ -67,6 +68,7 @@ class Herd:
     def velocities(
         self,
         pos: np.ndarray,
+        vel: np.ndarray,
         robot_pos: np.ndarray,
         rng: np.random.Generator,
         runaway: np.ndarray | None = None,
@@ -75,6 +77,7 @@ class Herd:
         """Velocity command for every animal this step.
 
         :param pos: animal positions ``(N, 2)``
+        :param vel: current animal velocities ``(N, 2)`` (what neighbours follow)
         :param robot_pos: robot positions ``(M, 2)``
         :param rng: the env's ``np_random``
         :param runaway: optional bool mask ``(N,)`` of animals breaking away
@@ -109,6 +112,17 @@ class Herd:
         graze = rng.random(n) < cfg.graze_move_prob
         calm_dir = unit(noise + cfg.repulsion * r_a + np.where(strayed[:, None], 3.0 * attraction, 0.0))
         calm_speed = np.where(strayed, cfg.walk_speed, np.where(graze, cfg.graze_speed, 0.0))
+        speed_now = np.hypot(vel[:, 0], vel[:, 1])
+        moving = (dist < cfg.follow_radius) & (speed_now > cfg.follow_threshold)[None, :]
+        n_moving = moving.sum(axis=1)
+        follower = (n_moving > 0) & ~self.disturbed
+        mean_vel = (moving @ vel) / np.maximum(n_moving, 1)[:, None]
+        follow_dir = unit(unit(mean_vel) + 0.5 * attraction + cfg.repulsion * r_a + 0.2 * noise)
+        follow_speed = np.minimum(
+            cfg.follow_gain * (moving @ speed_now) / np.maximum(n_moving, 1), cfg.walk_speed
+        )
+        calm_dir = np.where(follower[:, None], follow_dir, calm_dir)
+        calm_speed = np.where(follower, np.maximum(follow_speed, calm_speed), calm_speed)
         speed = np.where(self.disturbed, cfg.flight_speed, calm_speed)
         direction = np.where(self.disturbed[:, None], flee, calm_dir)
         if runaway is not None and runaway_dir is not None:
@@ -116,6 +130,6 @@ class Herd:
             direction = np.where(free[:, None], unit(runaway_dir + 0.5 * r_a), direction)
             speed = np.where(free, cfg.walk_speed, speed)
         velocity = direction * speed[:, None]
-        moving = speed > 0.0
-        self.heading[moving] = unit(velocity[moving])
+        walking = speed > 0.0
+        self.heading[walking] = unit(velocity[walking])
         return velocity

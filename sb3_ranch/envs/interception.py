@@ -44,7 +44,7 @@ units of `area_radius` (1), per runaway slot: relative position (2), escape dire
 ``` python
 interception_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actions=False,
                              render_mode=None, k_nearest=5, world=None, herd=None, predators=None,
-                             n_runaways=3, area_radius=30.0, breakaway_window=(2.0, 20.0), reward=None)
+                             n_runaways=3, area_radius=30.0, breakaway_window=(6.0, 24.0), reward=None)
 ```
 
 `n_robots`, `n_cattle`, `max_cycles`, `continuous_actions`, `render_mode`, `k_nearest`, `world`, `herd`:
@@ -90,7 +90,7 @@ class InterceptionEnv(RanchParallelEnv):
         predators: Any = None,
         n_runaways: int = 3,
         area_radius: float = 30.0,
-        breakaway_window: tuple[float, float] = (2.0, 20.0),
+        breakaway_window: tuple[float, float] = (6.0, 24.0),
         reward: InterceptionRewardConfig | None = None,
     ) -> None:
         super().__init__(
