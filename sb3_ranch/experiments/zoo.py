@@ -175,6 +175,35 @@ def sample_ddqn_params(trial: Any, n_actions: int, n_envs: int, additional_args:
     return convert_ddqn_params(params)
 
 
+#: IDDQN's TS-buffer constants searched on top of the DDQN space (paper: admission ratio 0.7)
+_TS_SEARCH = ("admission_ratio", "balance_weight", "ts_size")
+
+
+def convert_iddqn_params(params: dict[str, Any]) -> dict[str, Any]:
+    """:func:`convert_ddqn_params` plus the TS-buffer constants moved into ``replay_buffer_kwargs``.
+
+    :param params: ``trial.params`` as sampled by :func:`sample_iddqn_params`
+    """
+    kwargs = convert_ddqn_params({k: v for k, v in params.items() if k not in _TS_SEARCH})
+    kwargs["replay_buffer_kwargs"] = {k: params[k] for k in _TS_SEARCH if k in params}
+    return kwargs
+
+
+def sample_iddqn_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
+    """:func:`sample_ddqn_params` plus TS admission ratio, balance weight z (eq. 6) and TS size K.
+
+    :param trial: the optuna trial
+    :param n_actions: unused (discrete actions)
+    :param n_envs: unused
+    :param additional_args: unused
+    """
+    sample_ddqn_params(trial, n_actions, n_envs, additional_args)
+    trial.suggest_float("admission_ratio", 0.3, 1.0)
+    trial.suggest_float("balance_weight", 0.0, 1.0)
+    trial.suggest_categorical("ts_size", [64, 128, 256, 512])
+    return convert_iddqn_params(dict(trial.params))
+
+
 def register_algorithms() -> None:
     """Add our algorithms to rl_zoo3's ``ALGOS``, ``HYPERPARAMS_SAMPLER``, ``HYPERPARAMS_CONVERTER``
     (idempotent; rl_zoo3 imports these dicts by reference, so updating them is enough)."""
@@ -188,8 +217,8 @@ def register_algorithms() -> None:
             ALGOS[algo] = algorithm_class(algo)
         except (ImportError, AttributeError):  # an algorithm missing from this install: not offered
             continue
-        HYPERPARAMS_SAMPLER[algo] = sample_ddqn_params
-        HYPERPARAMS_CONVERTER[algo] = convert_ddqn_params
+        HYPERPARAMS_SAMPLER[algo] = sample_iddqn_params if algo == "iddqn" else sample_ddqn_params
+        HYPERPARAMS_CONVERTER[algo] = convert_iddqn_params if algo == "iddqn" else convert_ddqn_params
 
 
 # ----- command line ----------------------------------------------------------------------------------

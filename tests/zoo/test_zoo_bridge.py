@@ -1,0 +1,118 @@
+"""The RL Zoo bridge with the real rl_zoo3 2.9 on the real ranch envs: training with our YAML on every
+task, callback frequencies counted in SB3 timesteps, optuna on sqlite, loading a trial, enjoy, safety
+of the command line overrides."""
+
+from __future__ import annotations
+
+import numpy as np
+import optuna
+import pytest
+import yaml
+
+from sb3_ranch.experiments.hparams import HyperparamError, algorithm_class
+from sb3_ranch.experiments.zoo import NET_ARCHS, enjoy_ranch, main, transitions_per_step
+
+# short episodes keep the evaluation episodes cheap; everything else comes from zoo_hparams/*.yml
+SHORT = ["--env-kwargs", "max_cycles:40"]
+
+
+def _train(folder, algo: str, env_id: str, *extra: str) -> None:
+    argv = ["train", "--algo", algo, "--env", env_id, "-f", str(folder), "--seed", "0", "--verbose", "0"]
+    assert main([*argv, *SHORT, *extra]) == 0
+
+
+def _run_dir(folder, algo: str, env_id: str):
+    return folder / algo / f"{env_id}_1"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "algo, env_id",
+    [("iddqn", "RanchPatrol-v0"), ("iddqn", "RanchInterception-v0"), ("iddqn", "RanchHerding-v0"),
+     ("td3", "RanchHerding-v0")],
+)  # fmt: skip
+def test_zoo_train_with_our_yaml_on_each_task(tmp_path, algo, env_id):
+    _train(tmp_path, algo, env_id, "-n", "1500", "--eval-freq", "750", "--eval-episodes", "3")
+    run = _run_dir(tmp_path, algo, env_id)
+    model = algorithm_class(algo).load(run / f"{env_id}.zip")
+    assert model.num_timesteps >= 1500
+    assert model.gamma == 0.9 and model.batch_size == 128 and model.lr_schedule(1.0) == 0.006
+    assert model.n_envs == 3  # one game, three robots sharing the policy
+    saved = yaml.safe_load((run / env_id / "config.yml").read_text())  # plain data, safe to read
+    continuous = {"continuous_actions": True} if algo == "td3" else {}
+    assert saved["env_kwargs"] == {"n_robots": 3, "max_cycles": 40, **continuous}
+    assert np.load(run / "evaluations.npz")["timesteps"].tolist() == [750, 1500]
+
+
+def test_transitions_per_step():
+    assert transitions_per_step(n_envs=2, n_robots=3) == 6
+
+
+@pytest.mark.slow
+def test_eval_and_checkpoint_frequencies_are_counted_in_timesteps(tmp_path):
+    # 2 games x 3 robots: one vec-env step = 6 SB3 timesteps. rl_zoo3 alone would divide by n_envs=2
+    # only and evaluate every 300 calls = 1800 timesteps, save every 450 calls = 2700 timesteps.
+    extra = ["-n", "1800", "-params", "n_envs:2", "--eval-freq", "600", "--save-freq", "900"]
+    _train(tmp_path, "ddqn", "RanchPatrol-v0", *extra, "--eval-episodes", "2")
+    run = _run_dir(tmp_path, "ddqn", "RanchPatrol-v0")
+    assert np.load(run / "evaluations.npz")["timesteps"].tolist() == [600, 1200, 1800]
+    assert sorted(p.name for p in run.glob("rl_model_*_steps.zip")) == [
+        "rl_model_1800_steps.zip",
+        "rl_model_900_steps.zip",
+    ]
+
+
+@pytest.mark.slow
+def test_optimize_two_trials_on_sqlite_then_train_from_a_trial(tmp_path):
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    argv = ["optimize", "--algo", "iddqn", "--env", "RanchHerding-v0", "-n", "1200", "--n-trials", "2"]
+    argv += ["--n-evaluations", "2", "--eval-episodes", "2", "--storage", storage, "--study-name", "herd"]
+    argv += ["--sampler", "random", "--optimization-log-path", str(tmp_path / "trials")]
+    assert main([*argv, "-f", str(tmp_path / "logs"), "--seed", "0", "--verbose", "0", *SHORT]) == 0
+    study = optuna.load_study(study_name="herd", storage=storage)
+    assert [t.state for t in study.trials] == [optuna.trial.TrialState.COMPLETE] * 2
+    for trial in study.trials:
+        assert {"admission_ratio", "balance_weight", "ts_size", "net_arch"} <= set(trial.params)
+        # n_evaluations=2 over 1200 timesteps: trial evaluations every 600 timesteps, not every 1800
+        timesteps = np.load(tmp_path / "trials" / f"trial_{trial.number}" / "evaluations.npz")["timesteps"]
+        assert timesteps.tolist() == [600, 1200]
+    params = study.trials[1].params
+    _train(tmp_path / "best", "iddqn", "RanchHerding-v0", "-n", "300", "--eval-freq", "-1",
+           "--storage", storage, "--study-name", "herd", "--trial-id", "1")  # fmt: skip
+    model = algorithm_class("iddqn").load(
+        _run_dir(tmp_path / "best", "iddqn", "RanchHerding-v0") / "RanchHerding-v0.zip"
+    )
+    assert model.gamma == pytest.approx(1 - params["one_minus_gamma"])
+    assert model.batch_size == 2 ** params["batch_size_pow"]
+    assert model.replay_buffer.config.admission_ratio == pytest.approx(params["admission_ratio"])
+    assert model.policy_kwargs["net_arch"] == NET_ARCHS[params["net_arch"]]
+
+
+@pytest.mark.slow
+def test_params_overrides_are_parsed_safely_and_validated(tmp_path):
+    marker = tmp_path / "pwned"
+    with pytest.raises(HyperparamError, match="gamma must be float"):
+        _train(
+            tmp_path,
+            "ddqn",
+            "RanchPatrol-v0",
+            "-n",
+            "200",
+            "-params",
+            f"gamma:__import__('os').system('touch {marker}')",
+        )
+    assert not marker.exists()
+    with pytest.raises(HyperparamError, match="unknown key.*lerning_rate"):
+        _train(tmp_path, "ddqn", "RanchPatrol-v0", "-n", "200", "-params", "lerning_rate:0.1")
+    _train(tmp_path, "ddqn", "RanchPatrol-v0", "-n", "300", "--eval-freq", "-1",
+           "-params", "learning_rate:0.001", "policy_kwargs:{net_arch: [16, 16]}")  # fmt: skip
+    model = algorithm_class("ddqn").load(_run_dir(tmp_path, "ddqn", "RanchPatrol-v0") / "RanchPatrol-v0.zip")
+    assert model.lr_schedule(1.0) == 0.001 and model.policy_kwargs["net_arch"] == [16, 16]
+    stats = enjoy_ranch(["--algo", "ddqn", "--env", "RanchPatrol-v0", "-f", str(tmp_path), "-n", "100"])
+    assert stats["episodes"] >= 6  # 100 steps of 40-step episodes, 3 robots each
+    assert 0.0 <= stats["success_rate"] <= 1.0 and np.isfinite(stats["mean_reward"])
+
+
+def test_unknown_command_is_an_error():
+    assert main(["fly"]) == 2
+    assert main([]) == 2
