@@ -1,0 +1,127 @@
+"""The rows of the comparison: which SB3 class, which hyperparameter file, which overrides.
+
+=================  =====================  ==================  ==========================================
+row                class                  zoo_hparams file    what it is
+=================  =====================  ==================  ==========================================
+IDDQN              ``sb3_ranch.IDDQN``    ``iddqn.yml``       the paper's improved DDQN (TS value replay,
+                                                              adaptive target update)
+MADDQN             ``sb3_ranch.DDQN``     ``ddqn.yml``        Double DQN, uniform replay, shared policy
+MADQN              SB3 ``DQN``            ``dqn.yml``         vanilla DQN, shared policy
+MATD3              SB3 ``TD3``            ``td3.yml``         TD3 with one shared actor and twin critics
+                                                              on the continuous-action envs (see below)
+PER-DDQN           ``sb3_ranch.DDQN``     ``per_ddqn.yml``    Double DQN + proportional PER (reference)
+Heuristic          scripted controller    --                  ``sb3_ranch.envs.heuristics`` (reference)
+IDDQN-no-<part>    ``sb3_ranch.IDDQN``    ``iddqn.yml``       ablation: one improvement switched off
+=================  =====================  ==================  ==========================================
+
+"Multi-agent" here means parameter sharing: one network acts for every robot from that robot's own
+observation (``sb3_ranch.envs.make_vec_env``). MATD3 is therefore *not* the MATD3 of Ackermann et al.
+(2019) with centralised critics that see all robots' observations and actions: its critics see one robot's
+observation and action, like its actor. It is the continuous-action peer the paper names, built from SB3's
+own TD3 under the same parameter sharing as the DQN rows.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+from stable_baselines3.common.base_class import BaseAlgorithm
+
+
+@dataclass(frozen=True)
+class AlgorithmSpec:
+    """One row of the comparison.
+
+    :param name: row label in tables and figures (also the run folder name).
+    :param model_class: name of the SB3 class (a label: the class itself is resolved from ``hparams_key`` by
+        :func:`sb3_ranch.experiments.hparams.algorithm_class`), ``None`` for the scripted heuristic.
+    :param hparams_key: file stem in ``zoo_hparams/`` (``iddqn`` -> ``iddqn.yml``), ``None`` for the
+        heuristic; the file's ``env_kwargs`` also pick the action mode (``continuous_actions: true`` for TD3).
+    :param overrides: hyperparameters set on top of the YAML's (merged by
+        :func:`sb3_ranch.experiments.hparams.merge_overrides`: nested mappings such as
+        ``replay_buffer_kwargs``, where the IDDQN ablation switches live, key by key).
+    :param description: one line for the report.
+    """
+
+    name: str
+    model_class: str | None
+    hparams_key: str | None
+    overrides: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if (self.model_class is None) != (self.hparams_key is None):
+            raise ValueError(
+                "model_class and hparams_key must both be set (a learner) or both None (heuristic)"
+            )
+
+    @property
+    def is_heuristic(self) -> bool:
+        """True for the scripted controller (nothing to train)."""
+        return self.model_class is None
+
+    def load_class(self) -> type[BaseAlgorithm]:
+        """Import and return the SB3 algorithm class of this row."""
+        if self.model_class is None:
+            raise ValueError(f"{self.name} is the scripted heuristic: it has no model class")
+        from sb3_ranch.experiments.hparams import algorithm_class
+
+        return algorithm_class(self.hparams_key)
+
+
+def _ablation(switch: str, *, buffer_switch: bool = True, what: str) -> AlgorithmSpec:
+    overrides = {"replay_buffer_kwargs": {switch: False}} if buffer_switch else {switch: False}
+    short = switch.removeprefix("use_").removesuffix("_update").replace("_", "-")
+    return AlgorithmSpec(
+        name=f"IDDQN-no-{short}",
+        model_class="IDDQN",
+        hparams_key="iddqn",
+        overrides=MappingProxyType(overrides),
+        description=f"IDDQN ablation: {what} switched off",
+    )
+
+
+ALGORITHMS: Mapping[str, AlgorithmSpec] = MappingProxyType(
+    {
+        spec.name: spec
+        for spec in (
+            AlgorithmSpec(
+                "IDDQN", "IDDQN", "iddqn", description="improved DDQN of the paper (TS value replay)"
+            ),
+            AlgorithmSpec("MADDQN", "DDQN", "ddqn", description="Double DQN, uniform replay, shared policy"),
+            AlgorithmSpec("MADQN", "DQN", "dqn", description="SB3 DQN, shared policy"),
+            AlgorithmSpec(
+                "MATD3", "TD3", "td3", description="SB3 TD3, shared actor/critics, continuous actions"
+            ),
+            AlgorithmSpec("PER-DDQN", "DDQN", "per_ddqn", description="Double DQN + prioritized replay"),
+            AlgorithmSpec(
+                "Heuristic", None, None, description="scripted controller of sb3_ranch.envs.heuristics"
+            ),
+            _ablation("use_ts_staging", what="temporary-storage staging"),
+            _ablation("use_value_admission", what="TD-error admission (eq. 4)"),
+            _ablation("use_value_eviction", what="value-based eviction (eq. 5)"),
+            _ablation("use_balanced_sampling", what="balanced sampling (eq. 6)"),
+            _ablation("use_refresh", what="TD-error refresh"),
+            _ablation("adaptive_target_update", buffer_switch=False, what="adaptive target update"),
+        )
+    }
+)
+
+#: the paper's four rows, in the paper's order.
+PAPER_ROWS = ("IDDQN", "MADDQN", "MATD3", "MADQN")
+#: the row every other row is tested against.
+REFERENCE_ROW = "IDDQN"
+
+
+def get_algorithm(name: str) -> AlgorithmSpec:
+    """The comparison row called ``name`` (case-insensitive).
+
+    :raises ValueError: naming the allowed rows.
+    """
+    for key, spec in ALGORITHMS.items():
+        if key.lower() == name.lower():
+            return spec
+    raise ValueError(f"algorithm must be one of {list(ALGORITHMS)}, got {name!r}")

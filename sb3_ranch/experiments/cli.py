@@ -1,0 +1,230 @@
+"""The ``sb3-ranch`` command line: train, evaluate, compare, report, record, zoo.
+
+Every subcommand has a complete ``--help``. Bad arguments end with one line on stderr and exit code 2
+(no traceback; set ``SB3_RANCH_DEBUG=1`` to see one); Ctrl-C exits with 130 (``train`` first saves the
+model to ``interrupted.zip``; an interrupted ``compare`` resumes when rerun).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from sb3_ranch.experiments.algorithms import ALGORITHMS
+from sb3_ranch.experiments.presets import PRESET_NAMES, TASK_NAMES
+
+EPILOG = "Docs: docs/experiments.md. TensorBoard: tensorboard --logdir OUT/tensorboard"
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose errors are one line: ``prog: error: message (see prog --help)``."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _integer(minimum: int):
+    """An argparse type: an integer >= ``minimum``; ``1e5``-style input accepted when it is whole."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            number = float(text) if text.strip().lower() not in ("nan", "inf", "-inf") else 0.5
+            if not number.is_integer():
+                raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {text!r}") from None
+            value = int(number)
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {text!r}")
+        return value
+
+    parse.__name__ = f"integer >= {minimum}"
+    return parse
+
+
+_positive_int, _non_negative_int = _integer(1), _integer(0)
+
+
+def _env_kwarg(text: str) -> tuple[str, Any]:
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    return key, yaml.safe_load(value)
+
+
+def _add_env_kwargs(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--env-kwarg",
+        type=_env_kwarg,
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="env keyword argument (repeatable; VALUE read as YAML), e.g. --env-kwarg max_cycles=200",
+    )
+
+
+def _add_policy_source(parser: argparse.ArgumentParser) -> None:
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--model", type=Path, help="saved SB3 model (.zip) to run greedily")
+    source.add_argument("--heuristic", action="store_true", help="run the task's scripted controller instead")
+    parser.add_argument(
+        "--algo",
+        choices=[name for name, spec in ALGORITHMS.items() if not spec.is_heuristic],
+        metavar="ALGO",
+        help="row the model was trained as (picks the class that loads it); required with --model",
+    )
+    parser.add_argument("--task", choices=TASK_NAMES, required=True, help="task: %(choices)s")
+    parser.add_argument(
+        "--seed", type=_non_negative_int, default=0, help="seed of the first episode (default 0)"
+    )
+    _add_env_kwargs(parser)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full parser (exposed for tests and docs)."""
+    parser = _Parser(
+        prog="sb3-ranch",
+        description="Train, evaluate and compare IDDQN and its baselines on the ranch robot tasks.",
+        epilog=EPILOG,
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
+    learners = [name for name, spec in ALGORITHMS.items() if not spec.is_heuristic]
+
+    train = sub.add_parser(
+        "train",
+        help="train one algorithm on one task",
+        epilog=EPILOG,
+        description="Train one row on one task with one seed, save the model, evaluate "
+        "it greedily and write OUT/runs/<task>/<algo>/seed_<s>/result.json (readable by "
+        "`sb3-ranch report OUT`). Hyperparameters: zoo_hparams/<algo>.yml (or --hparams).",
+    )
+    train.add_argument("--algo", choices=learners, required=True, metavar="ALGO", help="one of: %(choices)s")
+    train.add_argument("--task", choices=TASK_NAMES, required=True, help="task: %(choices)s")
+    train.add_argument(
+        "--preset", default=None, help="take budgets from a preset (smoke, standard, paper or a .yml)"
+    )
+    train.add_argument(
+        "--hparams", type=Path, default=None, help="hyperparameter YAML (default zoo_hparams/<algo>.yml)"
+    )
+    train.add_argument("--seed", type=_non_negative_int, default=0, help="training seed (default 0)")
+    train.add_argument(
+        "--timesteps",
+        type=_positive_int,
+        default=None,
+        help="SB3 timesteps = robot transitions (default: preset, else the YAML's n_timesteps)",
+    )
+    train.add_argument("--out", type=Path, default=Path("runs"), help="output folder (default ./runs)")
+    train.add_argument(
+        "--eval-episodes", type=_positive_int, default=None, help="final greedy episodes (default 10)"
+    )
+    train.add_argument(
+        "--eval-freq",
+        type=_non_negative_int,
+        default=None,
+        help="timesteps between learning-curve evaluations (0: none; default: preset or 0)",
+    )
+    train.add_argument(
+        "--checkpoint-freq",
+        type=_non_negative_int,
+        default=0,
+        help="save a checkpoint every N timesteps into the run folder (default 0: final only)",
+    )
+    train.add_argument("--no-progress-bar", action="store_true", help="hide SB3's progress bar")
+    train.add_argument("--verbose", type=int, choices=(0, 1, 2), default=0, help="SB3 verbosity (default 0)")
+    _add_env_kwargs(train)
+
+    evaluate = sub.add_parser(
+        "evaluate",
+        help="metrics of a saved model or the heuristic",
+        epilog=EPILOG,
+        description="Run N greedy episodes and print SR, team return, TCT, PL, "
+        "collisions (and the task metrics) as JSON.",
+    )
+    _add_policy_source(evaluate)
+    evaluate.add_argument("--episodes", type=_positive_int, default=20, help="episodes (default 20)")
+    evaluate.add_argument("--json", type=Path, default=None, help="also write the metrics to this file")
+
+    compare = sub.add_parser(
+        "compare",
+        help="run a preset's grid, then write the report",
+        epilog=EPILOG,
+        description="Run every (algorithm, task, seed) of a preset, skipping runs "
+        "already finished in OUT, then write OUT/report.md with figures.",
+    )
+    compare.add_argument("--preset", required=True, help=f"one of {', '.join(PRESET_NAMES)} or a preset .yml")
+    compare.add_argument("--out", type=Path, required=True, help="output folder (reused to resume)")
+    compare.add_argument("--jobs", type=_positive_int, default=1, help="parallel runs, 1 torch thread each")
+    compare.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="local processes or Ray tasks (default local)",
+    )
+    compare.add_argument("--address", default=None, help="Ray cluster address (default: start a local Ray)")
+    compare.add_argument("--no-report", action="store_true", help="skip writing the report")
+    compare.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+    report = sub.add_parser(
+        "report",
+        help="tables and figures from saved results",
+        epilog=EPILOG,
+        description="Write DIR/report.md, results.csv, results.json and figures/ from "
+        "DIR/runs/**/result.json.",
+    )
+    report.add_argument("dir", type=Path, help="output folder of compare or train")
+
+    record = sub.add_parser(
+        "record",
+        help="GIF/MP4 and trajectory plot of a policy",
+        epilog=EPILOG,
+        description="Play one greedy episode, write it as a GIF or MP4 and the robots' "
+        "trajectories as a PNG.",
+    )
+    _add_policy_source(record)
+    record.add_argument("--out", type=Path, required=True, help="video file, .gif or .mp4")
+    record.add_argument(
+        "--trajectory", type=Path, default=None, help="trajectory PNG (default: OUT with .png)"
+    )
+    record.add_argument("--fps", type=_positive_int, default=10, help="frames per second (default 10)")
+
+    sub.add_parser(
+        "zoo", help="RL Zoo bridge: sb3-ranch zoo train|enjoy|optimize ... (see zoo --help)", add_help=False
+    )
+    return parser
+
+
+def _command_name(argv: Sequence[str]) -> str:
+    return next((a for a in argv if not a.startswith("-")), "")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``sb3-ranch`` console script; returns the exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["zoo"]:
+        from sb3_ranch.experiments.zoo import main as zoo_main
+
+        return zoo_main(argv[1:]) or 0
+    args = build_parser().parse_args(argv)
+    from sb3_ranch.experiments import commands
+
+    try:
+        return getattr(commands, args.command)(args) or 0
+    except KeyboardInterrupt:
+        print(f"sb3-ranch {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, FileNotFoundError) as error:
+        if os.environ.get("SB3_RANCH_DEBUG"):
+            raise
+        message = str(error).splitlines()[0] if str(error) else type(error).__name__
+        print(f"sb3-ranch {args.command}: error: {message}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,192 @@
+"""What each ``sb3-ranch`` subcommand does (argument parsing lives in :mod:`sb3_ranch.experiments.cli`)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from sb3_ranch.experiments.algorithms import get_algorithm
+from sb3_ranch.experiments.presets import load_preset
+from sb3_ranch.experiments.training import RunSpec
+
+DEFAULT_EVAL_EPISODES = 10
+
+
+def print_json(data: Any) -> None:
+    """Print ``data`` as indented JSON (``NaN`` kept, as Python's json writes it)."""
+    print(json.dumps(data, indent=1))
+
+
+def _env_kwargs(args: argparse.Namespace) -> dict[str, Any]:
+    return dict(args.env_kwarg)
+
+
+def _train_spec(args: argparse.Namespace) -> RunSpec:
+    """The run of ``sb3-ranch train``: budgets from the flags, else the preset, else the YAML / defaults."""
+    preset = load_preset(args.preset) if args.preset else None
+    if args.timesteps is not None:
+        timesteps = args.timesteps
+    elif preset is not None:
+        timesteps = preset.n_timesteps
+    else:
+        from sb3_ranch.experiments.hparams import load_entry
+        from sb3_ranch.experiments.training import env_id_of
+
+        row = get_algorithm(args.algo)
+        timesteps = load_entry(row.hparams_key, env_id_of(args.task), path=args.hparams).n_timesteps
+
+    def pick(flag: Any, preset_field: str, default: Any) -> Any:
+        if flag is not None:
+            return flag
+        return getattr(preset, preset_field) if preset is not None else default
+
+    return RunSpec(
+        algorithm=get_algorithm(args.algo).name,
+        task=args.task,
+        seed=args.seed,
+        n_timesteps=timesteps,
+        eval_episodes=pick(args.eval_episodes, "eval_episodes", DEFAULT_EVAL_EPISODES),
+        eval_freq=pick(args.eval_freq, "eval_freq", 0),
+        curve_episodes=pick(None, "curve_episodes", 3),
+        env_kwargs={**(dict(preset.env_kwargs) if preset else {}), **_env_kwargs(args)},
+        hyperparameters=preset.overrides_for(args.algo) if preset else {},
+        checkpoint_freq=args.checkpoint_freq,
+        hparams_path=None if args.hparams is None else str(args.hparams),
+    )
+
+
+def train(args: argparse.Namespace) -> int:
+    """``sb3-ranch train``: one run, its model, its result and TensorBoard logs."""
+    from sb3_ranch.experiments.runner import result_path, write_json_atomic
+    from sb3_ranch.experiments.training import execute_run
+
+    spec = _train_spec(args)
+    run_dir = args.out / "runs" / spec.run_id
+    print(f"training {spec.algorithm} on {spec.task} (seed {spec.seed}) for {spec.n_timesteps:,} timesteps")
+    print(f"model and checkpoints: {run_dir}; TensorBoard: tensorboard --logdir {args.out / 'tensorboard'}")
+    try:
+        result = execute_run(spec, args.out, progress_bar=not args.no_progress_bar, verbose=args.verbose)
+    except KeyboardInterrupt:
+        print(f"interrupted: model saved to {run_dir / 'interrupted.zip'}")
+        raise
+    write_json_atomic(result_path(args.out, spec), result)
+    print_json({"run": spec.run_id, **result["summary"]})
+    return 0
+
+
+def _env_kwargs_near(model_path: Path) -> dict[str, Any]:
+    """The env kwargs a model was trained with, from the ``result.json`` beside it (if any)."""
+    result_file = model_path.parent / "result.json"
+    if result_file.is_file():
+        return dict(json.loads(result_file.read_text(encoding="utf-8")).get("env_kwargs") or {})
+    return {}
+
+
+def _policy_and_env(args: argparse.Namespace, render_mode: str | None = None) -> tuple[Any, Any, str]:
+    """The policy (model or heuristic), a matching ``ParallelEnv`` and a label for ``evaluate``/``record``."""
+    from gymnasium import spaces
+
+    from sb3_ranch.envs import make_parallel_env
+    from sb3_ranch.experiments.evaluation import heuristic_policy, model_policy
+
+    if args.heuristic:
+        env = make_parallel_env(args.task, render_mode=render_mode, **_env_kwargs(args))
+        return heuristic_policy(args.task), env, "Heuristic"
+    if args.algo is None:
+        raise ValueError("--algo is required with --model (it picks the class that loads the model)")
+    if not args.model.is_file():
+        raise FileNotFoundError(f"model file not found: {args.model}")
+    model = get_algorithm(args.algo).load_class().load(args.model, device="cpu")
+    env_kwargs = {**_env_kwargs_near(args.model), **_env_kwargs(args)}
+    env_kwargs["continuous_actions"] = isinstance(model.action_space, spaces.Box)
+    env = make_parallel_env(args.task, render_mode=render_mode, **env_kwargs)
+    return model_policy(model), env, get_algorithm(args.algo).name
+
+
+def evaluate(args: argparse.Namespace) -> int:
+    """``sb3-ranch evaluate``: greedy metrics over N episodes."""
+    from sb3_ranch.experiments import evaluation
+
+    policy, env, label = _policy_and_env(args)
+    episodes = evaluation.evaluate(env, policy, args.episodes, args.seed)
+    env.close()
+    summary = {"algorithm": label, "task": args.task, **evaluation.summarize(episodes)}
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(summary, indent=1), encoding="utf-8")
+    print_json(summary)
+    return 0
+
+
+def compare(args: argparse.Namespace) -> int:
+    """``sb3-ranch compare``: the preset's grid (resuming), then the report."""
+    from sb3_ranch.experiments.report import write_report
+    from sb3_ranch.experiments.runner import grid_specs, run_grid, write_json_atomic
+
+    preset = load_preset(args.preset)
+    if args.address is not None and args.backend != "ray":
+        raise ValueError("--address needs --backend ray")
+    specs = grid_specs(preset)
+    print(
+        f"preset {preset.name}: {len(specs)} runs, {args.jobs} job(s), {args.backend} backend -> {args.out}"
+    )
+    write_json_atomic(args.out / "preset.json", preset.to_dict())
+    run_grid(
+        specs,
+        args.out,
+        jobs=args.jobs,
+        backend=args.backend,
+        address=args.address,
+        progress=not args.no_progress,
+    )
+    if not args.no_report:
+        print(f"report: {write_report(args.out)}")
+    return 0
+
+
+def report(args: argparse.Namespace) -> int:
+    """``sb3-ranch report``: tables and figures from saved results."""
+    from sb3_ranch.experiments.report import write_report
+
+    if not args.dir.is_dir():
+        raise FileNotFoundError(f"no such folder: {args.dir}")
+    print(f"report: {write_report(args.dir)}")
+    return 0
+
+
+def record(args: argparse.Namespace) -> int:
+    """``sb3-ranch record``: one greedy episode as GIF/MP4 plus its trajectory plot."""
+    import imageio.v2 as imageio
+
+    from sb3_ranch.experiments import plots
+    from sb3_ranch.experiments.evaluation import run_episode
+
+    if args.out.suffix.lower() not in (".gif", ".mp4"):
+        raise ValueError(f"--out must end in .gif or .mp4, got {args.out.name!r}")
+    policy, env, label = _policy_and_env(args, render_mode="rgb_array")
+    frames: list[Any] = []
+    episode = run_episode(
+        env, policy, args.seed, record_trajectory=True, on_step=lambda e: frames.append(e.render())
+    )
+    size = float(env.unwrapped.world.size)
+    env.close()
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    if args.out.suffix.lower() == ".gif":
+        imageio.mimsave(args.out, frames, duration=1000 / args.fps, loop=0)
+    else:
+        imageio.mimsave(args.out, frames, fps=args.fps, macro_block_size=1)
+    trajectory_path = args.trajectory or args.out.with_suffix(".png")
+    title = f"{args.task}, seed {args.seed}: {'success' if episode.success else 'no success'}"
+    plots.trajectories({label: episode.trajectory}, trajectory_path, title, pasture_size=size)
+    print_json(
+        {
+            "video": str(args.out),
+            "trajectory": str(trajectory_path),
+            "frames": len(frames),
+            "success": episode.success,
+            "team_return": episode.team_return,
+        }
+    )
+    return 0

@@ -1,0 +1,161 @@
+"""Comparison presets: the grid (rows x tasks x seeds) and its budget, from ``zoo_hparams/presets/*.yml``.
+
+A preset says *what* to run; the hyperparameters of each algorithm come from ``zoo_hparams/<algo>.yml``
+(:mod:`sb3_ranch.experiments.hparams`), optionally overridden per row by the preset's ``hyperparameters``.
+
+Keys of a preset file (unknown keys are rejected, naming them):
+
+``name``, ``description``
+    label and one line of text for the report.
+``algorithms``
+    rows of :data:`sb3_ranch.experiments.algorithms.ALGORITHMS`, e.g. ``[IDDQN, MADDQN, MADQN, MATD3]``.
+``tasks``
+    subset of ``("patrol", "interception", "herding")``.
+``seeds``
+    a count ``n`` (seeds ``0 .. n-1``) or an explicit list.
+``n_timesteps``
+    training budget per run in SB3 timesteps. Under parameter sharing one env step of 3 robots is 3 SB3
+    timesteps, so 10^4 episodes x 500 steps x 3 robots = 1.5e7.
+``eval_episodes``
+    greedy episodes of the final evaluation of every run (the table's numbers).
+``eval_freq``, ``curve_episodes``
+    learning curve: every ``eval_freq`` timesteps, ``curve_episodes`` greedy episodes (0: no curve).
+``env_kwargs``
+    keyword arguments of every env (``max_cycles``, ``n_cattle``, ``n_robots``, ...).
+``hyperparameters``
+    ``{row or "*": {constructor kwarg: value}}`` applied on top of the YAML (``"*"`` = every learner).
+``checkpoint_freq``
+    save a model checkpoint every that many timesteps (0 = only the final model).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+import yaml
+
+from sb3_ranch.experiments.algorithms import get_algorithm
+
+PRESET_DIR = Path(__file__).resolve().parents[2] / "zoo_hparams" / "presets"
+PRESET_NAMES = ("smoke", "standard", "paper")
+TASK_NAMES = ("patrol", "interception", "herding")
+
+
+def _frozen(mapping: Mapping[str, Any] | None) -> Mapping[str, Any]:
+    return MappingProxyType(dict(mapping or {}))
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A validated comparison grid; see the module docstring for the meaning of every field."""
+
+    name: str
+    algorithms: tuple[str, ...]
+    tasks: tuple[str, ...]
+    seeds: tuple[int, ...]
+    n_timesteps: int
+    eval_episodes: int
+    eval_freq: int = 0
+    curve_episodes: int = 3
+    env_kwargs: Mapping[str, Any] = field(default_factory=lambda: _frozen({}))
+    hyperparameters: Mapping[str, Mapping[str, Any]] = field(default_factory=lambda: _frozen({}))
+    checkpoint_freq: int = 0
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.algorithms:
+            raise ValueError("algorithms: at least one row is needed")
+        canonical = tuple(get_algorithm(name).name for name in self.algorithms)
+        object.__setattr__(self, "algorithms", canonical)
+        unknown_tasks = sorted(set(self.tasks) - set(TASK_NAMES))
+        if not self.tasks or unknown_tasks:
+            raise ValueError(
+                f"tasks: must be a non-empty subset of {list(TASK_NAMES)}, got {list(self.tasks)}"
+            )
+        if not self.seeds or any(seed < 0 for seed in self.seeds) or len(set(self.seeds)) != len(self.seeds):
+            raise ValueError(f"seeds: must be distinct integers >= 0, got {list(self.seeds)}")
+        for name, minimum in (
+            ("n_timesteps", 1),
+            ("eval_episodes", 1),
+            ("eval_freq", 0),
+            ("curve_episodes", 1),
+        ):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
+                raise ValueError(f"{name}: must be an integer >= {minimum}, got {value!r}")
+        if not isinstance(self.checkpoint_freq, int) or self.checkpoint_freq < 0:
+            raise ValueError(f"checkpoint_freq: must be an integer >= 0, got {self.checkpoint_freq!r}")
+        for row in self.hyperparameters:
+            if row != "*":
+                get_algorithm(row)
+        object.__setattr__(self, "env_kwargs", _frozen(self.env_kwargs))
+        object.__setattr__(
+            self, "hyperparameters", _frozen({row: _frozen(kw) for row, kw in self.hyperparameters.items()})
+        )
+
+    def overrides_for(self, algorithm: str) -> dict[str, Any]:
+        """The preset's hyperparameter overrides for one row (``"*"`` first, then the row's own)."""
+        rows = {key.lower(): value for key, value in self.hyperparameters.items()}
+        return {**rows.get("*", {}), **rows.get(algorithm.lower(), {})}
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain-data form (for result files and the report)."""
+        data = {f.name: getattr(self, f.name) for f in fields(self)}
+        data["algorithms"], data["tasks"], data["seeds"] = (
+            list(self.algorithms),
+            list(self.tasks),
+            list(self.seeds),
+        )
+        data["env_kwargs"] = dict(self.env_kwargs)
+        data["hyperparameters"] = {row: dict(kw) for row, kw in self.hyperparameters.items()}
+        return data
+
+
+def preset_from_dict(data: Mapping[str, Any], source: str = "preset") -> Preset:
+    """Build a :class:`Preset` from parsed YAML, rejecting unknown keys by name.
+
+    :param data: the mapping read from a preset file.
+    :param source: where it came from, for error messages.
+    """
+    if not isinstance(data, Mapping):
+        raise ValueError(f"{source}: a preset must be a YAML mapping, got {type(data).__name__}")
+    allowed = {f.name for f in fields(Preset)}
+    unknown = sorted(set(data) - allowed)
+    if unknown:
+        raise ValueError(f"{source}: unknown preset keys {unknown}; allowed: {sorted(allowed)}")
+    values = dict(data)
+    seeds = values.get("seeds", 1)
+    values["seeds"] = tuple(range(seeds)) if isinstance(seeds, int) else tuple(int(s) for s in seeds)
+    values["algorithms"] = tuple(values.get("algorithms", ()))
+    values["tasks"] = tuple(values.get("tasks", TASK_NAMES))
+    for name in ("n_timesteps", "eval_freq"):  # YAML reads 1.5e7 as a float
+        if isinstance(values.get(name), float) and float(values[name]).is_integer():
+            values[name] = int(values[name])
+    try:
+        return Preset(**values)
+    except TypeError as error:  # a required key missing
+        raise ValueError(f"{source}: {error}") from None
+
+
+def load_preset(name_or_path: str | Path) -> Preset:
+    """Load a shipped preset by name (``smoke``, ``standard``, ``paper``) or any preset YAML file by path.
+
+    :raises ValueError: for an unknown name, a missing file, unknown keys or invalid values.
+    """
+    path = Path(name_or_path)
+    if str(name_or_path) in PRESET_NAMES:
+        path = PRESET_DIR / f"{name_or_path}.yml"
+    elif path.suffix not in (".yml", ".yaml"):
+        raise ValueError(
+            f"preset must be one of {list(PRESET_NAMES)} or a .yml file, got {str(name_or_path)!r}"
+        )
+    if not path.is_file():
+        raise ValueError(f"preset file not found: {path}")
+    with path.open(encoding="utf-8") as stream:
+        data = yaml.safe_load(stream)
+    preset = preset_from_dict(data, source=str(path))
+    return preset
