@@ -92,10 +92,10 @@ ALGORITHMS: Mapping[str, AlgorithmSpec] = MappingProxyType(
                 "IDDQN", "IDDQN", "iddqn", description="improved DDQN of the paper (TS value replay)"
             ),
             AlgorithmSpec("MADDQN", "DDQN", "ddqn", description="Double DQN, uniform replay, shared policy"),
-            AlgorithmSpec("MADQN", "DQN", "dqn", description="SB3 DQN, shared policy"),
             AlgorithmSpec(
                 "MATD3", "TD3", "td3", description="SB3 TD3, shared actor/critics, continuous actions"
             ),
+            AlgorithmSpec("MADQN", "DQN", "dqn", description="SB3 DQN, shared policy"),
             AlgorithmSpec("PER-DDQN", "DDQN", "per_ddqn", description="Double DQN + prioritized replay"),
             AlgorithmSpec(
                 "Heuristic", None, None, description="scripted controller of sb3_ranch.envs.heuristics"

@@ -290,9 +290,14 @@ def _figures(
     return paths
 
 
+def _read_preset(out: Path) -> dict[str, Any]:
+    """The preset ``compare`` stored in ``out/preset.json`` (empty for a folder written by ``train``)."""
+    path = out / "preset.json"
+    return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
+
+
 def _setup_lines(results: Sequence[Mapping[str, Any]], out: Path, rows, tasks) -> list[str]:
-    preset_file = out / "preset.json"
-    preset = json.loads(preset_file.read_text(encoding="utf-8")) if preset_file.is_file() else {}
+    preset = _read_preset(out)
     seeds = sorted({r["spec"]["seed"] for r in results})
     specs = [r["spec"] for r in results]
     timesteps = sorted({s["n_timesteps"] for s in specs})
@@ -306,7 +311,7 @@ def _setup_lines(results: Sequence[Mapping[str, Any]], out: Path, rows, tasks) -
         f"- training budget per run: {', '.join(f'{t:,}' for t in timesteps)} SB3 timesteps (robot "
         f"transitions); greedy evaluation episodes per run: {', '.join(map(str, episodes))}",
         f"- env kwargs: {'; '.join(env_kwargs)}",
-        f"- compute: {train_hours:.2f} CPU-hours summed over runs (training + evaluation)",
+        f"- run time: {train_hours:.2f} h summed over runs (training + evaluation, wall clock)",
         f"- generated {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')} from `{out}`",
     ]
     return lines
@@ -344,7 +349,7 @@ def write_report(out: str | Path) -> Path:
     if not results:
         raise ValueError(f"no run results under {out / 'runs'}: run `sb3-ranch compare` first")
     records = write_raw(results, out)
-    rows = _order([r["algorithm"] for r in records], list(ALGORITHMS))
+    rows = _order([r["algorithm"] for r in records], [*_read_preset(out).get("algorithms", []), *ALGORITHMS])
     tasks = _order([r["task"] for r in records], list(TASK_ORDER))
     statistics = compute_statistics(records, rows, tasks)
     figures = _figures(results, statistics, rows, tasks, out)
