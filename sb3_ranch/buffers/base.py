@@ -188,6 +188,8 @@ class PriorityReplayBase(ReplayBuffer):
     ) -> None:
         flat = self.pos * self.n_envs
         self._birth[flat : flat + self.n_envs] = self._n_adds
+        self.n_admitted += self.n_envs
+        self.n_evicted += self.n_envs if self.full else 0
         ReplayBuffer.add(self, obs, next_obs, action, reward, done, infos)
         self._pending_rows = min(self._pending_rows + 1, self.buffer_size)
 
@@ -197,12 +199,8 @@ class PriorityReplayBase(ReplayBuffer):
             return
         rows = (self.pos - self._pending_rows + np.arange(self._pending_rows)) % self.buffer_size
         slots = (rows[:, None] * self.n_envs + np.arange(self.n_envs)).reshape(-1)
-        new_count = self.capacity if self.full else self.pos * self.n_envs
-        n_overwritten = int(np.count_nonzero(slots < self._count))
-        self._count = new_count
+        self._count = self.capacity if self.full else self.pos * self.n_envs
         self._pending_rows = 0
-        self.n_admitted += slots.size
-        self.n_evicted += n_overwritten
         self._admit_slots(slots, np.full(slots.size, self._max_priority))
 
     # ------------------------------------------------------------------ sampling
@@ -287,6 +285,7 @@ class PriorityReplayBase(ReplayBuffer):
             )
         if indices.size == 0:
             return
+        self._apply_pending()
         if indices.min() < 0 or indices.max() >= self._count:
             raise ValueError(f"indices must lie in [0, {self._count}) (stored transitions)")
         if not np.isfinite(td_errors).all():
