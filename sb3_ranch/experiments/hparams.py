@@ -1,38 +1,26 @@
-"""Safe loader for the RL-Zoo-format hyperparameter files in ``zoo_hparams/``.
+"""Safe loader for the RL-Zoo-format hyperparameter files ``zoo_hparams/<algo>.yml``.
 
-A file ``zoo_hparams/<algo>.yml`` maps gymnasium ids (``RanchPatrol-v0``, ``RanchInterception-v0``,
-``RanchHerding-v0``, see :mod:`sb3_ranch.registration`) to one mapping of hyperparameters, exactly like
-rl_zoo3's ``hyperparams/<algo>.yml``, with one difference: nothing is ever a Python expression.
-rl_zoo3 ``eval``\\ s strings such as ``policy_kwargs: "dict(net_arch=[64, 64])"``; here
-``policy_kwargs`` is a YAML mapping and every class is picked by name from a fixed whitelist.
+Each file maps gymnasium ids (``RanchPatrol-v0``, ``RanchInterception-v0``, ``RanchHerding-v0``, see
+:mod:`sb3_ranch.registration`) to hyperparameters, like rl_zoo3's ``hyperparams/<algo>.yml`` but
+without Python expressions (rl_zoo3 ``eval``\\ s ``policy_kwargs: "dict(net_arch=[64, 64])"``):
 
-Rules applied to every entry:
+- files are read with ``yaml.safe_load`` only; no string is ever evaluated or imported, classes are
+  picked by name from whitelists (``replay_buffer_class: PrioritizedReplayBuffer``,
+  ``policy_kwargs.activation_fn: relu``, ``policy_kwargs.optimizer_class: adam``);
+- unknown keys raise :class:`HyperparamError` (a ``ValueError``) naming every one of them, also inside
+  ``policy_kwargs``, ``replay_buffer_kwargs``, ``target_update_kwargs`` and ``env_kwargs``;
+- types and ranges are checked (YAML 1.1 reads ``1e5`` as a string: write ``100000``);
+- zoo keys (``n_timesteps``, ``n_envs``, ``env_kwargs``, ``noise_type``, ``noise_std``) are kept apart
+  from the constructor kwargs, which are converted (``train_freq: [4, step]`` -> tuple, TD3 noise ->
+  ``action_noise``).
 
-- the file is read with ``yaml.safe_load`` only; no string is evaluated or imported;
-- unknown keys are rejected with a ``ValueError`` naming every one of them (also inside
-  ``policy_kwargs``, ``replay_buffer_kwargs`` and ``env_kwargs``);
-- types and ranges are checked (``buffer_size: 1e5`` is a *string* for YAML 1.1 and is rejected with a
-  hint; write ``100000``);
-- zoo keys (``n_timesteps``, ``n_envs``, ``env_kwargs``, ``noise_type``, ``noise_std``) are separated from
-  the algorithm's constructor keyword arguments, which are converted to Python objects:
-  ``train_freq: [4, step]`` -> tuple, ``policy_kwargs.activation_fn: relu`` -> ``torch.nn.ReLU``,
-  ``replay_buffer_class: PrioritizedReplayBuffer`` -> the class, ``noise_type``/``noise_std`` ->
-  ``action_noise``.
-
-Public API (the runner/CLI and the RL Zoo bridge call these):
-
-- ``ALGO_NAMES``: ``("iddqn", "ddqn", "dqn", "td3", "per_ddqn")``; ``HPARAMS_DIR``: the ``zoo_hparams/``
-  folder (override with the environment variable ``SB3_RANCH_HPARAMS_DIR``).
-- ``load_hparams(algo, env_id, path=None, overrides=None, n_actions=2) -> dict``: constructor kwargs,
-  ready for ``algorithm_class(algo)(env=vec_env, **kwargs)`` (``policy`` included).
-- ``load_entry(algo, env_id, path=None, overrides=None) -> HyperparamEntry``: everything, including
-  ``n_timesteps``, ``n_envs`` (copies of the game, each with ``n_robots`` robots) and ``env_kwargs``.
-- ``parse_entry(algo, env_id, mapping) -> HyperparamEntry``: validate an in-memory mapping.
-- ``algorithm_class(algo) -> type``: ``IDDQN``, ``DDQN``, SB3 ``DQN``, SB3 ``TD3``, ``DDQN`` (per_ddqn).
-
-``overrides`` (e.g. from a preset or the zoo's ``-params``) are merged onto the file's entry before
-validation; nested mappings (``env_kwargs``, ``policy_kwargs``, ``replay_buffer_kwargs``) are merged key by
-key, everything else is replaced.
+API: ``load_hparams(algo, env_id, path=None, overrides=None, n_actions=2) -> dict`` gives constructor
+kwargs for ``algorithm_class(algo)(env=vec_env, **kwargs)`` (``policy`` included);
+``load_entry(...) -> HyperparamEntry`` adds ``n_timesteps``, ``n_envs`` (games, each of ``n_robots``
+robots) and ``env_kwargs``; ``parse_entry(algo, env_id, mapping)`` validates an in-memory mapping;
+``ALGO_NAMES``, ``HPARAMS_DIR`` (env var ``SB3_RANCH_HPARAMS_DIR`` overrides it), ``hparams_path``.
+``overrides`` (a preset, the zoo's ``-params``) are merged onto the file's entry before validation:
+nested mappings key by key (an ablation sets one ``replay_buffer_kwargs`` switch), other values replaced.
 """
 
 from __future__ import annotations
@@ -177,13 +165,10 @@ def replay_buffer_classes() -> dict[str, type]:
     """The whitelist of ``replay_buffer_class`` names (imports ``sb3_ranch.buffers`` lazily)."""
     from stable_baselines3.common.buffers import ReplayBuffer
 
-    from sb3_ranch import buffers
+    from sb3_ranch.buffers import PrioritizedReplayBuffer, TSValueReplayBuffer
 
-    table: dict[str, type] = {"ReplayBuffer": ReplayBuffer}
-    for name in ("PrioritizedReplayBuffer", "TSValueReplayBuffer"):
-        if hasattr(buffers, name):
-            table[name] = getattr(buffers, name)
-    return table
+    classes = (ReplayBuffer, PrioritizedReplayBuffer, TSValueReplayBuffer)
+    return {cls.__name__: cls for cls in classes}
 
 
 def _pick(name: str, value: Any, table: Mapping[str, Any]) -> Any:
@@ -274,24 +259,18 @@ def _checked_options(name: str, value: Any, defaults: Mapping[str, Any]) -> dict
     return {k: _check_by_default(f"{name}.{k}", v, defaults[k]) for k, v in mapping.items()}
 
 
-def _buffer_options(buffer_cls: type) -> dict[str, Any]:
-    """Settable keyword arguments of a replay buffer (the TS buffer takes its config's fields)."""
-    options = {k: v for k, v in _constructor_defaults(buffer_cls).items() if k not in _BUFFER_RESERVED}
-    if buffer_cls.__name__ == "TSValueReplayBuffer":
-        from sb3_ranch.buffers.config import TSValueConfig
-
-        options.update(_dataclass_defaults(TSValueConfig))
-    return options
-
-
 def _buffer_kwargs(value: Any, buffer_cls: type) -> dict[str, Any]:
-    """Checked ``replay_buffer_kwargs``; the TS buffer's config dataclass validates its ranges right away."""
-    kwargs = _checked_options("replay_buffer_kwargs", value, _buffer_options(buffer_cls))
+    """Checked ``replay_buffer_kwargs``; the TS buffer takes its config's fields (validated right away)."""
+    options = {k: v for k, v in _constructor_defaults(buffer_cls).items() if k not in _BUFFER_RESERVED}
+    config_cls = None
     if buffer_cls.__name__ == "TSValueReplayBuffer":
-        from sb3_ranch.buffers.config import TSValueConfig
+        from sb3_ranch.buffers.config import TSValueConfig as config_cls
 
+        options.update(_dataclass_defaults(config_cls))
+    kwargs = _checked_options("replay_buffer_kwargs", value, options)
+    if config_cls is not None:
         try:
-            TSValueConfig(**{k: v for k, v in kwargs.items() if k in TSValueConfig.__dataclass_fields__})
+            config_cls(**{k: v for k, v in kwargs.items() if k in config_cls.__dataclass_fields__})
         except ValueError as error:
             raise HyperparamError(f"replay_buffer_kwargs: {error}") from error
     return kwargs
@@ -309,34 +288,21 @@ def _default_buffer_class(algo: str) -> type:
 
 
 def _env_kwargs(value: Any, env_id: str) -> dict[str, Any]:
-    mapping = _as_mapping("env_kwargs", value)
-    if task_of(env_id) is None:  # a foreign id: its env validates its own kwargs
-        return mapping
-    allowed = set(_env_signature(task_of(env_id))) - {"render_mode"}
-    _reject_unknown(f"env_kwargs of {env_id}", mapping, allowed)
-    checked = {k: _check_by_default(f"env_kwargs.{k}", v, None) for k, v in mapping.items()}
-    checked.update({k: _SCALARS[k].check(f"env_kwargs.{k}", v) for k, v in mapping.items() if k in _SCALARS})
+    """Keys must be constructor arguments of the task's env; types follow their defaults."""
+    task = task_of(env_id)
+    if task is None:  # a foreign id: its env validates its own kwargs
+        return _as_mapping("env_kwargs", value)
+    import importlib
+
+    from pettingzoo import ParallelEnv
+
+    module = importlib.import_module(f"sb3_ranch.envs.{task}_v0")  # task comes from ENV_IDS only
+    env_cls = next(v for v in vars(module).values() if isinstance(v, type) and issubclass(v, ParallelEnv))
+    options = _constructor_defaults(env_cls)
+    options.pop("render_mode", None)
+    checked = _checked_options("env_kwargs", value, options)
+    checked.update({k: _SCALARS[k].check(f"env_kwargs.{k}", v) for k, v in checked.items() if k in _SCALARS})
     return checked
-
-
-def _env_signature(task: str | None) -> list[str]:
-    """Constructor arguments of the task's PettingZoo env (the documented common ones as a fallback)."""
-    common = ["n_robots", "n_cattle", "max_cycles", "continuous_actions", "render_mode"]
-    try:
-        import importlib
-
-        module = importlib.import_module(f"sb3_ranch.envs.{task}_v0")  # task comes from ENV_IDS only
-    except ImportError:
-        return common
-    for factory in (getattr(module, "parallel_env", None), getattr(module, "raw_env", None)):
-        try:
-            params = inspect.signature(factory).parameters  # type: ignore[arg-type]
-        except (TypeError, ValueError):
-            continue
-        names = [n for n, p in params.items() if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
-        if names:
-            return names
-    return common
 
 
 @dataclass(frozen=True)
