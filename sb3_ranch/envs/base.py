@@ -16,7 +16,8 @@ from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
 
 from sb3_ranch.envs.config import HerdConfig, PredatorConfig, WorldConfig, check_int
-from sb3_ranch.envs.herd import Herd
+from sb3_ranch.envs.herd import Herd, length
+from sb3_ranch.envs.kernels import observe_kernel
 from sb3_ranch.envs.pasture import Pasture
 from sb3_ranch.envs.predators import Predators
 
@@ -25,6 +26,7 @@ N_DISCRETE_ACTIONS = 9
 _ANGLES = np.deg2rad(45.0 * np.arange(8))
 ACTION_HEADINGS = np.vstack([[0.0, 0.0], np.stack([np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)])
 RENDER_MODES = ("human", "rgb_array")
+SPEED_HISTORY = 64  # steps of robot speed kept for the speed-smoothness term
 
 
 class RanchParallelEnv(ParallelEnv, EzPickle):
@@ -85,7 +87,9 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         self._configure_task(**task_kwargs)
         self.possible_agents = [f"robot_{i}" for i in range(n_robots)]
         self.agents: list[str] = []
-        dim = 5 + 4 * (n_robots - 1) + 5 + 4 * self.k_nearest + self.task_obs_dim
+        self._common_obs_dim = 5 + 4 * (n_robots - 1) + 5 + 4 * self.k_nearest
+        dim = self._common_obs_dim + self.task_obs_dim
+        self._obs_buffer = np.zeros((n_robots, dim))
         obs_space = spaces.Box(-1.0, 1.0, (dim,), np.float32)
         if continuous_actions:
             act_space: spaces.Space = spaces.Box(-1.0, 1.0, (2,), np.float32)
@@ -93,8 +97,6 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
             act_space = spaces.Discrete(N_DISCRETE_ACTIONS)
         self.observation_spaces = dict.fromkeys(self.possible_agents, obs_space)
         self.action_spaces = dict.fromkeys(self.possible_agents, act_space)
-        others = np.array([[j for j in range(n_robots) if j != i] for i in range(n_robots)], dtype=np.int64)
-        self._others = others.reshape(n_robots, n_robots - 1)
         self.np_random, self._np_random_seed = seeding.np_random(None)
         self.pasture: Pasture | None = None
         self._renderer = None
@@ -114,16 +116,17 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         rng = self.np_random
         self.agents = self.possible_agents[:]
         self.steps = 0
+        self._centre_step = -1
         robot_pos, cattle_pos = self._initial_positions()
         self.pasture = Pasture(self.world, robot_pos, cattle_pos, self.n_predators)
-        self.herd = Herd(self.herd_config, self.n_cattle, rng)
+        self.herd = Herd(self.herd_config, self.n_cattle, self.n_robots, rng)
         self.predators = Predators(self.predator_config, self.n_predators, self.world.size, rng)
         m = self.n_robots
         self.start_pos = self.pasture.robot_pos.copy()
         self.path_length = np.zeros(m)
         self.collisions = np.zeros(m, dtype=np.int64)
         self.prev_action = np.zeros((m, 2))
-        self.speed_history: deque[np.ndarray] = deque(maxlen=64)
+        self.speed_history = np.zeros((SPEED_HISTORY, m))  # ring buffer of robot speeds, row = step % len
         self.trails: deque[np.ndarray] = deque(maxlen=300)
         self.succeeded = self.failed = False
         self._reset_task()
@@ -139,7 +142,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         p, w = self.pasture, self.world
         delta = command * w.robot_max_speed - p.robot_vel
         max_change = w.robot_accel * w.dt
-        norm = np.linalg.norm(delta, axis=1, keepdims=True)
+        norm = length(delta)[:, None]
         robot_vel = p.robot_vel + delta * np.minimum(1.0, max_change / np.maximum(norm, 1e-9))
         self.predators.spawn_due(self.time, p)
         cattle_vel = self.herd.velocities(
@@ -149,10 +152,10 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         prev_pos = p.robot_pos.copy()
         p.step(robot_vel, cattle_vel, predator_vel)
         self.steps += 1
-        step_length = np.linalg.norm(p.robot_pos - prev_pos, axis=1)
+        step_length = length(p.robot_pos - prev_pos)
         self.path_length += step_length
         self.collisions += p.step_collisions
-        self.speed_history.append(np.linalg.norm(p.robot_vel, axis=1))
+        self.speed_history[self.steps % SPEED_HISTORY] = length(p.robot_vel)
         if self.render_mode is not None:
             self.trails.append(p.robot_pos.copy())
         self._update_task()
@@ -208,7 +211,10 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
 
     @property
     def herd_centre(self) -> np.ndarray:
-        return self.pasture.cattle_pos.mean(axis=0)
+        """Centre of mass of the herd (cached per step)."""
+        if self._centre_step != self.steps:
+            self._centre, self._centre_step = self.pasture.cattle_pos.mean(axis=0), self.steps
+        return self._centre
 
     def _decode_actions(self, actions: dict[str, Any]) -> np.ndarray:
         """Velocity commands ``(n_robots, 2)`` in units of top speed; raise ValueError on bad actions."""
@@ -237,39 +243,17 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
 
     def _observations(self) -> dict[str, np.ndarray]:
         """Shared observation part + the scenario block, clipped to [-1, 1] (layout: see module docs)."""
-        p, size = self.pasture, self.world.size
-        vmax, half, m = self.world.robot_max_speed, size / 2.0, self.n_robots
-        pos, vel = p.robot_pos, p.robot_vel
-        time_left = np.full((m, 1), 1.0 - 2.0 * self.steps / self.max_cycles)
-        rel = (pos[None, :, :] - pos[:, None, :])[np.arange(m)[:, None], self._others] / size
-        rel_vel = (vel[None, :, :] - vel[:, None, :])[np.arange(m)[:, None], self._others] / (2 * vmax)
-        centre = self.herd_centre
-        spread = np.linalg.norm(p.cattle_pos - centre, axis=1).mean() / (size / 4.0)
-        herd = np.concatenate([p.cattle_vel.mean(axis=0) / vmax, [spread]])
-        d = np.linalg.norm(p.cattle_pos[None, :, :] - pos[:, None, :], axis=-1)
-        k = self.k_nearest
-        nearest = np.argpartition(d, k - 1, axis=1)[:, :k] if k < self.n_cattle else np.argsort(d, axis=1)
-        order = np.take_along_axis(d, nearest, axis=1).argsort(axis=1)
-        nearest = np.take_along_axis(nearest, order, axis=1)
-        near_rel = (p.cattle_pos[nearest] - pos[:, None, :]) / size
-        near_vel = p.cattle_vel[nearest] / vmax
-        obs = np.concatenate(
-            [
-                (pos - half) / half,
-                vel / vmax,
-                time_left,
-                rel.reshape(m, -1),
-                rel_vel.reshape(m, -1),
-                (centre - pos) / size,
-                np.broadcast_to(herd, (m, 3)),
-                near_rel.reshape(m, -1),
-                near_vel.reshape(m, -1),
-                self._task_observation(),
-            ],
-            axis=1,
-        )
-        obs = np.clip(obs, -1.0, 1.0).astype(np.float32)
-        return {a: obs[i] for i, a in enumerate(self.possible_agents)}
+        p, out = self.pasture, self._obs_buffer
+        time_left = 1.0 - 2.0 * self.steps / self.max_cycles
+        observe_kernel(
+            p.robot_pos, p.robot_vel, p.cattle_pos, p.cattle_vel, time_left, self.world.size,
+            self.world.robot_max_speed, self.k_nearest, out,
+        )  # fmt: skip
+        if self.task_obs_dim:
+            out[:, self._common_obs_dim :] = self._task_observation()
+        obs = np.empty(out.shape, np.float32)
+        np.clip(out, -1.0, 1.0, out=obs, casting="unsafe")
+        return dict(zip(self.possible_agents, obs, strict=True))
 
     def _infos(self, terms: dict[str, np.ndarray], episode_end: bool) -> dict[str, dict]:
         infos = {}

@@ -174,7 +174,7 @@ class HerdingRewardConfig(_Validated):
         "density_scale": (1e-6, math.inf),
         "pressure_beta": (1e-6, math.inf),
         "max_travel": (1e-6, math.inf),
-        "speed_window": (2, 10_000),
+        "speed_window": (2, 64),
     }
 
 

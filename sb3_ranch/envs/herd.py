@@ -17,15 +17,22 @@ Per animal (all animals at once, no Python loop over animals):
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 import numpy as np
 
 from sb3_ranch.envs.config import HerdConfig
+from sb3_ranch.envs.kernels import HERD_PARAMS, herd_kernel
+
+
+def length(v: np.ndarray) -> np.ndarray:
+    """Euclidean length of 2-D vectors along the last axis (one ufunc call, cheaper than ``linalg.norm``)."""
+    return np.hypot(v[..., 0], v[..., 1])
 
 
 def unit(v: np.ndarray, eps: float = 1e-9) -> np.ndarray:
     """Unit vectors along the last axis (zero vectors stay zero)."""
-    norm = np.linalg.norm(v, axis=-1, keepdims=True)
-    return v / np.maximum(norm, eps)
+    return v / np.maximum(length(v), eps)[..., None]
 
 
 class Herd:
@@ -34,36 +41,29 @@ class Herd:
     After :meth:`velocities`, ``pressure`` ``(n_cattle, n_robots)`` holds how deep each robot is inside
     each animal's (effective) flight zone, in ``[0, 1]``; ``robot_ahead`` marks robots inside the zone
     and in front of the animal's shoulder; ``disturbed`` marks animals with any robot inside their zone.
+    The arithmetic runs in the compiled ``kernels.herd_kernel``.
 
     :param config: behaviour parameters
     :param n_cattle: herd size
+    :param n_robots: number of robots
     :param rng: the env's ``np_random``
     """
 
-    def __init__(self, config: HerdConfig, n_cattle: int, rng: np.random.Generator) -> None:
+    def __init__(self, config: HerdConfig, n_cattle: int, n_robots: int, rng: np.random.Generator) -> None:
         self.config = config
         angle = rng.uniform(-np.pi, np.pi, n_cattle)
         self.heading = np.stack([np.cos(angle), np.sin(angle)], axis=1)
         spread = config.flight_zone_spread
         self.flight_radius = config.flight_zone * rng.uniform(1.0 - spread, 1.0 + spread, n_cattle)
-        self.pressure = np.zeros((n_cattle, 0))
-        self.robot_ahead = np.zeros((n_cattle, 0), dtype=bool)
-        self.disturbed = np.zeros(n_cattle, dtype=bool)
-
-    def sense_robots(self, pos: np.ndarray, robot_pos: np.ndarray) -> np.ndarray:
-        """Update ``pressure``, ``robot_ahead``, ``disturbed``; return the robot-repulsion vectors R_s."""
-        cfg = self.config
-        away = pos[:, None, :] - robot_pos[None, :, :]  # (N, M, 2) from robot to animal
-        dist = np.linalg.norm(away, axis=-1)
-        toward_robot = -away / np.maximum(dist, 1e-9)[..., None]
-        cos_to_robot = np.einsum("nk,nmk->nm", self.heading, toward_robot)
-        in_blind_spot = cos_to_robot < -np.cos(cfg.blind_spot / 2.0)
-        radius = self.flight_radius[:, None] * np.where(in_blind_spot, cfg.blind_spot_factor, 1.0)
-        self.pressure = np.clip(1.0 - dist / radius, 0.0, 1.0)
-        inside = self.pressure > 0.0
-        self.robot_ahead = inside & (cos_to_robot > 0.0)
-        self.disturbed = inside.any(axis=1)
-        return unit(np.einsum("nm,nmk->nk", self.pressure, -toward_robot))
+        self.pressure = np.zeros((n_cattle, n_robots))
+        self.robot_ahead = np.zeros((n_cattle, n_robots), dtype=np.bool_)
+        self.disturbed = np.zeros(n_cattle, dtype=np.bool_)
+        self._velocity = np.zeros((n_cattle, 2))
+        self._no_runaway = np.zeros(n_cattle, dtype=np.bool_)
+        self._no_direction = np.zeros((n_cattle, 2))
+        values = {f.name: getattr(config, f.name) for f in fields(config)}
+        values["blind_cos"] = np.cos(config.blind_spot / 2.0)
+        self.params = np.array([float(values[name]) for name in HERD_PARAMS])
 
     def velocities(
         self,
@@ -74,62 +74,33 @@ class Herd:
         runaway: np.ndarray | None = None,
         runaway_dir: np.ndarray | None = None,
     ) -> np.ndarray:
-        """Velocity command for every animal this step.
+        """Velocity command for every animal this step (also updates headings and robot senses).
 
         :param pos: animal positions ``(N, 2)``
         :param vel: current animal velocities ``(N, 2)`` (what neighbours follow)
         :param robot_pos: robot positions ``(M, 2)``
-        :param rng: the env's ``np_random``
+        :param rng: the env's ``np_random`` (noise directions and grazing draws)
         :param runaway: optional bool mask ``(N,)`` of animals breaking away
         :param runaway_dir: escape directions ``(N, 2)`` (used where ``runaway``)
-        :return: velocities ``(N, 2)`` in m/s
+        :return: velocities ``(N, 2)`` in m/s (a new array)
         """
-        cfg = self.config
         n = len(pos)
-        r_s = self.sense_robots(pos, robot_pos)
-        diff = pos[:, None, :] - pos[None, :, :]
-        dist = np.linalg.norm(diff, axis=-1)
-        np.fill_diagonal(dist, np.inf)
-        close = dist < cfg.repulsion_radius
-        r_a = unit(np.einsum("nm,nmk->nk", close / np.maximum(dist, 1e-9), diff))
-        k = min(cfg.n_neighbours, n - 1)
-        if k > 0:
-            nearest = np.argpartition(dist, k - 1, axis=1)[:, :k]
-            attraction = unit(pos[nearest].mean(axis=1) - pos)
-        else:
-            attraction = np.zeros_like(pos)
-        noise = unit(rng.normal(size=(n, 2)))
-        balance = np.sign(np.einsum("nk,nk->n", self.heading, r_s))[:, None] * self.heading
-        flee = unit(
-            cfg.inertia * self.heading
-            + cfg.attraction * attraction
-            + cfg.repulsion * r_a
-            + cfg.robot_repulsion * r_s
-            + cfg.balance * balance
-            + cfg.noise * noise
+        noise = rng.normal(size=(n, 2))
+        graze_u = rng.random(n)
+        herd_kernel(
+            pos,
+            vel,
+            self.heading,
+            self.flight_radius,
+            robot_pos,
+            noise,
+            graze_u,
+            self._no_runaway if runaway is None else runaway,
+            self._no_direction if runaway_dir is None else runaway_dir,
+            self.params,
+            self._velocity,
+            self.pressure,
+            self.robot_ahead,
+            self.disturbed,
         )
-        strayed = np.linalg.norm(pos - pos.mean(axis=0), axis=1) > cfg.cohesion_radius
-        graze = rng.random(n) < cfg.graze_move_prob
-        calm_dir = unit(noise + cfg.repulsion * r_a + np.where(strayed[:, None], 3.0 * attraction, 0.0))
-        calm_speed = np.where(strayed, cfg.walk_speed, np.where(graze, cfg.graze_speed, 0.0))
-        speed_now = np.hypot(vel[:, 0], vel[:, 1])
-        moving = (dist < cfg.follow_radius) & (speed_now > cfg.follow_threshold)[None, :]
-        n_moving = moving.sum(axis=1)
-        follower = (n_moving > 0) & ~self.disturbed
-        mean_vel = (moving @ vel) / np.maximum(n_moving, 1)[:, None]
-        follow_dir = unit(unit(mean_vel) + 0.5 * attraction + cfg.repulsion * r_a + 0.2 * noise)
-        follow_speed = np.minimum(
-            cfg.follow_gain * (moving @ speed_now) / np.maximum(n_moving, 1), cfg.walk_speed
-        )
-        calm_dir = np.where(follower[:, None], follow_dir, calm_dir)
-        calm_speed = np.where(follower, np.maximum(follow_speed, calm_speed), calm_speed)
-        speed = np.where(self.disturbed, cfg.flight_speed, calm_speed)
-        direction = np.where(self.disturbed[:, None], flee, calm_dir)
-        if runaway is not None and runaway_dir is not None:
-            free = runaway & ~self.disturbed
-            direction = np.where(free[:, None], unit(runaway_dir + 0.5 * r_a), direction)
-            speed = np.where(free, cfg.walk_speed, speed)
-        velocity = direction * speed[:, None]
-        walking = speed > 0.0
-        self.heading[walking] = unit(velocity[walking])
-        return velocity
+        return self._velocity.copy()

@@ -63,8 +63,9 @@ from typing import Any
 import numpy as np
 
 from sb3_ranch.envs import rewards
-from sb3_ranch.envs.base import RanchParallelEnv
+from sb3_ranch.envs.base import SPEED_HISTORY, RanchParallelEnv
 from sb3_ranch.envs.config import HerdingRewardConfig, check_range
+from sb3_ranch.envs.herd import length
 
 
 class HerdingEnv(RanchParallelEnv):
@@ -136,14 +137,17 @@ class HerdingEnv(RanchParallelEnv):
     def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
         c, p, m = self.reward_config, self.pasture, self.n_robots
         centre = self.herd_centre
-        to_centroid = np.linalg.norm(p.cattle_pos - centre, axis=1)
+        to_centroid = length(p.cattle_pos - centre)
         avg_speed = self.path_length / max(self.time, 1e-9)
-        path_deviation = self.path_length - np.linalg.norm(p.robot_pos - self.start_pos, axis=1)
-        recent = np.array(self.speed_history)[-c.speed_window :]
+        path_deviation = self.path_length - length(p.robot_pos - self.start_pos)
+        window = min(c.speed_window, self.steps, SPEED_HISTORY)
+        rows = (self.steps - np.arange(window)) % SPEED_HISTORY
+        recent = self.speed_history[rows]
+        speed_std = np.sqrt(np.maximum((recent * recent).mean(axis=0) - recent.mean(axis=0) ** 2, 0.0))
         t_max = self.max_cycles * self.world.dt
         return {
             "target_proximity": rewards.target_proximity_term(
-                float(np.linalg.norm(centre - self.pen_centre)), c.max_distance, c.target_proximity, m
+                float(length(centre - self.pen_centre)), c.max_distance, c.target_proximity, m
             ),
             "density": rewards.herd_density_term(to_centroid, c.density_scale, c.density, m),
             "pressure": rewards.pressure_term(
@@ -152,7 +156,7 @@ class HerdingEnv(RanchParallelEnv):
             "path": rewards.path_term(path_deviation, c.max_travel, c.path),
             "cooperation": rewards.velocity_cooperation_term(p.robot_vel, c.cooperation),
             "speed_smoothness": rewards.speed_smoothness_term(
-                recent.std(axis=0), self.world.robot_max_speed, c.speed_smoothness
+                speed_std, self.world.robot_max_speed, c.speed_smoothness
             ),
             "time_bonus": rewards.time_bonus_term(m, self.succeeded, self.time, t_max, c.time_bonus),
         }

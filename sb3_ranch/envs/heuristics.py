@@ -131,7 +131,7 @@ class InterceptionHeuristic:
                 [
                     [
                         np.linalg.norm(self.meeting_point(q, a, e.escape_dir[k], e) - q)
-                        for a, k in zip(animals, loose)
+                        for a, k in zip(animals, loose, strict=True)
                     ]
                     for q in pos
                 ]

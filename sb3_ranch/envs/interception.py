@@ -68,6 +68,7 @@ import numpy as np
 from sb3_ranch.envs import rewards
 from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import InterceptionRewardConfig, check_int, check_range
+from sb3_ranch.envs.herd import length
 
 LEAD = 6.0  # the interception point lies this far ahead of a loose runaway (m)
 ROBOT_START_DISTANCE = 14.0  # the robots start side by side this far from the herd centre (m)
@@ -178,7 +179,7 @@ class InterceptionEnv(RanchParallelEnv):
         self.loose_time = np.where(turned_now, self.time - self.break_time, 0.0)
         self.turned |= turned_now
         self.loose &= ~turned_now
-        self.escaped |= np.linalg.norm(p.cattle_pos - self.area_centre, axis=1) > self.area_radius
+        self.escaped |= length(p.cattle_pos - self.area_centre) > self.area_radius
         self.failed = bool(self.escaped.any())
         self.succeeded = bool(not self.failed and self.turned.all())
 
@@ -192,8 +193,8 @@ class InterceptionEnv(RanchParallelEnv):
         p = self.pasture
         if self.loose.any():
             points = self.interception_points()[self.loose]
-            return np.linalg.norm(p.robot_pos[:, None, :] - points[None, :, :], axis=-1).min(axis=1)
-        return np.abs(np.linalg.norm(p.robot_pos - self.herd_centre, axis=1) - GUARD_RADIUS)
+            return length(p.robot_pos[:, None, :] - points[None, :, :]).min(axis=1)
+        return np.abs(length(p.robot_pos - self.herd_centre) - GUARD_RADIUS)
 
     def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
         c, p = self.reward_config, self.pasture
@@ -213,7 +214,7 @@ class InterceptionEnv(RanchParallelEnv):
     def _task_observation(self) -> np.ndarray:
         p, size, m = self.pasture, self.world.size, self.n_robots
         centre_rel = (self.area_centre - p.robot_pos) / size
-        radial = np.linalg.norm(p.robot_pos - self.area_centre, axis=1, keepdims=True) / self.area_radius
+        radial = length(p.robot_pos - self.area_centre)[:, None] / self.area_radius
         loose = self.loose.astype(np.float64)
         run_pos = p.cattle_pos[np.maximum(self.runaway_animal, 0)]
         rel = (run_pos[None, :, :] - p.robot_pos[:, None, :]) / size * loose[None, :, None]

@@ -87,6 +87,7 @@ import numpy as np
 from sb3_ranch.envs import rewards
 from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import PatrolRewardConfig, check_int, check_range
+from sb3_ranch.envs.herd import length
 
 GUARD_RADIUS = 15.0  # once every target is done, "closer to the target" means toward this ring (m)
 
@@ -165,36 +166,39 @@ class PatrolEnv(RanchParallelEnv):
     def _reset_task(self) -> None:
         self.visited = np.zeros(self.n_waypoints, dtype=bool)
         self.detected_by = np.zeros(self.n_robots)
-        self._target_dist = self._open_target_distance()
+        self._target_dist = self._open_target_distance(self._target_distances())
 
-    def _open_target_distance(self) -> np.ndarray:
-        """Distance of every robot to its nearest open target (see module docs)."""
+    def _target_distances(self) -> np.ndarray:
+        """``(n_robots, n_waypoints + n_predators)`` distances from the robots to waypoints and predators."""
         p = self.pasture
-        targets = np.vstack([self.waypoints[~self.visited], p.predator_pos[self.predators.active]])
-        if len(targets) == 0:
-            d_herd = np.linalg.norm(p.robot_pos - self.herd_centre, axis=1)
-            return np.maximum(d_herd - GUARD_RADIUS, 0.0)
-        return np.linalg.norm(p.robot_pos[:, None, :] - targets[None, :, :], axis=-1).min(axis=1)
+        targets = np.concatenate([self.waypoints, p.predator_pos])
+        return length(p.robot_pos[:, None, :] - targets[None, :, :])
+
+    def _open_target_distance(self, dist: np.ndarray) -> np.ndarray:
+        """Distance of every robot to its nearest open target (see module docs)."""
+        is_open = np.concatenate([~self.visited, self.predators.active])
+        if not is_open.any():
+            return np.maximum(length(self.pasture.robot_pos - self.herd_centre) - GUARD_RADIUS, 0.0)
+        return dist[:, is_open].min(axis=1)
 
     def _update_task(self) -> None:
-        p = self.pasture
-        self._progress = self._target_dist - self._open_target_distance()
-        d = np.linalg.norm(p.robot_pos[:, None, :] - self.waypoints[None, :, :], axis=-1)
-        reached = (d <= self.waypoint_radius) & ~self.visited[None, :]
+        p, w = self.pasture, self.n_waypoints
+        dist = self._target_distances()
+        self._progress = self._target_dist - self._open_target_distance(dist)
+        reached = (dist[:, :w] <= self.waypoint_radius) & ~self.visited
         self.new_waypoints = reached.sum(axis=1)
         self.visited |= reached.any(axis=0)
         self.new_detections = self.predators.detect(p, self.world.sensor_range)
         self.detected_by += self.new_detections
         self.predators.check_reached(p.predator_pos, p.cattle_pos)
         self.failed = bool(self.predators.reached.any())
-        all_detected = self.predators.detected.all()
-        self.succeeded = bool(not self.failed and self.visited.all() and all_detected)
-        self._target_dist = self._open_target_distance()
+        self.succeeded = bool(not self.failed and self.visited.all() and self.predators.detected.all())
+        self._target_dist = self._open_target_distance(dist)
 
     def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
         c, p = self.reward_config, self.pasture
         wp_area = np.pi * self.waypoint_radius**2
-        dist_to_herd = np.linalg.norm(p.robot_pos - self.herd_centre, axis=1)
+        dist_to_herd = length(p.robot_pos - self.herd_centre)
         return {
             "coverage": rewards.coverage_term(
                 self.new_waypoints * wp_area, self.n_waypoints * wp_area, c.coverage

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from sb3_ranch.envs.config import PredatorConfig
-from sb3_ranch.envs.herd import unit
+from sb3_ranch.envs.herd import length, unit
 from sb3_ranch.envs.pasture import Pasture, parked_position
 
 
@@ -41,6 +41,8 @@ class Predators:
 
     def spawn_due(self, time: float, pasture: Pasture) -> None:
         """Place every predator whose appearance time has come at its fence point."""
+        if self.n == 0:
+            return
         due = ~self.spawned & (self.spawn_time <= time)
         for k in np.flatnonzero(due):
             pasture.place_predator(int(k), self.spawn_pos[k])
@@ -49,9 +51,9 @@ class Predators:
 
     def velocities(self, predator_pos: np.ndarray, cattle_pos: np.ndarray) -> np.ndarray:
         """Active predators walk toward the nearest animal; parked ones stand still."""
-        if self.n == 0:
-            return np.zeros((0, 2))
-        d = np.linalg.norm(predator_pos[:, None, :] - cattle_pos[None, :, :], axis=-1)
+        if not self.active.any():
+            return np.zeros((self.n, 2))
+        d = length(predator_pos[:, None, :] - cattle_pos[None, :, :])
         target = cattle_pos[np.argmin(d, axis=1)]
         return unit(target - predator_pos) * self.config.speed * self.active[:, None]
 
@@ -60,9 +62,9 @@ class Predators:
 
         :return: ``(n_robots,)`` number of predators each robot detected this step
         """
-        if self.n == 0:
+        if not self.active.any():
             return np.zeros(pasture.n_robots)
-        d = np.linalg.norm(pasture.robot_pos[:, None, :] - pasture.predator_pos[None, :, :], axis=-1)
+        d = length(pasture.robot_pos[:, None, :] - pasture.predator_pos[None, :, :])
         seen = (d <= sensor_range) & self.active[None, :]
         newly = seen.any(axis=0)
         for k in np.flatnonzero(newly):
@@ -73,7 +75,7 @@ class Predators:
 
     def check_reached(self, predator_pos: np.ndarray, cattle_pos: np.ndarray) -> None:
         """Flag active predators that came within ``reach_distance`` of an animal."""
-        if self.n == 0:
+        if not self.active.any():
             return
-        d = np.linalg.norm(predator_pos[:, None, :] - cattle_pos[None, :, :], axis=-1).min(axis=1)
+        d = length(predator_pos[:, None, :] - cattle_pos[None, :, :]).min(axis=1)
         self.reached |= self.active & (d <= self.config.reach_distance)

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sb3_ranch.envs.herd import length
+
 
 def mean_pairwise_cosine(vectors: np.ndarray, eps: float = 1e-9) -> np.ndarray:
     """For every row ``i``: the mean over ``j != i`` of ``cos(v_i, v_j)`` (0 for zero vectors or one row).
@@ -19,7 +21,7 @@ def mean_pairwise_cosine(vectors: np.ndarray, eps: float = 1e-9) -> np.ndarray:
     n = len(vectors)
     if n < 2:
         return np.zeros(n)
-    norm = np.linalg.norm(vectors, axis=1)
+    norm = length(vectors)
     unit = vectors / np.maximum(norm, eps)[:, None]
     cos = unit @ unit.T
     return (cos.sum(axis=1) - np.diag(cos)) / (n - 1)
@@ -87,7 +89,7 @@ def action_cooperation_term(actions: np.ndarray, nu: float) -> np.ndarray:
 
 def proximity_term(robot_pos: np.ndarray, cattle_pos: np.ndarray, bm: float, beta: float) -> np.ndarray:
     """``-BM * sum_j 1 / (o_ij + beta)^2``, eq. (9): o_ij = distance from robot i to animal j (m)."""
-    o = np.linalg.norm(robot_pos[:, None, :] - cattle_pos[None, :, :], axis=-1)
+    o = length(robot_pos[:, None, :] - cattle_pos[None, :, :])
     return -bm * np.sum(1.0 / (o + beta) ** 2, axis=1)
 
 
@@ -104,7 +106,9 @@ def target_proximity_term(dist_to_target: float, d_max: float, j_qg: float, n_ro
 
 def herd_density_term(dist_to_centroid: np.ndarray, scale: float, jm: float, n_robots: int) -> np.ndarray:
     """``JM_qg * (1 - tanh(var(d_cattle_to_centroid) / scale))``, eq. (10); ``scale`` in m^2."""
-    return np.full(n_robots, jm * (1.0 - np.tanh(np.var(dist_to_centroid) / scale)))
+    d = np.asarray(dist_to_centroid, dtype=np.float64)
+    variance = float(d @ d) / len(d) - (float(d.sum()) / len(d)) ** 2
+    return np.full(n_robots, jm * (1.0 - np.tanh(max(variance, 0.0) / scale)))
 
 
 def pressure_term(pressure: np.ndarray, avg_speed: np.ndarray, yp: float, beta: float) -> np.ndarray:

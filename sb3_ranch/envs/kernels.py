@@ -1,0 +1,242 @@
+"""Compiled (numba) inner loops of the env step: the herd model and the shared observation part.
+
+A ranch step touches 20+ animals x (robots + neighbours); written as numpy expressions on such small arrays
+it costs ~100 numpy calls (~1 us each). These two kernels do the same arithmetic in one compiled call each.
+They draw no random numbers: the caller passes noise drawn from the env's ``np_random``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+# Order of the herd parameter vector (built by ``Herd.params``).
+HERD_PARAMS = (
+    "walk_speed",
+    "flight_speed",
+    "blind_cos",
+    "blind_spot_factor",
+    "repulsion_radius",
+    "n_neighbours",
+    "inertia",
+    "attraction",
+    "repulsion",
+    "robot_repulsion",
+    "balance",
+    "noise",
+    "graze_move_prob",
+    "graze_speed",
+    "cohesion_radius",
+    "follow_radius",
+    "follow_gain",
+    "follow_threshold",
+)
+
+
+@njit(cache=True, inline="always")
+def _unit(x: float, y: float) -> tuple[float, float]:
+    n = np.sqrt(x * x + y * y)
+    if n < 1e-9:
+        return 0.0, 0.0
+    return x / n, y / n
+
+
+@njit(cache=True)
+def _k_nearest(dist: np.ndarray, k: int, best_i: np.ndarray, best_d: np.ndarray) -> None:  # pragma: no cover
+    """Indices of the ``k`` smallest entries of ``dist`` in increasing order (ties: lower index first)."""
+    for q in range(k):
+        best_d[q] = np.inf
+        best_i[q] = -1
+    for j in range(dist.shape[0]):
+        d = dist[j]
+        if d < best_d[k - 1]:
+            q = k - 1
+            while q > 0 and best_d[q - 1] > d:
+                best_d[q] = best_d[q - 1]
+                best_i[q] = best_i[q - 1]
+                q -= 1
+            best_d[q] = d
+            best_i[q] = j
+
+
+@njit(cache=True)
+def herd_kernel(
+    pos: np.ndarray,
+    vel: np.ndarray,
+    heading: np.ndarray,
+    flight_radius: np.ndarray,
+    robots: np.ndarray,
+    noise: np.ndarray,
+    graze_u: np.ndarray,
+    runaway: np.ndarray,
+    runaway_dir: np.ndarray,
+    p: np.ndarray,
+    out_vel: np.ndarray,
+    pressure: np.ndarray,
+    ahead: np.ndarray,
+    disturbed: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """One step of the herd model (see ``herd.py``); writes ``out_vel``, ``heading`` and the robot senses."""
+    n, m = pos.shape[0], robots.shape[0]
+    walk, flight, blind_cos, blind_factor = p[0], p[1], p[2], p[3]
+    r_a, k = p[4], min(int(p[5]), n - 1)
+    w_inertia, w_attr, w_rep, w_robot, w_balance, w_noise = p[6], p[7], p[8], p[9], p[10], p[11]
+    graze_prob, graze_speed, cohesion, follow_r, follow_gain, follow_thr = (
+        p[12],
+        p[13],
+        p[14],
+        p[15],
+        p[16],
+        p[17],
+    )
+    cx, cy = 0.0, 0.0
+    for i in range(n):
+        cx += pos[i, 0] / n
+        cy += pos[i, 1] / n
+    dist = np.empty(n)
+    best_i, best_d = np.empty(max(k, 1), np.int64), np.empty(max(k, 1))
+    for i in range(n):
+        hx, hy = heading[i, 0], heading[i, 1]
+        # robots: flight zone, blind spot, point of balance
+        rsx, rsy = 0.0, 0.0
+        disturbed[i] = False
+        for j in range(m):
+            ax, ay = pos[i, 0] - robots[j, 0], pos[i, 1] - robots[j, 1]
+            d = np.sqrt(ax * ax + ay * ay)
+            tx, ty = _unit(-ax, -ay)
+            c = hx * tx + hy * ty
+            radius = flight_radius[i] * (blind_factor if c < -blind_cos else 1.0)
+            pr = max(0.0, 1.0 - d / radius)
+            pressure[i, j] = pr
+            ahead[i, j] = pr > 0.0 and c > 0.0
+            if pr > 0.0:
+                disturbed[i] = True
+            rsx -= pr * tx
+            rsy -= pr * ty
+        rsx, rsy = _unit(rsx, rsy)
+        # neighbours: repulsion, followers
+        rax, ray, n_moving, mvx, mvy, msp = 0.0, 0.0, 0, 0.0, 0.0, 0.0
+        for j in range(n):
+            if j == i:
+                dist[j] = np.inf
+                continue
+            dx, dy = pos[i, 0] - pos[j, 0], pos[i, 1] - pos[j, 1]
+            d = np.sqrt(dx * dx + dy * dy)
+            dist[j] = d
+            if d < r_a and d > 1e-9:
+                rax += dx / d
+                ray += dy / d
+            if d < follow_r:
+                sp = np.sqrt(vel[j, 0] ** 2 + vel[j, 1] ** 2)
+                if sp > follow_thr:
+                    n_moving += 1
+                    mvx += vel[j, 0]
+                    mvy += vel[j, 1]
+                    msp += sp
+        rax, ray = _unit(rax, ray)
+        # attraction to the local centre of mass of the k nearest neighbours
+        atx, aty = 0.0, 0.0
+        if k > 0:
+            _k_nearest(dist, k, best_i, best_d)
+            lx, ly = 0.0, 0.0
+            for q in range(k):
+                lx += pos[best_i[q], 0] / k
+                ly += pos[best_i[q], 1] / k
+            atx, aty = _unit(lx - pos[i, 0], ly - pos[i, 1])
+        nx, ny = _unit(noise[i, 0], noise[i, 1])
+        if disturbed[i]:
+            s = 1.0 if hx * rsx + hy * rsy >= 0.0 else -1.0  # behind the shoulder: on; in front: back
+            if hx * rsx + hy * rsy == 0.0:
+                s = 0.0
+            fx = (
+                w_inertia * hx
+                + w_attr * atx
+                + w_rep * rax
+                + w_robot * rsx
+                + w_balance * s * hx
+                + w_noise * nx
+            )
+            fy = (
+                w_inertia * hy
+                + w_attr * aty
+                + w_rep * ray
+                + w_robot * rsy
+                + w_balance * s * hy
+                + w_noise * ny
+            )
+            dx, dy = _unit(fx, fy)
+            speed = flight
+        else:
+            strayed = np.sqrt((pos[i, 0] - cx) ** 2 + (pos[i, 1] - cy) ** 2) > cohesion
+            bonus = 3.0 if strayed else 0.0
+            dx, dy = _unit(nx + w_rep * rax + bonus * atx, ny + w_rep * ray + bonus * aty)
+            speed = walk if strayed else (graze_speed if graze_u[i] < graze_prob else 0.0)
+            if n_moving > 0:
+                ux, uy = _unit(mvx / n_moving, mvy / n_moving)
+                dx, dy = _unit(
+                    ux + 0.5 * atx + w_rep * rax + 0.2 * nx, uy + 0.5 * aty + w_rep * ray + 0.2 * ny
+                )
+                speed = max(speed, min(follow_gain * msp / n_moving, walk))
+            if runaway[i]:
+                dx, dy = _unit(runaway_dir[i, 0] + 0.5 * rax, runaway_dir[i, 1] + 0.5 * ray)
+                speed = walk
+        out_vel[i, 0] = dx * speed
+        out_vel[i, 1] = dy * speed
+    for i in range(n):
+        if out_vel[i, 0] != 0.0 or out_vel[i, 1] != 0.0:
+            heading[i, 0], heading[i, 1] = _unit(out_vel[i, 0], out_vel[i, 1])
+
+
+@njit(cache=True)
+def observe_kernel(
+    robot_pos: np.ndarray,
+    robot_vel: np.ndarray,
+    cattle_pos: np.ndarray,
+    cattle_vel: np.ndarray,
+    time_left: float,
+    size: float,
+    vmax: float,
+    k: int,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """Fill the shared observation columns of ``out`` (layout: ``docs/environments.md``)."""
+    m, n = robot_pos.shape[0], cattle_pos.shape[0]
+    half = size / 2.0
+    cx, cy, vx, vy = 0.0, 0.0, 0.0, 0.0
+    for j in range(n):
+        cx += cattle_pos[j, 0] / n
+        cy += cattle_pos[j, 1] / n
+        vx += cattle_vel[j, 0] / n
+        vy += cattle_vel[j, 1] / n
+    spread = 0.0
+    for j in range(n):
+        spread += np.sqrt((cattle_pos[j, 0] - cx) ** 2 + (cattle_pos[j, 1] - cy) ** 2) / n
+    d = np.empty(n)
+    order, best_d = np.empty(k, np.int64), np.empty(k)
+    for i in range(m):
+        px, py = robot_pos[i, 0], robot_pos[i, 1]
+        out[i, 0], out[i, 1] = (px - half) / half, (py - half) / half
+        out[i, 2], out[i, 3] = robot_vel[i, 0] / vmax, robot_vel[i, 1] / vmax
+        out[i, 4] = time_left
+        c = 5
+        for j in range(m):
+            if j != i:
+                out[i, c], out[i, c + 1] = (robot_pos[j, 0] - px) / size, (robot_pos[j, 1] - py) / size
+                c += 2
+        for j in range(m):
+            if j != i:
+                out[i, c] = (robot_vel[j, 0] - robot_vel[i, 0]) / (2.0 * vmax)
+                out[i, c + 1] = (robot_vel[j, 1] - robot_vel[i, 1]) / (2.0 * vmax)
+                c += 2
+        out[i, c], out[i, c + 1] = (cx - px) / size, (cy - py) / size
+        out[i, c + 2], out[i, c + 3], out[i, c + 4] = vx / vmax, vy / vmax, spread / (size / 4.0)
+        c += 5
+        for j in range(n):
+            d[j] = (cattle_pos[j, 0] - px) ** 2 + (cattle_pos[j, 1] - py) ** 2
+        _k_nearest(d, k, order, best_d)
+        for q in range(k):
+            j = order[q]
+            out[i, c + 2 * q] = (cattle_pos[j, 0] - px) / size
+            out[i, c + 2 * q + 1] = (cattle_pos[j, 1] - py) / size
+            out[i, c + 2 * k + 2 * q] = cattle_vel[j, 0] / vmax
+            out[i, c + 2 * k + 2 * q + 1] = cattle_vel[j, 1] / vmax
