@@ -34,8 +34,8 @@ import yaml
 from rl_zoo3.exp_manager import ExperimentManager
 from stable_baselines3.common.vec_env import VecEnv
 
-from sb3_ranch.experiments.hparams import ALGO_NAMES, hparams_path, load_entry
-from sb3_ranch.registration import task_of
+from sb3_ranch.experiments.hparams import ALGO_NAMES, HyperparamError, hparams_path, load_entry
+from sb3_ranch.registration import ENV_IDS, task_of
 
 COMMANDS = ("train", "enjoy", "optimize")
 #: robots per game when ``env_kwargs`` does not say (docs/development.md)
@@ -386,18 +386,32 @@ def main(argv: Sequence[str] | None = None) -> int:
         storage = _option(rest, "--storage")
         if storage is not None:
             prepare_study(storage, _option(rest, "--study-name"))
-    with _rl_zoo_patched([f"sb3-ranch zoo {command}", *rest]):
-        if command == "enjoy" and task_of(_option(rest, "--env") or "") is not None:
-            enjoy_ranch(rest)
-        elif command == "enjoy":
-            import rl_zoo3.enjoy
+    try:
+        with _rl_zoo_patched([f"sb3-ranch zoo {command}", *rest]):
+            _check_env_id(_option(rest, "--env"))
+            if command == "enjoy" and task_of(_option(rest, "--env") or "") is not None:
+                enjoy_ranch(rest)
+            elif command == "enjoy":
+                import rl_zoo3.enjoy
 
-            rl_zoo3.enjoy.enjoy()
-        else:
-            import rl_zoo3.train
+                rl_zoo3.enjoy.enjoy()
+            else:
+                import rl_zoo3.train
 
-            rl_zoo3.train.train()
+                rl_zoo3.train.train()
+    except HyperparamError as error:  # a bad file or override: one line, not a traceback
+        print(f"sb3-ranch zoo {command}: error: {error}", file=sys.stderr)
+        return 2
     return 0
+
+
+def _check_env_id(env_id: str | None) -> None:
+    import gymnasium as gym
+
+    if env_id is not None and env_id not in gym.registry:
+        raise HyperparamError(
+            f"--env {env_id!r} is not a registered gymnasium id; ours: {', '.join(ENV_IDS)}"
+        )
 
 
 if __name__ == "__main__":

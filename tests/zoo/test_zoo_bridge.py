@@ -9,7 +9,7 @@ import optuna
 import pytest
 import yaml
 
-from sb3_ranch.experiments.hparams import HyperparamError, algorithm_class
+from sb3_ranch.experiments.hparams import algorithm_class
 from sb3_ranch.experiments.zoo import NET_ARCHS, enjoy_ranch, main, transitions_per_step
 
 # short episodes keep the evaluation episodes cheap; everything else comes from zoo_hparams/*.yml
@@ -89,21 +89,19 @@ def test_optimize_two_trials_on_sqlite_then_train_from_a_trial(tmp_path):
 
 
 @pytest.mark.slow
-def test_params_overrides_are_parsed_safely_and_validated(tmp_path):
+def test_params_overrides_are_parsed_safely_and_validated(tmp_path, capsys):
+    def status(env_id: str, *params: str) -> int:
+        argv = ["train", "--algo", "ddqn", "--env", env_id, "-f", str(tmp_path), "-n", "200"]
+        return main([*argv, "-params", *params])
+
     marker = tmp_path / "pwned"
-    with pytest.raises(HyperparamError, match="gamma must be float"):
-        _train(
-            tmp_path,
-            "ddqn",
-            "RanchPatrol-v0",
-            "-n",
-            "200",
-            "-params",
-            f"gamma:__import__('os').system('touch {marker}')",
-        )
+    assert status("RanchPatrol-v0", f"gamma:__import__('os').system('touch {marker}')") == 2
     assert not marker.exists()
-    with pytest.raises(HyperparamError, match="unknown key.*lerning_rate"):
-        _train(tmp_path, "ddqn", "RanchPatrol-v0", "-n", "200", "-params", "lerning_rate:0.1")
+    assert "error: gamma must be float" in capsys.readouterr().err
+    assert status("RanchPatrol-v0", "lerning_rate:0.1") == 2
+    assert "unknown key(s) in ddqn.yml[RanchPatrol-v0]: lerning_rate" in capsys.readouterr().err
+    assert status("RanchPatrl-v0", "gamma:0.5") == 2
+    assert "'RanchPatrl-v0' is not a registered gymnasium id" in capsys.readouterr().err
     _train(tmp_path, "ddqn", "RanchPatrol-v0", "-n", "300", "--eval-freq", "-1",
            "-params", "learning_rate:0.001", "policy_kwargs:{net_arch: [16, 16]}")  # fmt: skip
     model = algorithm_class("ddqn").load(_run_dir(tmp_path, "ddqn", "RanchPatrol-v0") / "RanchPatrol-v0.zip")
