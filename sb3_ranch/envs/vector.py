@@ -21,9 +21,11 @@ because, with SB3 2.9.2, it
 
 Episode statistics follow SB3's ``VecMonitor``: at an episode end every robot's info gets
 ``info["episode"] = {"r": robot return, "l": length, "t": time, "team_return": sum of the returns of the
-robots of that copy}``; the env's own ``info["is_success"]`` stays at the top level of the info, where
-SB3's ``_update_info_buffer`` reads it into ``ep_success_buffer`` and logs ``rollout/success_rate``
-(one entry per robot, so every episode weighs ``n_robots`` times, equally for all episodes).
+robots of that copy}`` (plus ``"is_success"`` for the ranch tasks), which SB3 collects in
+``model.ep_info_buffer`` (``rollout/ep_rew_mean`` is the mean *robot* return). The env's own
+``info["is_success"]`` also stays at the top level of the info, where SB3's ``_update_info_buffer`` reads
+it into ``ep_success_buffer`` and logs ``rollout/success_rate`` (one entry per robot, so every episode
+weighs ``n_robots`` times, equally for all episodes).
 """
 
 from __future__ import annotations
@@ -173,7 +175,9 @@ def make_vec_env(
     parallel_env.close()  # the template is pickled into every copy and never stepped itself
     vec_env: VecEnv = SharedPolicyVecEnv(copies)
     if monitor:
-        vec_env = VecMonitor(vec_env, info_keywords=("team_return",))
+        # ranch envs report is_success at every episode end; a generic factory's env may not
+        episode_keys = ("team_return", "is_success") if isinstance(task, str) else ("team_return",)
+        vec_env = VecMonitor(vec_env, info_keywords=episode_keys)
     if seed is not None:
         vec_env.seed(seed)
     return vec_env

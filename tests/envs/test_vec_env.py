@@ -109,10 +109,26 @@ def test_success_ends_are_terminal_with_team_return_and_success(task):
     assert dones.all() and all(info["is_success"] for info in infos)
     assert not any(info["TimeLimit.truncated"] for info in infos)
     assert episodes[0]["l"] < max_cycles
+    assert all(episode["is_success"] for episode in episodes)
     assert all(episode["team_return"] == episodes[0]["team_return"] for episode in episodes)
     assert episodes[0]["team_return"] == pytest.approx(
         sum(float(episode["r"]) for episode in episodes), rel=1e-5
     )
+
+
+@pytest.mark.parametrize("task", ["patrol", "interception"])
+def test_failure_ends_are_terminal(task):
+    """Idle robots (action 0) let a predator reach the herd / an animal escape before the time limit:
+    a failure termination, which must not be flagged as a time-limit end either."""
+    vec_env = make_vec_env(task, n_envs=1, seed=0)
+    max_cycles = vec_env.unwrapped.parallel_envs[0].unwrapped.max_cycles
+    vec_env.reset()
+    for _ in range(max_cycles):
+        _, _, dones, infos = vec_env.step(np.zeros(vec_env.num_envs, dtype=np.int64))
+        if dones[0]:
+            break
+    assert dones.all() and infos[0]["episode"]["l"] < max_cycles
+    assert not any(info["is_success"] or info["TimeLimit.truncated"] for info in infos)
 
 
 @pytest.mark.parametrize("task", TASKS)
