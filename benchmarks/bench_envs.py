@@ -1,0 +1,153 @@
+"""Env speed: steps/s of each ranch task, raw and through the vector factory, next to mpe2 in the same run.
+
+Usage::
+
+    python benchmarks/bench_envs.py [--steps 3000] [--repeats 3] [--n-envs 4] [--n-cattle 20]
+
+"Raw" is ``ParallelEnv.step`` with uniformly random actions for all robots (drawn before the timed loop),
+resets included when an episode ends; one env step moves every robot once. "Vector" is
+``make_vec_env(task, n_envs)`` stepped with random action arrays, reported in env steps/s (vector steps x
+``n_envs``) and SB3 timesteps/s (x ``n_robots``); "factory us/env step" is what the vector layers (SuperSuit
+and ours) add to one env step, ``1/vector - 1/raw``. The references, mpe2 ``simple_tag_v3`` (4 agents,
+2 obstacles) and ``simple_spread_v3`` (3 agents), run with the same ``max_cycles`` in the same process, in
+round robin with the ranch envs, so the ratios hold on any machine. Target: every ranch task >= 2x
+``simple_tag_v3`` raw steps/s with 20 cattle. Each figure is the median over ``--repeats`` timed runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+from gymnasium import spaces
+from mpe2 import simple_spread_v3, simple_tag_v3
+from pettingzoo import ParallelEnv
+
+from sb3_ranch.envs import TASKS, make_parallel_env
+from sb3_ranch.envs.vector import make_vec_env
+
+TARGET_RATIO = 2.0
+
+
+def random_actions(space: spaces.Space, shape: tuple[int, ...], rng: np.random.Generator) -> np.ndarray:
+    """``shape`` uniformly random actions of ``space`` (Discrete or Box), drawn outside the timed loop."""
+    if isinstance(space, spaces.Discrete):
+        return space.start + rng.integers(space.n, size=shape)
+    return rng.uniform(space.low, space.high, size=(*shape, *space.shape)).astype(space.dtype)
+
+
+def time_parallel_env(env: ParallelEnv, n_steps: int, seed: int) -> float:
+    """Env steps/s of ``env`` under random actions, resetting at episode ends."""
+    agents = list(env.possible_agents)
+    actions = [
+        random_actions(env.action_space(agent), (n_steps,), np.random.default_rng(seed + i))
+        for i, agent in enumerate(agents)
+    ]
+    env.reset(seed=seed)
+    start = time.perf_counter()
+    for step in range(n_steps):
+        _, _, terminations, truncations, _ = env.step(
+            {agent: actions[i][step] for i, agent in enumerate(agents)}
+        )
+        if any(terminations.values()) or any(truncations.values()):
+            env.reset()
+    return n_steps / (time.perf_counter() - start)
+
+
+def time_vec_env(
+    task: str | Callable[..., ParallelEnv], n_envs: int, n_steps: int, seed: int, **env_kwargs
+) -> float:
+    """Env steps/s (vector steps x ``n_envs``) of ``make_vec_env(task, n_envs)`` under random actions."""
+    vec_env = make_vec_env(task, n_envs=n_envs, seed=seed, monitor=False, **env_kwargs)
+    actions = random_actions(vec_env.action_space, (n_steps, vec_env.num_envs), np.random.default_rng(seed))
+    vec_env.reset()
+    start = time.perf_counter()
+    for step in range(n_steps):
+        vec_env.step(actions[step])
+    rate = n_envs * n_steps / (time.perf_counter() - start)
+    vec_env.close()
+    return rate
+
+
+@dataclass
+class Bench:
+    """One env under test and its timed runs (env steps/s); ``vector`` is ``None`` if not measured."""
+
+    name: str
+    make: Callable[..., ParallelEnv]
+    kwargs: dict[str, Any]
+    raw: list[float] = field(default_factory=list)
+    vector: list[float] | None = None
+
+    def run_once(self, args: argparse.Namespace, seed: int) -> None:
+        self.raw.append(time_parallel_env(self.make(**self.kwargs), args.steps, seed))
+        if self.vector is not None:
+            vector_steps = args.steps // args.n_envs
+            self.vector.append(time_vec_env(self.make, args.n_envs, vector_steps, seed, **self.kwargs))
+
+    def cells(self, reference: float) -> list[str]:
+        raw = statistics.median(self.raw)
+        cells = [self.name, f"{raw:.0f}", f"{raw / reference:.2f}"]
+        if self.vector is None:
+            return [*cells, "-", "-", "-", "-"]
+        vector, n_robots = statistics.median(self.vector), len(self.make(**self.kwargs).possible_agents)
+        overhead_us = 1e6 / vector - 1e6 / raw
+        return [
+            *cells,
+            f"{vector:.0f}",
+            f"{vector * n_robots:.0f}",
+            f"{vector / raw:.2f}",
+            f"{overhead_us:.0f}",
+        ]
+
+
+HEADER = [
+    "env",
+    "raw env steps/s",
+    "x simple_tag",
+    "vector env steps/s",
+    "vector SB3 timesteps/s",
+    "vector/raw",
+    "factory us/env step",
+]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--steps", type=int, default=3000, help="env steps per timed run")
+    parser.add_argument("--repeats", type=int, default=3, help="timed runs per figure (median reported)")
+    parser.add_argument("--n-envs", type=int, default=4, help="env copies in the vector factory")
+    parser.add_argument("--n-cattle", type=int, default=20, help="herd size of the ranch tasks")
+    parser.add_argument("--max-cycles", type=int, default=500, help="episode length of every env")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    mpe = {"max_cycles": args.max_cycles}
+    benches = [
+        Bench("mpe2 simple_tag_v3", simple_tag_v3.parallel_env, mpe),
+        Bench("mpe2 simple_spread_v3", simple_spread_v3.parallel_env, mpe, vector=[]),
+    ]
+    ranch = {"n_cattle": args.n_cattle, **mpe}
+    benches += [Bench(task, functools.partial(make_parallel_env, task), ranch, vector=[]) for task in TASKS]
+    for seed in range(args.repeats):  # round robin: a load change on the machine hits every env alike
+        for bench in benches:
+            bench.run_once(args, seed)
+
+    print(f"steps={args.steps} repeats={args.repeats} n_envs={args.n_envs} n_cattle={args.n_cattle} ", end="")
+    print(f"max_cycles={args.max_cycles}\n")
+    reference = statistics.median(benches[0].raw)
+    for cells in [HEADER, ["---"] * len(HEADER), *(bench.cells(reference) for bench in benches)]:
+        print("| " + " | ".join(cells) + " |")
+    slow = [bench.name for bench in benches[2:] if statistics.median(bench.raw) < TARGET_RATIO * reference]
+    verdict = "met by every task" if not slow else f"NOT met by {', '.join(slow)}"
+    print(f"\ntarget raw >= {TARGET_RATIO:.0f}x simple_tag_v3: {verdict}")
+
+
+if __name__ == "__main__":
+    main()
