@@ -103,11 +103,11 @@ class SharedPolicyVecEnv(VecEnv):
                 "to stay in `agents` until the whole episode ends"
             )
         self._team_returns += rewards.reshape(self.n_copies, self.n_robots).sum(axis=1)
-        time_limit_ends = dones & ~terminated
         for copy in np.flatnonzero(ended_copies):
             team_return = float(self._team_returns[copy])
             for index in range(copy * self.n_robots, (copy + 1) * self.n_robots):
-                infos[index]["TimeLimit.truncated"] = bool(time_limit_ends[index])
+                # SB3's rule `truncated and not terminated`; at an episode end that is `not terminated`
+                infos[index]["TimeLimit.truncated"] = not terminated[index]
                 infos[index]["team_return"] = team_return
         self._team_returns[ended_copies] = 0.0
         return observations, rewards, dones, infos
