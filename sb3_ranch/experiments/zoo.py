@@ -38,6 +38,17 @@ from sb3_ranch.experiments.hparams import ALGO_NAMES, HyperparamError, hparams_p
 from sb3_ranch.registration import ENV_IDS, task_of
 
 COMMANDS = ("train", "enjoy", "optimize")
+USAGE = f"""usage: sb3-ranch zoo {{{",".join(COMMANDS)}}} [options]   (or: python -m sb3_ranch.zoo ...)
+
+  train     rl_zoo3 train with zoo_hparams/<algo>.yml (sb3-ranch zoo train --help for every option)
+  optimize  rl_zoo3 train -optimize (optuna); share --storage URL and --study-name across machines
+  enjoy     run a trained policy and print per-robot episode statistics
+
+ids: {", ".join(ENV_IDS)}; algorithms: {", ".join(ALGO_NAMES)}
+  sb3-ranch zoo train --algo iddqn --env RanchHerding-v0 -n 30000 --eval-freq 3000 -f logs
+  sb3-ranch zoo optimize --algo iddqn --env RanchHerding-v0 -n 30000 --n-trials 10 \\
+      --storage postgresql://user@db-host/optuna --study-name herding-iddqn
+  sb3-ranch zoo enjoy --algo iddqn --env RanchHerding-v0 -f logs -n 2000"""
 #: robots per game when ``env_kwargs`` does not say (docs/development.md)
 DEFAULT_N_ROBOTS = 3
 #: optuna net architectures (the paper's 32 x 32 first)
@@ -79,7 +90,7 @@ class RanchExperimentManager(ExperimentManager):
         hyperparams = entry.zoo_hyperparams()
         if self._eval_env_kwargs_args is None:  # rl_zoo3 forgets the file's env_kwargs for eval envs
             self.eval_env_kwargs = dict(entry.env_kwargs)
-        if self.storage and self.study_name and self.trial_id:
+        if self.storage and self.study_name and self.trial_id is not None:  # rl_zoo3 skips trial 0
             print("Loading from Optuna study...")
             hyperparams.update(self.load_trial(self.storage, self.study_name, self.trial_id))
         # plain data (not rl_zoo3's OrderedDict), so config.yml stays readable by yaml.safe_load
@@ -372,8 +383,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     :return: process exit status
     """
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] in (["-h"], ["--help"]):
+        print(USAGE)
+        return 0
     if not argv or argv[0] not in COMMANDS:
-        print(f"usage: sb3-ranch zoo {{{','.join(COMMANDS)}}} [rl_zoo3 options, see --help]", file=sys.stderr)
+        print(USAGE, file=sys.stderr)
         return 2
     command, rest = argv[0], argv[1:]
     register_algorithms()

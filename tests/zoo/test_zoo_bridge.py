@@ -76,9 +76,9 @@ def test_optimize_two_trials_on_sqlite_then_train_from_a_trial(tmp_path):
         # n_evaluations=2 over 1200 timesteps: trial evaluations every 600 timesteps, not every 1800
         timesteps = np.load(tmp_path / "trials" / f"trial_{trial.number}" / "evaluations.npz")["timesteps"]
         assert timesteps.tolist() == [600, 1200]
-    params = study.trials[1].params
+    params = study.trials[0].params  # trial 0: rl_zoo3 alone would silently ignore it
     _train(tmp_path / "best", "iddqn", "RanchHerding-v0", "-n", "300", "--eval-freq", "-1",
-           "--storage", storage, "--study-name", "herd", "--trial-id", "1")  # fmt: skip
+           "--storage", storage, "--study-name", "herd", "--trial-id", "0")  # fmt: skip
     model = algorithm_class("iddqn").load(
         _run_dir(tmp_path / "best", "iddqn", "RanchHerding-v0") / "RanchHerding-v0.zip"
     )
@@ -111,6 +111,8 @@ def test_params_overrides_are_parsed_safely_and_validated(tmp_path, capsys):
     assert 0.0 <= stats["success_rate"] <= 1.0 and np.isfinite(stats["mean_reward"])
 
 
-def test_unknown_command_is_an_error():
+def test_unknown_command_is_an_error_and_help_lists_ids(capsys):
     assert main(["fly"]) == 2
     assert main([]) == 2
+    assert main(["--help"]) == 0
+    assert "RanchHerding-v0" in capsys.readouterr().out
