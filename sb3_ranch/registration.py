@@ -11,8 +11,9 @@ gymnasium id                task          PettingZoo module
 ``RanchHerding-v0``         herding       ``sb3_ranch.envs.herding_v0``
 ==========================  ============  ==================================
 
-The ``-v0`` suffix follows the PettingZoo module version: a behaviour change of ``herding_v0`` ->
-``herding_v1`` gets a new id.
+Without importing anything first: ``gym.make("sb3_ranch.registration:RanchHerding-v0")`` (gymnasium
+imports the module named before the colon). The ``-v0`` suffix follows the PettingZoo module version:
+a behaviour change of ``herding_v0`` -> ``herding_v1`` gets a new id.
 
 What ``gym.make(id)`` returns. The tasks are multi-robot PettingZoo ``ParallelEnv``s trained with
 parameter sharing, which is a *vector* env (one SB3 env per robot), not a ``gymnasium.Env``. So

@@ -200,6 +200,11 @@ def test_gymnasium_ids_make_a_checked_single_robot_env():
         env.close()
     with pytest.raises(ValueError, match="n_robots must be 1"):
         gym.make("RanchHerding-v0", n_robots=3)
+    env = gym.make("sb3_ranch.registration:RanchInterception-v0", n_cattle=5, max_cycles=10)
+    env.reset(seed=0)
+    ends = [env.step(env.action_space.sample())[2:4] for _ in range(10)]
+    assert ends[-1] == (False, True) and not any(map(any, ends[:-1]))  # the env's own max_cycles truncation
+    env.close()
 
 
 @pytest.mark.parametrize(
