@@ -80,6 +80,8 @@ class _Range:
 
     def check(self, name: str, value: Any) -> Any:
         _check_type(name, value, self.kind)
+        if value != value:  # NaN passes every comparison
+            raise HyperparamError(f"{name} must be {self.describe()}, got nan")
         too_low = self.low is not None and (value <= self.low if self.low_open else value < self.low)
         if too_low or (self.high is not None and value > self.high):
             raise HyperparamError(f"{name} must be {self.describe()}, got {value!r}")

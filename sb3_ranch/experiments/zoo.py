@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import re
 import sys
 import time
 from collections.abc import Iterator, Sequence
@@ -233,9 +234,13 @@ def register_algorithms() -> None:
 
 
 # ----- command line ----------------------------------------------------------------------------------
+_SCIENTIFIC = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
+
+
 class SafeStoreDict(argparse.Action):
     """``key:value`` pairs -> dict, values parsed with ``yaml.safe_load`` (rl_zoo3's ``StoreDict`` uses
-    ``eval``). ``-params learning_rate:0.001 policy_kwargs:"{net_arch: [64, 64]}"``."""
+    ``eval``), plus ``1e-3``-style numbers, which YAML 1.1 leaves as strings.
+    ``-params learning_rate:1e-3 policy_kwargs:"{net_arch: [64, 64]}"``."""
 
     def __call__(self, parser, namespace, values, option_string=None) -> None:
         parsed = {}
@@ -243,7 +248,7 @@ class SafeStoreDict(argparse.Action):
             key, sep, value = item.partition(":")
             if not sep or not key:
                 parser.error(f"{option_string}: expected key:value, got {item!r}")
-            parsed[key] = yaml.safe_load(value)
+            parsed[key] = float(value) if _SCIENTIFIC.fullmatch(value.strip()) else yaml.safe_load(value)
         setattr(namespace, self.dest, parsed)
 
 

@@ -124,6 +124,7 @@ def test_unknown_nested_keys_are_named(tmp_path, entry, name):
         (_base(gamma=1.5), r"gamma must be float in \[0, 1\]"),
         (_base(tau=0.0), r"tau must be float in \(0, 1\]"),
         (_base(learning_rate=-1), "learning_rate"),
+        (_base(learning_rate=float("nan")), "learning_rate must be float.*got nan"),
         (_base(exploration_fraction="a lot"), "exploration_fraction must be float"),
         (_base(train_freq=[4, "stepz"]), r"train_freq\[1\]"),
         (_base(train_freq=0), "train_freq"),

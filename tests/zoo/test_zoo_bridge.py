@@ -103,7 +103,7 @@ def test_params_overrides_are_parsed_safely_and_validated(tmp_path, capsys):
     assert status("RanchPatrl-v0", "gamma:0.5") == 2
     assert "'RanchPatrl-v0' is not a registered gymnasium id" in capsys.readouterr().err
     _train(tmp_path, "ddqn", "RanchPatrol-v0", "-n", "300", "--eval-freq", "-1",
-           "-params", "learning_rate:0.001", "policy_kwargs:{net_arch: [16, 16]}")  # fmt: skip
+           "-params", "learning_rate:1e-3", "policy_kwargs:{net_arch: [16, 16]}")  # fmt: skip
     model = algorithm_class("ddqn").load(_run_dir(tmp_path, "ddqn", "RanchPatrol-v0") / "RanchPatrol-v0.zip")
     assert model.lr_schedule(1.0) == 0.001 and model.policy_kwargs["net_arch"] == [16, 16]
     stats = enjoy_ranch(["--algo", "ddqn", "--env", "RanchPatrol-v0", "-f", str(tmp_path), "-n", "100"])
