@@ -203,6 +203,13 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
             [(np.vstack(parts) - half) / half, np.vstack([p.robot_vel, p.cattle_vel])], None
         )
 
+    def set_positions(
+        self, robot_pos: np.ndarray | None = None, cattle_pos: np.ndarray | None = None
+    ) -> None:
+        """Teleport robots and/or animals after ``reset()`` (tests and scripted scenes)."""
+        self.pasture.set_positions(robot_pos, cattle_pos)
+        self._centre_step = -1
+
     # ------------------------------------------------------------------ shared pieces
     @property
     def time(self) -> float:

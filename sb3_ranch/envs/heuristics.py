@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from sb3_ranch.envs.base import ACTION_HEADINGS, RanchParallelEnv
+from sb3_ranch.envs.base import ACTION_HEADINGS, N_DISCRETE_ACTIONS, RanchParallelEnv
 from sb3_ranch.envs.herd import unit
 
 
@@ -195,6 +195,50 @@ class HerdingHeuristic:
         for j, r in greedy_assignment(np.linalg.norm(slots[:, None, :] - pos[drivers][None, :, :], axis=-1)):
             commands[drivers[r]] = go_around(pos[drivers[r]], slots[j], centre, keep_off)
         return commands_to_actions(e, commands)
+
+
+class RandomPolicy:
+    """Uniformly random actions from its own seeded generator (the "random" baseline of the figures).
+
+    :param seed: seed of the generator
+    """
+
+    def __init__(self, seed: int | None = None) -> None:
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, env: Any, observations: dict) -> dict[str, Any]:
+        e = _unwrap(env)
+        if e.continuous_actions:
+            return {a: self.rng.uniform(-1.0, 1.0, 2).astype(np.float32) for a in e.agents}
+        return {a: int(self.rng.integers(N_DISCRETE_ACTIONS)) for a in e.agents}
+
+
+def run_episodes(
+    task: str, policy: Any, n_episodes: int, seed: int = 0, **env_kwargs: Any
+) -> dict[str, np.ndarray]:
+    """Run ``policy`` for ``n_episodes`` seeded episodes (seeds ``seed, seed + 1, ...``).
+
+    :return: per-episode arrays ``is_success``, ``completion_time`` (s), ``team_path_length`` (m),
+        ``team_return`` (sum over robots and steps) and ``team_collisions``
+    """
+    from sb3_ranch.envs import make_parallel_env
+
+    env = make_parallel_env(task, **env_kwargs)
+    keys = ("is_success", "completion_time", "team_path_length", "team_return", "team_collisions")
+    out: dict[str, list] = {k: [] for k in keys}
+    for episode in range(n_episodes):
+        obs, _ = env.reset(seed=seed + episode)
+        total = 0.0
+        while env.agents:
+            obs, rewards, _, _, infos = env.step(policy.act(env, obs))
+            total += sum(rewards.values())
+        end = infos[env.possible_agents[0]]
+        for key in keys[:3]:
+            out[key].append(end[key])
+        out["team_return"].append(total)
+        out["team_collisions"].append(end["team_collisions"])
+    env.close()
+    return {k: np.asarray(v, dtype=np.float64) for k, v in out.items()}
 
 
 _HEURISTICS = {"patrol": PatrolHeuristic, "interception": InterceptionHeuristic, "herding": HerdingHeuristic}

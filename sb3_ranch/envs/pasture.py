@@ -119,6 +119,17 @@ class Pasture:
         body.position = (float(pos[0]), float(pos[1]))
         self.predator_pos[index] = pos
 
+    def set_positions(
+        self, robot_pos: np.ndarray | None = None, cattle_pos: np.ndarray | None = None
+    ) -> None:
+        """Teleport robots and/or animals (tests, scripted scenes); one body write each, not a hot path."""
+        bodies = [s.body for s in self.space.shapes if s.body.body_type == pymunk.Body.DYNAMIC]
+        for offset, new in ((0, robot_pos), (self.n_robots, cattle_pos)):
+            if new is not None:
+                for body, pos in zip(bodies[offset : offset + len(new)], np.asarray(new, float), strict=True):
+                    body.position = (float(pos[0]), float(pos[1]))
+        self._read_state()
+
     def step(self, robot_vel: np.ndarray, cattle_vel: np.ndarray, predator_vel: np.ndarray) -> None:
         """Write all velocities, advance the world by ``dt`` and read the new state.
 

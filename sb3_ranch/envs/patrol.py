@@ -11,7 +11,7 @@
 | Agent Count        | 3 (1-10)                                                 |
 | Action Shape       | (1) / (2)                                                |
 | Action Values      | Discrete(9) / Box(-1.0, 1.0, (2,))                       |
-| Observation Shape  | (55,) with the defaults                                  |
+| Observation Shape  | (62,) with the defaults                                  |
 | Observation Values | [-1, 1]                                                  |
 
 The robots patrol a 100 m x 100 m fenced pasture point by point: every patrol waypoint must be visited
