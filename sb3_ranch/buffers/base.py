@@ -20,7 +20,7 @@ from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_ranch.buffers._validation import check_bool, check_range
-from sb3_ranch.buffers.sum_tree import SumTree
+from sb3_ranch.buffers.sum_tree import SumTree, assign_with_delta
 
 TDErrorFn = Callable[[ReplayBufferSamples], np.ndarray]
 
@@ -163,11 +163,11 @@ class PriorityReplayBase(ReplayBuffer):
         return priority
 
     def _write_slots(self, slots: np.ndarray, priority: np.ndarray) -> None:
-        """Record new ``priority`` values for ``slots`` (distinct, all valid); subclasses extend it."""
-        self._priority_sum += float(priority.sum() - self._priority[slots].sum())
-        self._priority[slots] = priority
+        """Record new ``priority`` values for the valid int64 ``slots`` (a repeated slot: the last value
+        wins); subclasses extend it."""
+        self._priority_sum += assign_with_delta(self._priority, slots, priority)
         if self._sample_tree is not None:
-            self._sample_tree.update(slots, self._sampling_weight(priority))
+            self._sample_tree.assign(slots, self._sampling_weight(priority))
 
     def _admit_slots(self, slots: np.ndarray, priority: np.ndarray) -> None:
         """Record newly stored transitions in ``slots`` with their first ``priority``."""
@@ -205,18 +205,32 @@ class PriorityReplayBase(ReplayBuffer):
 
     # ------------------------------------------------------------------ sampling
     def _samples_at(
-        self, source: ReplayBuffer, rows: np.ndarray, envs: np.ndarray, env: VecNormalize | None = None
+        self, source: ReplayBuffer, flat: np.ndarray, env: VecNormalize | None = None
     ) -> ReplayBufferSamples:
-        """SB3's ``ReplayBuffer._get_samples`` with explicit env indices (SB3 2.9 draws them at random)."""
+        """SB3's ``ReplayBuffer._get_samples`` at given flat indices (SB3 2.9 draws env indices at random).
+
+        The same five arrays and the same timeout rule (``done * (1 - timeout)``); gathered through flat
+        ``(rows * n_envs, ...)`` views, and, as every gathered array is a fresh copy, handed to torch
+        without a second copy.
+        """
+
+        def take(array: np.ndarray) -> np.ndarray:
+            return np.take(array.reshape(-1, *array.shape[2:]), flat, axis=0)
+
         data = (
-            self._normalize_obs(source.observations[rows, envs, :], env),
-            source.actions[rows, envs, :],
-            self._normalize_obs(source.next_observations[rows, envs, :], env),
-            # Only use dones that are not due to timeouts
-            (source.dones[rows, envs] * (1 - source.timeouts[rows, envs])).reshape(-1, 1),
-            self._normalize_reward(source.rewards[rows, envs].reshape(-1, 1), env),
+            self._normalize_obs(take(source.observations), env),
+            take(source.actions),
+            self._normalize_obs(take(source.next_observations), env),
+            (take(source.dones) * (1 - take(source.timeouts))).reshape(-1, 1),
+            self._normalize_reward(take(source.rewards).reshape(-1, 1), env),
         )
-        return ReplayBufferSamples(*tuple(map(self.to_torch, data)))
+        return ReplayBufferSamples(*tuple(map(self._as_tensor, data)))
+
+    def _as_tensor(self, array: np.ndarray) -> th.Tensor:
+        """A tensor on ``self.device`` sharing ``array``'s memory on CPU (callers pass fresh arrays)."""
+        if self.device.type == "cpu":
+            return th.from_numpy(np.ascontiguousarray(array))
+        return th.as_tensor(array, device=self.device)
 
     def _evaluate_td(self, source: ReplayBuffer, flat: np.ndarray) -> np.ndarray:
         """TD errors (eq. (3)) of ``source``'s flat slots, from the attached hook, in one call."""
@@ -225,7 +239,7 @@ class PriorityReplayBase(ReplayBuffer):
                 f"{type(self).__name__} needs TD errors (eq. (3)) now but no function is attached: call "
                 "buffer.attach_td_error_fn(fn) (IDDQN does this itself, also after load_replay_buffer)"
             )
-        samples = self._samples_at(source, flat // self.n_envs, flat % self.n_envs, self._normalize_env)
+        samples = self._samples_at(source, flat, self._normalize_env)
         td = np.asarray(self._td_error_fn(samples), dtype=np.float64).reshape(-1)
         if td.shape != flat.shape or not np.isfinite(td).all():
             raise ValueError(
@@ -238,13 +252,13 @@ class PriorityReplayBase(ReplayBuffer):
             return self.rng.integers(0, self._count, size=batch_size)
         return self._sample_tree.sample(batch_size, self.rng)
 
-    def _importance_weights(self, indices: np.ndarray) -> np.ndarray:
-        """``(N P(i))^-beta`` normalised by the batch maximum (Dopamine's choice; weights <= 1)."""
+    def _importance_weights(self, indices: np.ndarray) -> th.Tensor:
+        """IS weights ``(N P(i))^-beta`` over the batch maximum (as Dopamine; <= 1), shape ``(batch, 1)``."""
         if not self.importance_sampling or self._sample_tree is None:
-            return np.ones(indices.size, dtype=np.float32)
+            return self._as_tensor(np.ones((indices.size, 1), dtype=np.float32))
         prob = self._sample_tree.get(indices) / self._sample_tree.total
         weights = (self._count * prob) ** (-self.beta)
-        return (weights / weights.max()).astype(np.float32)
+        return self._as_tensor((weights / weights.max()).astype(np.float32).reshape(-1, 1))
 
     def _prepare_sampling(self) -> None:
         """Hook run at the start of :meth:`sample` (after pending slots are applied)."""
@@ -264,15 +278,16 @@ class PriorityReplayBase(ReplayBuffer):
         if self._count == 0:
             raise ValueError(f"cannot sample from an empty {type(self).__name__}: add transitions first")
         indices = self._draw_indices(batch_size)
-        samples = self._samples_at(self, indices // self.n_envs, indices % self.n_envs, env)
+        samples = self._samples_at(self, indices, env)
         self._last_sample_age = float(self._n_adds - self._birth[indices].mean())
-        weights = self.to_torch(self._importance_weights(indices).reshape(-1, 1))
-        return PrioritizedReplayBufferSamples(*samples, indices=indices, weights=weights)
+        return PrioritizedReplayBufferSamples(
+            *samples, indices=indices, weights=self._importance_weights(indices)
+        )
 
     def update_priorities(self, indices: np.ndarray, td_errors: np.ndarray) -> None:
         """Give the sampled ``indices`` the priority of their new TD errors (one batched tree update).
 
-        Repeated indices: the last TD error wins for the priority; subclasses count every occurrence.
+        Repeated indices: the last TD error wins for the priority; the TS buffer counts every occurrence.
 
         :param indices: flat indices returned by :meth:`sample`.
         :param td_errors: new TD errors (sign ignored), same length.
@@ -290,11 +305,10 @@ class PriorityReplayBase(ReplayBuffer):
             raise ValueError(f"indices must lie in [0, {self._count}) (stored transitions)")
         if not np.isfinite(td_errors).all():
             raise ValueError("td_errors must be finite")
-        last_first, where = np.unique(indices[::-1], return_index=True)
-        priority = self._priority_from_td(td_errors[::-1][where])
+        priority = self._priority_from_td(td_errors)
         self._max_priority = max(self._max_priority, float(priority.max()))
         self._on_sampled(indices)
-        self._write_slots(last_first, priority)
+        self._write_slots(indices, priority)
 
     # ------------------------------------------------------------------ statistics
     def stats(self) -> dict[str, float]:

@@ -6,8 +6,9 @@ Padding leaves (``j >= capacity``) stay zero and are never returned. Parents are
 ``left + right`` (never updated by deltas), so repeated updates do not accumulate rounding drift and a
 full :meth:`SumTree.rebuild` gives bit-identical nodes.
 
-The two kernels (``find`` and ``update``) are compiled with numba: a batch of 128 costs a few
-microseconds at N = 1e6, against ~50-60 us for the equivalent level-by-level numpy code.
+The two kernels (``find`` and ``update``) are compiled with numba: a batch of 128 costs some 10-30 us
+at N = 1e5-1e6 (see docs/benchmarks.md), against ~50-60 us (find) and ~60-185 us (update) for the
+equivalent level-by-level numpy code.
 """
 
 from __future__ import annotations
@@ -29,23 +30,37 @@ def _update_kernel(tree: np.ndarray, n_leaves: int, indices: np.ndarray, values:
 
 
 @numba.njit(cache=True, nogil=True)
-def _find_kernel(tree: np.ndarray, n_leaves: int, prefix_sums: np.ndarray, out: np.ndarray) -> None:
+def _find_kernel(tree: np.ndarray, depth: int, prefix_sums: np.ndarray, out: np.ndarray) -> None:
     """For each prefix sum ``u``, the leaf ``j`` with ``sum(leaves[:j]) <= u < sum(leaves[:j + 1])``.
 
-    Only subtrees of positive mass are entered (a right subtree of zero mass sends the search left), so a
-    ``u`` at or above the total because of rounding still lands on a positive leaf, never on padding.
+    All searches descend together, one tree level at a time, without branches: the loads of different
+    searches are independent, so the CPU overlaps their cache misses (about 2x faster than one search
+    after another at N = 1e5-1e6). A right subtree of zero mass always sends the search left, so a ``u``
+    at or above the total because of rounding still lands on a positive leaf, never on padding.
     """
-    for k in range(prefix_sums.shape[0]):
-        u = prefix_sums[k]
-        node = 1
-        while node < n_leaves:
-            left = tree[2 * node]
-            if u < left or tree[2 * node + 1] <= 0.0:
-                node = 2 * node
-            else:
-                u -= left
-                node = 2 * node + 1
-        out[k] = node - n_leaves
+    n = prefix_sums.shape[0]
+    node = np.ones(n, dtype=np.int64)
+    u = prefix_sums.copy()
+    for _ in range(depth):
+        for k in range(n):
+            left_child = 2 * node[k]
+            left = tree[left_child]
+            go_right = (u[k] >= left) & (tree[left_child + 1] > 0.0)
+            u[k] -= left * go_right
+            node[k] = left_child + go_right
+    leaf_offset = 1 << depth
+    for k in range(n):
+        out[k] = node[k] - leaf_offset
+
+
+@numba.njit(cache=True, nogil=True)
+def assign_with_delta(array: np.ndarray, indices: np.ndarray, values: np.ndarray) -> float:
+    """``array[indices] = values`` in order (the last duplicate wins); returns the change of its sum."""
+    delta = 0.0
+    for k in range(indices.shape[0]):
+        delta += values[k] - array[indices[k]]
+        array[indices[k]] = values[k]
+    return delta
 
 
 class SumTree:
@@ -58,7 +73,8 @@ class SumTree:
         if isinstance(capacity, bool) or not isinstance(capacity, (int, np.integer)) or capacity < 1:
             raise ValueError(f"capacity must be an integer >= 1, got {capacity!r}")
         self.capacity = int(capacity)
-        self.n_leaves = 1 << max(self.capacity - 1, 0).bit_length()
+        self.depth = max(self.capacity - 1, 0).bit_length()
+        self.n_leaves = 1 << self.depth
         self.tree = np.zeros(2 * self.n_leaves, dtype=np.float64)
 
     @property
@@ -99,6 +115,10 @@ class SumTree:
             raise ValueError("values must be finite and >= 0")
         _update_kernel(self.tree, self.n_leaves, indices, values)
 
+    def assign(self, indices: np.ndarray, values: np.ndarray) -> None:
+        """:meth:`update` without the checks, for callers that guarantee valid int64 indices and values."""
+        _update_kernel(self.tree, self.n_leaves, indices, np.ascontiguousarray(values, dtype=np.float64))
+
     def rebuild(self, values: np.ndarray) -> None:
         """Replace all leaves at once (O(N), vectorised level by level); leaves past ``len(values)`` are 0.
 
@@ -126,7 +146,7 @@ class SumTree:
         out = np.empty(prefix_sums.shape, dtype=np.int64)
         if self.tree[1] <= 0.0:
             raise ValueError("cannot search a sum tree whose total is 0")
-        _find_kernel(self.tree, self.n_leaves, prefix_sums.reshape(-1), out.reshape(-1))
+        _find_kernel(self.tree, self.depth, prefix_sums.reshape(-1), out.reshape(-1))
         return out
 
     def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:

@@ -158,7 +158,7 @@ class TSValueReplayBuffer(PriorityReplayBase):
     def _write_slots(self, slots: np.ndarray, priority: np.ndarray) -> None:
         super()._write_slots(slots, priority)
         if self._refresh_tree is not None:  # eq. (4) over the ER
-            self._refresh_tree.update(
+            self._refresh_tree.assign(
                 slots, value_weights(priority, self._counts[slots], self.config.count_offset)
             )
 
@@ -169,7 +169,7 @@ class TSValueReplayBuffer(PriorityReplayBase):
             log_w = eviction_log_weights(
                 priority, cfg.eviction_scale, cfg.eviction_exponent, cfg.eviction_offset
             )
-            self._eviction_tree.update(slots, np.exp(log_w))
+            self._eviction_tree.assign(slots, np.exp(log_w))
 
     def _admit_slots(self, slots: np.ndarray, priority: np.ndarray) -> None:
         self._counts[slots] = 0
@@ -271,7 +271,7 @@ class TSValueReplayBuffer(PriorityReplayBase):
         if self._eviction_tree is None:
             return self._take_fifo(n)
         fifo = self._take_fifo(math.ceil(self.config.eviction_fifo_fraction * n))
-        self._eviction_tree.update(fifo, np.zeros(fifo.size))  # overwritten anyway: exclude from eq. (5)
+        self._eviction_tree.assign(fifo, np.zeros(fifo.size))  # overwritten anyway: exclude from eq. (5)
         by_value = self._eviction_tree.sample_distinct(n - fifo.size, self.rng) if n > fifo.size else fifo[:0]
         chosen = np.concatenate([fifo, by_value])
         if chosen.size < n:  # eq. (5) mass underflowed or was too concentrated: complete in FIFO order
