@@ -26,6 +26,7 @@ nested mappings key by key (an ablation sets one ``replay_buffer_kwargs`` switch
 from __future__ import annotations
 
 import dataclasses
+import functools
 import inspect
 import os
 from collections.abc import Callable, Mapping
@@ -289,20 +290,24 @@ def _default_buffer_class(algo: str) -> type:
     return replay_buffer_classes()["TSValueReplayBuffer" if algo == "iddqn" else "ReplayBuffer"]
 
 
+@functools.cache
+def _env_options(task: str) -> dict[str, Any]:
+    """Constructor arguments (with defaults) of the task's env class; building a default env costs ~1 ms."""
+    from sb3_ranch.envs import make_parallel_env
+
+    env = make_parallel_env(task)
+    options = _constructor_defaults(type(env))
+    env.close()
+    options.pop("render_mode", None)
+    return options
+
+
 def _env_kwargs(value: Any, env_id: str) -> dict[str, Any]:
     """Keys must be constructor arguments of the task's env; types follow their defaults."""
     task = task_of(env_id)
     if task is None:  # a foreign id: its env validates its own kwargs
         return _as_mapping("env_kwargs", value)
-    import importlib
-
-    from pettingzoo import ParallelEnv
-
-    module = importlib.import_module(f"sb3_ranch.envs.{task}_v0")  # task comes from ENV_IDS only
-    env_cls = next(v for v in vars(module).values() if isinstance(v, type) and issubclass(v, ParallelEnv))
-    options = _constructor_defaults(env_cls)
-    options.pop("render_mode", None)
-    checked = _checked_options("env_kwargs", value, options)
+    checked = _checked_options("env_kwargs", value, _env_options(task))
     checked.update({k: _SCALARS[k].check(f"env_kwargs.{k}", v) for k, v in checked.items() if k in _SCALARS})
     return checked
 
