@@ -291,8 +291,11 @@ def _default_buffer_class(algo: str) -> type:
 
 
 @functools.cache
-def _env_options(task: str) -> dict[str, Any]:
-    """Constructor arguments (with defaults) of the task's env class; building a default env costs ~1 ms."""
+def env_options(task: str) -> dict[str, Any]:
+    """Constructor arguments of the task's env class with their defaults (``render_mode`` excluded).
+
+    :param task: ``"patrol"``, ``"interception"`` or ``"herding"`` (builds one default env, ~1 ms)
+    """
     from sb3_ranch.envs import make_parallel_env
 
     env = make_parallel_env(task)
@@ -307,7 +310,7 @@ def _env_kwargs(value: Any, env_id: str) -> dict[str, Any]:
     task = task_of(env_id)
     if task is None:  # a foreign id: its env validates its own kwargs
         return _as_mapping("env_kwargs", value)
-    checked = _checked_options("env_kwargs", value, _env_options(task))
+    checked = _checked_options("env_kwargs", value, env_options(task))
     checked.update({k: _SCALARS[k].check(f"env_kwargs.{k}", v) for k, v in checked.items() if k in _SCALARS})
     return checked
 

@@ -35,7 +35,7 @@ import yaml
 from rl_zoo3.exp_manager import ExperimentManager
 from stable_baselines3.common.vec_env import VecEnv
 
-from sb3_ranch.experiments.hparams import ALGO_NAMES, HyperparamError, hparams_path, load_entry
+from sb3_ranch.experiments.hparams import ALGO_NAMES, HyperparamError, env_options, hparams_path, load_entry
 from sb3_ranch.registration import ENV_IDS, task_of
 
 COMMANDS = ("train", "enjoy", "optimize")
@@ -50,19 +50,8 @@ ids: {", ".join(ENV_IDS)}; algorithms: {", ".join(ALGO_NAMES)}
   sb3-ranch zoo optimize --algo iddqn --env RanchHerding-v0 -n 30000 --n-trials 10 \\
       --storage postgresql://user@db-host/optuna --study-name herding-iddqn
   sb3-ranch zoo enjoy --algo iddqn --env RanchHerding-v0 -f logs -n 2000"""
-#: robots per game when ``env_kwargs`` does not say (docs/development.md)
-DEFAULT_N_ROBOTS = 3
 #: optuna net architectures (the paper's 32 x 32 first)
 NET_ARCHS = {"tiny": [32, 32], "small": [64, 64], "medium": [256, 256]}
-
-
-def transitions_per_step(n_envs: int, n_robots: int) -> int:
-    """SB3 timesteps made by one step of a ranch vec env (``n_envs`` games of ``n_robots`` robots).
-
-    :param n_envs: games run side by side
-    :param n_robots: robots per game
-    """
-    return n_envs * n_robots
 
 
 class RanchExperimentManager(ExperimentManager):
@@ -101,7 +90,7 @@ class RanchExperimentManager(ExperimentManager):
     def _preprocess_hyperparams(self, hyperparams: dict[str, Any]):
         processed = super()._preprocess_hyperparams(hyperparams)
         if self.task is not None:
-            self.n_robots = int(self.env_kwargs.get("n_robots", DEFAULT_N_ROBOTS))
+            self.n_robots = int(self.env_kwargs.get("n_robots", env_options(self.task)["n_robots"]))
         if self.optimize_hyperparameters and self.n_evaluations is not None:
             # rl_zoo3 computes the trial eval interval as n_timesteps / n_evaluations // n_envs calls;
             # scaling n_evaluations by n_robots makes that n_timesteps / n_evaluations timesteps.

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from sb3_ranch.experiments.hparams import algorithm_class
-from sb3_ranch.experiments.zoo import NET_ARCHS, enjoy_ranch, main, transitions_per_step
+from sb3_ranch.experiments.zoo import NET_ARCHS, enjoy_ranch, main
 
 # short episodes keep the evaluation episodes cheap; everything else comes from zoo_hparams/*.yml
 SHORT = ["--env-kwargs", "max_cycles:40"]
@@ -42,10 +42,6 @@ def test_zoo_train_with_our_yaml_on_each_task(tmp_path, algo, env_id):
     continuous = {"continuous_actions": True} if algo == "td3" else {}
     assert saved["env_kwargs"] == {"n_robots": 3, "max_cycles": 40, **continuous}
     assert np.load(run / "evaluations.npz")["timesteps"].tolist() == [750, 1500]
-
-
-def test_transitions_per_step():
-    assert transitions_per_step(n_envs=2, n_robots=3) == 6
 
 
 @pytest.mark.slow
