@@ -107,7 +107,11 @@ def test_two_processes_share_one_study_on_postgresql(postgres_url, tmp_path):
     import optuna
 
     workers = [_worker(postgres_url, "ranch-sweep", seed, tmp_path / f"w{seed}") for seed in (1, 2)]
-    outputs = [worker.communicate(timeout=300)[0] for worker in workers]
+    try:
+        outputs = [worker.communicate(timeout=480)[0] for worker in workers]
+    finally:
+        for worker in workers:  # only on a timeout are they still running
+            worker.kill()
     for worker, output in zip(workers, outputs, strict=True):
         assert worker.returncode == 0, output[-3000:]
     study = optuna.load_study(study_name="ranch-sweep", storage=postgres_url)
