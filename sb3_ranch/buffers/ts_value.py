@@ -129,6 +129,7 @@ class TSValueReplayBuffer(PriorityReplayBase):
         self._adds_since_flush = 0
         self._mean_ref = 0.0
         self.n_flushes = 0
+        self.n_rebuilds = 0  # O(N) rebuilds of the sampling tree after a drift of the mean priority n
         self.n_refreshed = 0
         self.n_discarded = 0
         for tree in (self._refresh_tree, self._eviction_tree):
@@ -310,6 +311,7 @@ class TSValueReplayBuffer(PriorityReplayBase):
             self._priority_sum = float(self._priority[: self._count].sum())
             self._mean_ref = self._priority_sum / self._count
             self._sample_tree.rebuild(self._sampling_weight(self._priority[: self._count]))
+            self.n_rebuilds += 1
 
     def stats(self) -> dict[str, float]:
         """Logging statistics: ``buffer/size``, ``ts_flushes``, ``admitted``, ``evicted``, ``refreshed``,

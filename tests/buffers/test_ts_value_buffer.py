@@ -7,6 +7,7 @@ import pickle
 
 import numpy as np
 import pytest
+import torch as th
 from conftest import ACTION_SPACE, OBS_SPACE
 from scipy.stats import chisquare
 from stable_baselines3.common.buffers import ReplayBuffer
@@ -511,3 +512,80 @@ def test_stats_keys(feeder):
     assert all(isinstance(v, float) for v in stats.values())
     assert stats["buffer/priority_mean"] == pytest.approx(buffer._priority[: buffer._count].mean())
     assert stats["buffer/priority_max"] == buffer._priority[: buffer._count].max()
+
+
+def test_sampling_tree_is_rebuilt_only_when_the_mean_priority_drifts(feeder):
+    buffer = make(feeder, buffer_size=100, ts_size=10, use_refresh=False)
+    feeder.add_many(buffer, np.ones(100))
+    buffer.sample(8)
+    rebuilds = buffer.n_rebuilds
+    samples = buffer.sample(8)
+    buffer.update_priorities(samples.indices[:1], np.ones(1) * 1.01)  # mean moves far below 5 %
+    buffer.sample(8)
+    assert buffer.n_rebuilds == rebuilds
+    buffer.update_priorities(np.arange(50), np.full(50, 20.0))  # mean priority x ~3
+    buffer.sample(8)
+    assert buffer.n_rebuilds == rebuilds + 1
+    assert buffer._mean_ref == pytest.approx(buffer._priority[: buffer._count].mean())
+    pp = balanced_priority(buffer._priority[:70], buffer._mean_ref, 0.5, 0.01)
+    np.testing.assert_allclose(buffer._sample_tree.leaves[:70], pp)
+
+
+def test_reset_empties_everything(feeder):
+    buffer = make(feeder, buffer_size=20, ts_size=5)
+    feeder.add_many(buffer, np.ones(23))
+    buffer.reset()
+    assert buffer.n_staged == 0 and buffer.size() == 0 and buffer.stats()["buffer/admitted"] == 0
+    assert (
+        buffer._sample_tree.total == 0
+        and buffer._refresh_tree.total == 0
+        and buffer._eviction_tree.total == 0
+    )
+    feeder.add_many(buffer, np.ones(5))
+    assert buffer.stats()["buffer/size"] == 4
+
+
+def test_sb3_dqn_trains_with_it_and_extend_after_reload(tmp_path):
+    from stable_baselines3 import DQN
+
+    model = DQN(
+        "MlpPolicy",
+        "CartPole-v1",
+        buffer_size=400,
+        learning_starts=50,
+        train_freq=4,
+        seed=0,
+        replay_buffer_class=TSValueReplayBuffer,
+        replay_buffer_kwargs={"seed": 0, "ts_size": 32},
+    )
+
+    def td_errors(samples):  # eq. (3) with the double-DQN target, as IDDQN computes it
+        with th.no_grad():
+            next_actions = model.q_net(samples.next_observations).argmax(dim=1, keepdim=True)
+            next_q = model.q_net_target(samples.next_observations).gather(1, next_actions)
+            target = samples.rewards + (1 - samples.dones) * model.gamma * next_q
+            return (
+                (target - model.q_net(samples.observations).gather(1, samples.actions.long()))
+                .squeeze(1)
+                .numpy()
+            )
+
+    model.replay_buffer.attach_td_error_fn(td_errors)
+    model.learn(300)
+    stats = model.replay_buffer.stats()
+    assert stats["buffer/ts_flushes"] >= 8 and stats["buffer/refreshed"] > 0
+    model.save_replay_buffer(tmp_path / "buffer.pkl")
+    model.load_replay_buffer(tmp_path / "buffer.pkl")
+    old = model.replay_buffer
+    assert old._td_error_fn is None and old.stats() == stats
+    old.attach_td_error_fn(td_errors)
+    count = old._count
+    old.extend(
+        old.observations[:64],
+        old.next_observations[:64],
+        old.actions[:64],
+        old.rewards[:64],
+        old.dones[:64],
+        [[{}]] * 64,
+    )  # SB3's own save/load test extends a reloaded buffer
+    assert old.stats()["buffer/ts_flushes"] == stats["buffer/ts_flushes"] + 2 and old._count > count
