@@ -86,6 +86,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         self.predator_config = predators or PredatorConfig()
         self._configure_task(**task_kwargs)
         self.possible_agents = [f"robot_{i}" for i in range(n_robots)]
+        self._agent_index = {agent: i for i, agent in enumerate(self.possible_agents)}
         self.agents: list[str] = []
         self._common_obs_dim = 5 + 4 * (n_robots - 1) + 5 + 4 * self.k_nearest
         dim = self._common_obs_dim + self.task_obs_dim
@@ -227,10 +228,13 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         """Velocity commands ``(n_robots, 2)`` in units of top speed; raise ValueError on bad actions."""
         command = np.zeros((self.n_robots, 2))
         for agent, action in actions.items():
-            if agent not in self.possible_agents:
+            i = self._agent_index.get(agent)
+            if i is None:
                 raise ValueError(f"unknown agent {agent!r}; agents are {self.possible_agents}")
-            i = int(agent.rsplit("_", 1)[1])
-            command[i] = self._decode_one(agent, action)
+            if not self.continuous_actions and type(action) is int and 0 <= action < N_DISCRETE_ACTIONS:
+                command[i] = ACTION_HEADINGS[action]  # fast path for plain ints
+            else:
+                command[i] = self._decode_one(agent, action)
         return command
 
     def _decode_one(self, agent: str, action: Any) -> np.ndarray:
@@ -257,7 +261,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
             self.world.robot_max_speed, self.k_nearest, out,
         )  # fmt: skip
         if self.task_obs_dim:
-            out[:, self._common_obs_dim :] = self._task_observation()
+            self._task_observation(out[:, self._common_obs_dim :])
         obs = np.empty(out.shape, np.float32)
         np.clip(out, -1.0, 1.0, out=obs, casting="unsafe")
         return dict(zip(self.possible_agents, obs, strict=True))
@@ -307,7 +311,8 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
     def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
         raise NotImplementedError
 
-    def _task_observation(self) -> np.ndarray:
+    def _task_observation(self, out: np.ndarray) -> None:
+        """Write the scenario block of the observations into ``out`` ``(n_robots, task_obs_dim)``."""
         raise NotImplementedError
 
     def _task_metrics(self) -> dict[str, Any]:

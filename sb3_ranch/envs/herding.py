@@ -161,12 +161,11 @@ class HerdingEnv(RanchParallelEnv):
             "time_bonus": rewards.time_bonus_term(m, self.succeeded, self.time, t_max, c.time_bonus),
         }
 
-    def _task_observation(self) -> np.ndarray:
-        p, size, m = self.pasture, self.world.size, self.n_robots
-        pen_rel = (self.pen_centre - p.robot_pos) / size
-        herd_to_pen = np.broadcast_to((self.pen_centre - self.herd_centre) / size, (m, 2))
-        fraction = np.full((m, 1), self.in_pen_fraction)
-        return np.concatenate([pen_rel, herd_to_pen, fraction], axis=1)
+    def _task_observation(self, out: np.ndarray) -> None:
+        size = self.world.size
+        out[:, :2] = (self.pen_centre - self.pasture.robot_pos) / size
+        out[:, 2:4] = (self.pen_centre - self.herd_centre) / size
+        out[:, 4] = self.in_pen_fraction
 
     def _task_metrics(self) -> dict[str, Any]:
         return {"herd_in_pen_fraction": self.in_pen_fraction}

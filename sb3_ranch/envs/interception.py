@@ -211,22 +211,16 @@ class InterceptionEnv(RanchParallelEnv):
             "completion": rewards.completion_term(self.n_robots, self.succeeded, c.completion),
         }
 
-    def _task_observation(self) -> np.ndarray:
+    def _task_observation(self, out: np.ndarray) -> None:
         p, size, m = self.pasture, self.world.size, self.n_robots
-        centre_rel = (self.area_centre - p.robot_pos) / size
-        radial = length(p.robot_pos - self.area_centre)[:, None] / self.area_radius
-        loose = self.loose.astype(np.float64)
+        out[:, :2] = (self.area_centre - p.robot_pos) / size
+        out[:, 2] = length(p.robot_pos - self.area_centre) / self.area_radius
+        slots = out[:, 3:].reshape(m, self.n_runaways, 5)
+        loose = self.loose[:, None]
         run_pos = p.cattle_pos[np.maximum(self.runaway_animal, 0)]
-        rel = (run_pos[None, :, :] - p.robot_pos[:, None, :]) / size * loose[None, :, None]
-        slots = np.concatenate(
-            [
-                rel,
-                np.broadcast_to(self.escape_dir * loose[:, None], (m, self.n_runaways, 2)),
-                np.broadcast_to(loose[:, None], (m, self.n_runaways, 1)),
-            ],
-            axis=2,
-        )
-        return np.concatenate([centre_rel, radial, slots.reshape(m, -1)], axis=1)
+        slots[:, :, :2] = (run_pos[None, :, :] - p.robot_pos[:, None, :]) * (loose / size)
+        slots[:, :, 2:4] = self.escape_dir * loose
+        slots[:, :, 4] = self.loose
 
     def _task_metrics(self) -> dict[str, Any]:
         return {

@@ -240,3 +240,36 @@ def observe_kernel(
             out[i, c + 2 * q + 1] = (cattle_pos[j, 1] - py) / size
             out[i, c + 2 * k + 2 * q] = cattle_vel[j, 0] / vmax
             out[i, c + 2 * k + 2 * q + 1] = cattle_vel[j, 1] / vmax
+
+
+@njit(cache=True)
+def mean_pairwise_cosine_kernel(vectors: np.ndarray, eps: float) -> np.ndarray:  # pragma: no cover
+    """For every row i: mean over j != i of cos(v_i, v_j); zero vectors give 0 (see ``rewards.py``)."""
+    n = vectors.shape[0]
+    out = np.zeros(n)
+    if n < 2:
+        return out
+    ux, uy = np.empty(n), np.empty(n)
+    for i in range(n):
+        norm = max(np.sqrt(vectors[i, 0] ** 2 + vectors[i, 1] ** 2), eps)
+        ux[i], uy[i] = vectors[i, 0] / norm, vectors[i, 1] / norm
+    for i in range(n):
+        total = 0.0
+        for j in range(n):
+            if j != i:
+                total += ux[i] * ux[j] + uy[i] * uy[j]
+        out[i] = total / (n - 1)
+    return out
+
+
+@njit(cache=True)
+def inverse_square_sum_kernel(
+    robots: np.ndarray, cattle: np.ndarray, beta: float
+) -> np.ndarray:  # pragma: no cover
+    """For every robot i: sum over animals j of 1 / (|r_i - c_j| + beta)^2 (see ``rewards.py``)."""
+    out = np.zeros(robots.shape[0])
+    for i in range(robots.shape[0]):
+        for j in range(cattle.shape[0]):
+            d = np.sqrt((robots[i, 0] - cattle[j, 0]) ** 2 + (robots[i, 1] - cattle[j, 1]) ** 2)
+            out[i] += 1.0 / (d + beta) ** 2
+    return out

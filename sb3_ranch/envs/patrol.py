@@ -211,20 +211,17 @@ class PatrolEnv(RanchParallelEnv):
             ),
         }
 
-    def _task_observation(self) -> np.ndarray:
-        p, size, m = self.pasture, self.world.size, self.n_robots
-        wp_rel = (self.waypoints[None, :, :] - p.robot_pos[:, None, :]) / size
-        visited = np.broadcast_to(self.visited.astype(np.float64), (m, self.n_waypoints))[..., None]
-        active = self.predators.active.astype(np.float64)
-        pr_rel = (p.predator_pos[None, :, :] - p.robot_pos[:, None, :]) / size * active[None, :, None]
-        pr_flag = np.broadcast_to(active, (m, self.n_predators))[..., None]
-        return np.concatenate(
-            [
-                np.concatenate([wp_rel, visited], 2).reshape(m, -1),
-                np.concatenate([pr_rel, pr_flag], 2).reshape(m, -1),
-            ],
-            axis=1,
-        )
+    def _task_observation(self, out: np.ndarray) -> None:
+        p, size, w = self.pasture, self.world.size, self.n_waypoints
+        m = self.n_robots
+        waypoints = out[:, : 3 * w].reshape(m, w, 3)
+        waypoints[:, :, :2] = (self.waypoints[None, :, :] - p.robot_pos[:, None, :]) / size
+        waypoints[:, :, 2] = self.visited
+        predators = out[:, 3 * w :].reshape(m, self.n_predators, 3)
+        active = self.predators.active
+        relative = p.predator_pos[None, :, :] - p.robot_pos[:, None, :]
+        predators[:, :, :2] = relative * (active[:, None] / size)
+        predators[:, :, 2] = active
 
     def _task_metrics(self) -> dict[str, Any]:
         return {

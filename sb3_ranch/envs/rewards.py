@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sb3_ranch.envs.herd import length
+from sb3_ranch.envs.kernels import inverse_square_sum_kernel, mean_pairwise_cosine_kernel
 
 
 def mean_pairwise_cosine(vectors: np.ndarray, eps: float = 1e-9) -> np.ndarray:
@@ -18,13 +18,7 @@ def mean_pairwise_cosine(vectors: np.ndarray, eps: float = 1e-9) -> np.ndarray:
     :param vectors: ``(n, 2)``
     :return: ``(n,)``
     """
-    n = len(vectors)
-    if n < 2:
-        return np.zeros(n)
-    norm = length(vectors)
-    unit = vectors / np.maximum(norm, eps)[:, None]
-    cos = unit @ unit.T
-    return (cos.sum(axis=1) - np.diag(cos)) / (n - 1)
+    return mean_pairwise_cosine_kernel(np.ascontiguousarray(vectors, dtype=np.float64), eps)
 
 
 # ----------------------------------------------------------------------------------------- eq. (8) patrol
@@ -84,13 +78,13 @@ def action_smoothness_term(action: np.ndarray, prev_action: np.ndarray, px: floa
 
 def action_cooperation_term(actions: np.ndarray, nu: float) -> np.ndarray:
     """``nu * sum_{j != i} cos(a_i, a_j)``, eq. (9), as a mean over the other robots."""
-    return nu * mean_pairwise_cosine(np.asarray(actions, dtype=np.float64))
+    return nu * mean_pairwise_cosine(actions)
 
 
 def proximity_term(robot_pos: np.ndarray, cattle_pos: np.ndarray, bm: float, beta: float) -> np.ndarray:
     """``-BM * sum_j 1 / (o_ij + beta)^2``, eq. (9): o_ij = distance from robot i to animal j (m)."""
-    o = length(robot_pos[:, None, :] - cattle_pos[None, :, :])
-    return -bm * np.sum(1.0 / (o + beta) ** 2, axis=1)
+    robots, cattle = (np.ascontiguousarray(x, dtype=np.float64) for x in (robot_pos, cattle_pos))
+    return -bm * inverse_square_sum_kernel(robots, cattle, float(beta))
 
 
 def completion_term(n_robots: int, success: bool, wc: float) -> np.ndarray:
@@ -127,7 +121,7 @@ def path_term(path_deviation: np.ndarray, max_travel: float, coef: float) -> np.
 
 def velocity_cooperation_term(velocities: np.ndarray, h_qg: float) -> np.ndarray:
     """``h_qg * |sum_{j != i} cos(v_i, v_j)|``, eq. (10), as a mean over the other robots."""
-    return h_qg * np.abs(mean_pairwise_cosine(np.asarray(velocities, dtype=np.float64)))
+    return h_qg * np.abs(mean_pairwise_cosine(velocities))
 
 
 def speed_smoothness_term(speed_std: np.ndarray, sd_max: float, aq: float) -> np.ndarray:
