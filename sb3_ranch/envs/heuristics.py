@@ -148,8 +148,17 @@ class InterceptionHeuristic:
         return commands_to_actions(e, commands)
 
     def _intercept(self, pos: np.ndarray, animal: np.ndarray, direction: np.ndarray, e: Any) -> np.ndarray:
-        """Go to the nearest point of the escape line the robot reaches well before the animal."""
-        return go_around(pos, self.meeting_point(pos, animal, direction, e), animal, self._wide(e))
+        """Far away: head for the meeting point on the escape line. Close and behind the shoulder:
+        overtake outside the flight zone toward a point diagonally ahead, then step in front."""
+        wide = self._wide(e)
+        rel = pos - animal
+        if rel @ direction >= 0.0:
+            return go_to(pos, animal + self.ahead * direction)
+        if np.linalg.norm(rel) > 2.0 * wide:
+            return go_around(pos, self.meeting_point(pos, animal, direction, e), animal, wide)
+        side = np.array([-direction[1], direction[0]])
+        side = side if rel @ side >= 0.0 else -side
+        return go_around(pos, animal + wide * (side + direction), animal, wide)
 
     def meeting_point(self, pos: np.ndarray, animal: np.ndarray, direction: np.ndarray, e: Any) -> np.ndarray:
         """Point ``s`` metres ahead on the escape line with robot time * 1.3 <= animal time (s >= ahead)."""
