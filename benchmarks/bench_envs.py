@@ -11,7 +11,8 @@ resets included when an episode ends; one env step moves every robot once. "Vect
 and ours) add to one env step, ``1/vector - 1/raw``. The references, mpe2 ``simple_tag_v3`` (4 agents,
 2 obstacles) and ``simple_spread_v3`` (3 agents), run with the same ``max_cycles`` in the same process, in
 round robin with the ranch envs, so the ratios hold on any machine. Target: every ranch task >= 2x
-``simple_tag_v3`` raw steps/s with 20 cattle. Each figure is the median over ``--repeats`` timed runs.
+``simple_tag_v3`` raw steps/s with 20 cattle. Each figure is the median over ``--repeats`` timed runs, timed
+in CPU time of this process (``time.process_time``), so other jobs on a shared machine do not enter it.
 """
 
 from __future__ import annotations
@@ -51,14 +52,14 @@ def time_parallel_env(env: ParallelEnv, n_steps: int, seed: int) -> float:
         for i, agent in enumerate(agents)
     ]
     env.reset(seed=seed)
-    start = time.perf_counter()
+    start = time.process_time()
     for step in range(n_steps):
         _, _, terminations, truncations, _ = env.step(
             {agent: actions[i][step] for i, agent in enumerate(agents)}
         )
         if any(terminations.values()) or any(truncations.values()):
             env.reset()
-    return n_steps / (time.perf_counter() - start)
+    return n_steps / (time.process_time() - start)
 
 
 def time_vec_env(
@@ -68,10 +69,10 @@ def time_vec_env(
     vec_env = make_vec_env(task, n_envs=n_envs, seed=seed, monitor=False, **env_kwargs)
     actions = random_actions(vec_env.action_space, (n_steps, vec_env.num_envs), np.random.default_rng(seed))
     vec_env.reset()
-    start = time.perf_counter()
+    start = time.process_time()
     for step in range(n_steps):
         vec_env.step(actions[step])
-    rate = n_envs * n_steps / (time.perf_counter() - start)
+    rate = n_envs * n_steps / (time.process_time() - start)
     vec_env.close()
     return rate
 

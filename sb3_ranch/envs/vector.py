@@ -93,8 +93,14 @@ class SharedPolicyVecEnv(VecEnv):
 
     def step_wait(self) -> VecEnvStepReturn:
         observations, rewards, terminations, truncations, infos = self.venv.step(self._actions)
-        terminated = terminations.astype(bool)
-        dones = terminated | truncations.astype(bool)
+        self._team_returns += rewards.reshape(self.n_copies, self.n_robots).sum(axis=1)
+        dones = (terminations | truncations).astype(bool)
+        if dones.any():
+            self._end_episodes(dones, terminations.astype(bool), infos)
+        return observations, rewards, dones, infos
+
+    def _end_episodes(self, dones: np.ndarray, terminated: np.ndarray, infos: list[dict[str, Any]]) -> None:
+        """Add ``TimeLimit.truncated`` and ``team_return`` to the infos of the copies whose episode ended."""
         copy_dones = dones.reshape(self.n_copies, self.n_robots)
         ended_copies = copy_dones.all(axis=1)
         if np.any(copy_dones.any(axis=1) != ended_copies):
@@ -102,7 +108,6 @@ class SharedPolicyVecEnv(VecEnv):
                 "an env copy ended the episode for some robots only; parameter sharing needs every robot "
                 "to stay in `agents` until the whole episode ends"
             )
-        self._team_returns += rewards.reshape(self.n_copies, self.n_robots).sum(axis=1)
         for copy in np.flatnonzero(ended_copies):
             team_return = float(self._team_returns[copy])
             for index in range(copy * self.n_robots, (copy + 1) * self.n_robots):
@@ -110,7 +115,6 @@ class SharedPolicyVecEnv(VecEnv):
                 infos[index]["TimeLimit.truncated"] = not terminated[index]
                 infos[index]["team_return"] = team_return
         self._team_returns[ended_copies] = 0.0
-        return observations, rewards, dones, infos
 
     def close(self) -> None:
         self.venv.close()
