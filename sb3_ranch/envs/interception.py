@@ -17,9 +17,10 @@
 The herd grazes in the middle of the pasture inside a designated area (a disc of `area_radius` = 30 m);
 the robots start side by side 14 m from the herd centre, in a random direction, and have to spread out.
 At random times between 6 s and 24 s, `n_runaways` animals break away from the edge of the herd, each in
-its own random direction, and walk (1.1 m/s) straight for the area boundary. A runaway is **turned back** when a robot stands inside its
-flight zone in front of its shoulder (the point of balance): it then flees back toward the herd. A robot
-that chases it from behind drives it on. An animal that leaves the area has **escaped**.
+its own random direction, and walk (1.1 m/s) straight for the area boundary. A runaway is **turned
+back** when a robot stands inside its flight zone in front of its shoulder (the point of balance): it
+then flees back toward the herd. A robot that chases it from behind drives it on. An animal that leaves
+the area has **escaped**.
 
 **Success** (`terminated=True`, `is_success=True`): every runaway turned back, none escaped.
 **Failure** (`terminated=True`, `is_success=False`): any animal leaves the designated area.
