@@ -82,6 +82,11 @@ class PriorityReplayBase(ReplayBuffer):
                 f"{type(self).__name__} does not support optimize_memory_usage=True (it writes transitions "
                 "to arbitrary slots, so next observations cannot share the observation array); use False"
             )
+        if isinstance(observation_space, spaces.Dict):
+            raise ValueError(
+                f"observation_space: {type(self).__name__} stores array observations; Dict spaces are not "
+                "supported (IDDQN falls back to SB3's DictReplayBuffer for them)"
+            )
         check_bool("importance_sampling", importance_sampling)
         check_range("beta0", beta0, 0.0, 1.0)
         if seed is not None:

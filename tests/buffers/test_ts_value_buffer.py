@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import torch as th
 from conftest import ACTION_SPACE, OBS_SPACE
+from gymnasium import spaces
 from scipy.stats import chisquare
 from stable_baselines3.common.buffers import ReplayBuffer
 
@@ -467,6 +468,12 @@ def test_seeding(feeder):
 def test_bad_hyperparameters(kwargs, name):
     with pytest.raises(ValueError, match=name):
         TSValueReplayBuffer(40, OBS_SPACE, ACTION_SPACE, **kwargs)
+
+
+def test_dict_observations_are_refused():
+    dict_space = spaces.Dict({"a": OBS_SPACE})
+    with pytest.raises(ValueError, match="observation_space"):
+        TSValueReplayBuffer(40, dict_space, ACTION_SPACE)
 
 
 def test_bad_calls(feeder):
