@@ -146,7 +146,9 @@ class TSValueReplayBuffer(PriorityReplayBase):
     @property
     def n_staged(self) -> int:
         """Transitions waiting in the TS."""
-        return 0 if self._ts is None else self._ts.pos * self.n_envs
+        if self._ts is None:
+            return 0
+        return (self._ts.buffer_size if self._ts.full else self._ts.pos) * self.n_envs
 
     # ------------------------------------------------------------------ priorities -> tree leaves
     def _priority_from_td(self, td_errors: np.ndarray) -> np.ndarray:
@@ -212,11 +214,10 @@ class TSValueReplayBuffer(PriorityReplayBase):
         self._adds_since_flush = 0
         self.n_flushes += 1
         self._apply_pending()
-        staged = np.arange(self._ts.buffer_size if self._ts.full else self._ts.pos) if self._ts else None
-        if staged is None or staged.size == 0:
+        if self._ts is None or self.n_staged == 0:
             self._refresh()
             return
-        staged = (staged[:, None] * self.n_envs + np.arange(self.n_envs)).reshape(-1)
+        staged = np.arange(self.n_staged)  # flat TS indices
         if self.config.needs_td_errors:
             priority = self._priority_from_td(self._evaluate_td(self._ts, staged))  # eq. (3)
             self._max_priority = max(self._max_priority, float(priority.max()))
