@@ -98,8 +98,7 @@ def test_time_limit_truncates_without_success(task):
     for _ in range(15):
         assert env.agents
         _, _, terminated, truncated, infos = env.step(dict.fromkeys(env.agents, 0))
-    if any(terminated.values()):
-        pytest.skip("episode terminated early (a failure or success) before the limit")
+    assert not any(terminated.values())  # nothing can succeed or fail in 3 s with standing robots
     check_episode_end(env, task, terminated, truncated, infos)
     assert all(truncated.values())
     assert infos["robot_0"]["completion_time"] == pytest.approx(15 * env.world.dt)
