@@ -47,7 +47,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         "render_modes": list(RENDER_MODES),
         "name": "ranch_base",
         "is_parallelizable": True,
-        "render_fps": 10,
+        "render_fps": 5,  # real time: one frame per 0.2 s control step
     }
     task_obs_dim: int = 0
 
