@@ -64,7 +64,8 @@ def learning_curves(
         ax.set_xlabel("timesteps (robot transitions)")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-    axes[0][-1].legend(fontsize=8, loc="best")
+    if axes[0][-1].get_legend_handles_labels()[0]:
+        axes[0][-1].legend(fontsize=8, loc="best")
     fig.suptitle("Greedy evaluation during training (line: mean over seeds, band: min-max)")
     return _save(fig, path)
 

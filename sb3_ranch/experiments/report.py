@@ -76,6 +76,7 @@ def _record(result: Mapping[str, Any]) -> dict[str, Any]:
         **result["summary"],
         "train_seconds": result["timing"]["train_seconds"],
         "eval_seconds": result["timing"]["eval_seconds"],
+        "cpu_seconds": result["timing"].get("cpu_seconds", float("nan")),
     }
 
 
@@ -337,6 +338,23 @@ NOTES = """- **Ours** = interquartile mean (IQM) over seeds of each run's mean o
 """
 
 
+def _timing_lines(records: Sequence[Mapping[str, Any]], rows: Sequence[str]) -> list[str]:
+    lines = [
+        "## Timing per run",
+        "",
+        "| Algorithm | runs | timesteps | train s (wall) | CPU s | timesteps / CPU s |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        mine = [r for r in records if r["algorithm"] == row]
+        cpu = float(np.mean([r["cpu_seconds"] for r in mine]))
+        steps = float(np.mean([r["n_timesteps"] for r in mine]))
+        rate = "–" if ALGORITHMS[row].is_heuristic else f"{steps / max(cpu, 1e-9):,.0f}"
+        train = float(np.mean([r["train_seconds"] for r in mine]))
+        lines.append(f"| {row} | {len(mine)} | {steps:,.0f} | {train:.1f} | {cpu:.1f} | {rate} |")
+    return lines
+
+
 def write_report(out: str | Path) -> Path:
     """Write ``report.md``, ``results.csv``, ``results.json`` and ``figures/`` into ``out``.
 
@@ -369,6 +387,7 @@ def write_report(out: str | Path) -> Path:
         agg, poi = statistics["aggregate"][row], statistics["aggregate_poi"].get(row)
         poi_text = "–" if poi is None else _ci_text(poi, digits=2)
         lines.append(f"| {row} | {_ci_text(agg, 100.0)} | {poi_text} |")
+    lines += ["", *_timing_lines(records, rows)]
     lines += ["", "## Figures", ""]
     lines += [f"![{name}]({path.relative_to(out).as_posix()})" + "\n" for name, path in figures.items()]
     lines += [

@@ -204,7 +204,7 @@ def execute_run(spec: RunSpec, out: Path, progress_bar: bool = False, verbose: i
 
     row = get_algorithm(spec.algorithm)
     entry = None if row.is_heuristic else hyperparameter_entry(spec)
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
     curve: list[dict[str, float]] = []
     if row.is_heuristic:
         policy = heuristic_policy(spec.task)
@@ -231,6 +231,7 @@ def execute_run(spec: RunSpec, out: Path, progress_bar: bool = False, verbose: i
         "timing": {
             "train_seconds": train_seconds,
             "eval_seconds": evaluated - trained,
+            "cpu_seconds": time.process_time() - cpu_started,  # this process, i.e. the run's own CPU time
             "timesteps_per_second": 0.0 if row.is_heuristic else spec.n_timesteps / max(train_seconds, 1e-9),
         },
         "versions": _versions(),

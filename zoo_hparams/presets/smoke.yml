@@ -7,12 +7,12 @@ description: every row and task, 2 seeds, tiny budgets (a pipeline check, not a 
 algorithms: [IDDQN, MADDQN, MATD3, MADQN, PER-DDQN, Heuristic]
 tasks: [patrol, interception, herding]
 seeds: 2
-n_timesteps: 900          # SB3 timesteps = robot transitions: 300 env steps of 3 robots
-eval_episodes: 3
-eval_freq: 450
+n_timesteps: 600          # SB3 timesteps = robot transitions: 200 env steps of 3 robots
+eval_episodes: 2
+eval_freq: 300
 curve_episodes: 1
 env_kwargs:
-  max_cycles: 60
+  max_cycles: 50
 hyperparameters:
   "*":
     learning_starts: 150

@@ -1,0 +1,188 @@
+"""The sb3-ranch CLI: complete --help, one-line errors (exit 2), evaluate, train, report, record, zoo."""
+
+import json
+import subprocess
+import sys
+
+import imageio.v2 as imageio
+import pytest
+
+from sb3_ranch.experiments.cli import build_parser, main
+
+SUBCOMMANDS = ("train", "evaluate", "compare", "report", "record")
+
+
+def _subparsers():
+    parser = build_parser()
+    action = next(a for a in parser._actions if a.dest == "command")
+    return action.choices
+
+
+@pytest.mark.parametrize("command", SUBCOMMANDS)
+def test_help_is_complete(command, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main([command, "--help"])
+    assert exit_info.value.code == 0
+    text = capsys.readouterr().out
+    subparser = _subparsers()[command]
+    assert subparser.description and subparser.description.split()[0] in text
+    for action in subparser._actions:
+        assert action.help, f"{command}: {action.dest} has no help"
+        for option in action.option_strings:
+            assert option in text
+
+
+def test_top_level_help_lists_every_command(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    text = capsys.readouterr().out
+    assert all(command in text for command in (*SUBCOMMANDS, "zoo"))
+
+
+@pytest.mark.parametrize(
+    ("argv", "fragment"),
+    [
+        (["train", "--algo", "FOO", "--task", "patrol"], "invalid choice: 'FOO'"),
+        (["train", "--algo", "IDDQN"], "--task"),
+        (["compare", "--preset", "smoke", "--out", "x", "--jobs", "0"], "integer >= 1"),
+        (["compare", "--preset", "huge", "--out", "x"], "preset must be one of"),
+        (
+            ["compare", "--preset", "smoke", "--out", "x", "--address", "ray://h:1"],
+            "--address needs --backend ray",
+        ),
+        (["evaluate", "--task", "patrol"], "one of the arguments --model --heuristic is required"),
+        (
+            ["evaluate", "--task", "patrol", "--model", "missing.zip", "--algo", "MADQN"],
+            "model file not found",
+        ),
+        (["evaluate", "--task", "patrol", "--model", "missing.zip"], "--algo is required"),
+        (["record", "--task", "patrol", "--heuristic", "--out", "video.txt"], "must end in .gif or .mp4"),
+        (["report", "no/such/folder"], "no such folder"),
+        (["train", "--algo", "MADQN", "--task", "patrol", "--env-kwarg", "bogus"], "KEY=VALUE"),
+        (
+            [
+                "train",
+                "--algo",
+                "MADQN",
+                "--task",
+                "patrol",
+                "--env-kwarg",
+                "n_robots=0",
+                "--timesteps",
+                "10",
+            ],
+            "n_robots",
+        ),
+    ],
+)
+def test_bad_arguments_give_one_line_and_exit_2(argv, fragment, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    try:
+        code = main(argv)
+    except SystemExit as exit_info:
+        code = exit_info.code
+    err = capsys.readouterr().err
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and fragment in err, err
+    assert err.startswith("sb3-ranch")
+
+
+def test_console_script_error_has_no_traceback(tmp_path):
+    bad = tmp_path / "bad.yml"
+    bad.write_text("name: x\nalgorithms: [IDDQN]\nn_timesteps: 10\neval_episodes: 1\nepisodes: 3\n")
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sb3_ranch.experiments.cli",
+            "compare",
+            "--preset",
+            str(bad),
+            "--out",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == (
+        f"sb3-ranch compare: error: {bad}: unknown preset keys ['episodes']; allowed: "
+        "['algorithms', 'checkpoint_freq', 'curve_episodes', 'description', 'env_kwargs', 'eval_episodes', "
+        "'eval_freq', 'hyperparameters', 'n_timesteps', 'name', 'seeds', 'tasks']"
+    )
+
+
+def test_evaluate_heuristic_prints_metrics(tmp_path, capsys):
+    out = tmp_path / "metrics.json"
+    assert main(["evaluate", "--heuristic", "--task", "herding", "--episodes", "2", "--json", str(out)]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed == json.loads(out.read_text())
+    assert printed["algorithm"] == "Heuristic" and printed["n_episodes"] == 2
+    assert {"success_rate", "team_return", "completion_time", "path_length", "collisions"} <= set(printed)
+    assert 0.0 <= printed["success_rate"] <= 1.0
+
+
+def test_train_then_evaluate_and_report(tmp_path, capsys):
+    out = tmp_path / "runs"
+    argv = [
+        "train",
+        "--algo",
+        "MADQN",
+        "--task",
+        "patrol",
+        "--timesteps",
+        "300",
+        "--out",
+        str(out),
+        "--eval-episodes",
+        "2",
+        "--env-kwarg",
+        "max_cycles=40",
+        "--no-progress-bar",
+    ]
+    assert main(argv) == 0
+    trained = json.loads(capsys.readouterr().out.split("\n", 2)[2])
+    model = out / "runs" / "patrol" / "MADQN" / "seed_0" / "model.zip"
+    assert model.is_file() and trained["n_episodes"] == 2
+    # evaluate reads the env kwargs (max_cycles=40) from the result.json beside the model.
+    assert (
+        main(
+            [
+                "evaluate",
+                "--model",
+                str(model),
+                "--algo",
+                "MADQN",
+                "--task",
+                "patrol",
+                "--episodes",
+                "2",
+                "--seed",
+                str(1_000_000),
+            ]
+        )
+        == 0
+    )
+    evaluated = json.loads(capsys.readouterr().out)
+    assert evaluated["episode_length"] <= 40
+    assert evaluated["team_return"] == pytest.approx(trained["team_return"])  # same greedy episodes
+    assert main(["report", str(out)]) == 0
+    assert "| MADQN |" in (out / "report.md").read_text()
+
+
+def test_record_heuristic_gif_and_trajectory(tmp_path, capsys):
+    video = tmp_path / "herding.gif"
+    argv = ["record", "--heuristic", "--task", "herding", "--out", str(video), "--env-kwarg", "max_cycles=20"]
+    assert main(argv) == 0
+    printed = json.loads(capsys.readouterr().out)
+    frames = imageio.mimread(video)
+    assert len(frames) == printed["frames"] == 21  # the reset frame and one per step
+    assert frames[0].ndim == 3 and frames[0].shape[2] in (3, 4)
+    assert (tmp_path / "herding.png").stat().st_size > 10_000
+
+
+def test_zoo_forwards_its_arguments(capsys):
+    assert main(["zoo", "--help"]) == 0
+    text = capsys.readouterr().out
+    assert all(command in text for command in ("train", "enjoy", "optimize"))

@@ -1,0 +1,115 @@
+"""The report from results with known numbers: table cells, p-values, paper numbers, CSV/JSON, figures.
+
+One real heuristic run gives a result record of the real shape; copies of it get chosen summaries, so
+every number the report must print can be computed by hand.
+"""
+
+import copy
+import csv
+import json
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from sb3_ranch.experiments.report import write_report
+from sb3_ranch.experiments.runner import result_path, write_json_atomic
+from sb3_ranch.experiments.training import RunSpec, execute_run
+
+# success rate and team return per seed (3 seeds): IDDQN separated from both others.
+SCORES = {
+    "IDDQN": ([1.0, 0.8, 0.9], [30.0, 20.0, 10.0]),
+    "MADDQN": ([0.1, 0.2, 0.3], [1.0, 2.0, 3.0]),
+    "MADQN": ([0.0, 0.05, 0.1], [-1.0, -2.0, -3.0]),
+}
+
+
+@pytest.fixture(scope="module")
+def template(tmp_path_factory):
+    spec = RunSpec("Heuristic", "patrol", 0, n_timesteps=1, eval_episodes=1, env_kwargs={"max_cycles": 30})
+    return execute_run(spec, tmp_path_factory.mktemp("template"))
+
+
+@pytest.fixture(scope="module")
+def report_dir(template, tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    for row, (success, returns) in SCORES.items():
+        for seed in range(3):
+            result = copy.deepcopy(template)
+            spec = RunSpec(row, "patrol", seed, n_timesteps=1000, eval_episodes=1)
+            result["spec"], result["run_id"] = spec.to_dict(), spec.run_id
+            result["summary"].update(
+                success_rate=success[seed],
+                team_return=returns[seed],
+                completion_time=20.0 + seed,
+                path_length=40.0,
+            )
+            result["curve"] = [
+                {"timesteps": t, "team_return": returns[seed] * t / 1000} for t in (0.0, 500.0, 1000.0)
+            ]
+            write_json_atomic(result_path(out, spec), result)
+    write_report(out)
+    return out
+
+
+def _task_table(text: str, task: str) -> dict[str, str]:
+    """Row label -> line of the task's results table."""
+    section = text.split(f"### {task}\n\n", 1)[1].split("\n\n", 1)[0]
+    return {line.split("|")[1].strip(): line for line in section.splitlines() if line.startswith("| ")}
+
+
+def test_table_cells_and_p_values(report_dir):
+    text = (report_dir / "report.md").read_text()
+    rows = _task_table(text, "patrol")
+    # 3 seeds: IQM = mean (nothing trimmed): SR 90.0 %, reward 20.0; paper SR 87.72 -> 87.7, reward 76.9.
+    assert rows["IDDQN"].split("|")[2].strip().startswith("90.0 [")
+    assert "| 87.7 |" in rows["IDDQN"] and "| 76.9 |" in rows["IDDQN"] and "| 23.10 |" in rows["IDDQN"]
+    assert rows["MADDQN"].split("|")[2].strip().startswith("20.0 [")
+    # Fully separated 3 vs 3: exact p = 2 / C(6, 3) = 0.1; Holm over the 2 comparisons: 0.2 for both.
+    assert "p=0.200" in rows["MADDQN"] and "p=0.200" in rows["MADQN"]
+    # Statistics table: raw p 0.1, Holm 0.2, P(IDDQN better) = 1.
+    stats_lines = [line for line in text.splitlines() if line.startswith("| patrol | MADQN | SR (%)")]
+    assert stats_lines and "| 0.100 | 0.200 | 1.00 [1.00, 1.00] |" in stats_lines[0]
+    # PL is equal everywhere: degenerate test, p = 1.
+    pl_lines = [line for line in text.splitlines() if line.startswith("| patrol | MADDQN | PL (m)")]
+    assert "| 1.000 | 1.000 | 0.50 [0.50, 0.50] |" in pl_lines[0]
+    for heading in (
+        "## Results beside the paper",
+        "## Statistics",
+        "## Aggregate over tasks",
+        "## Timing per run",
+    ):
+        assert heading in text
+
+
+def test_confidence_intervals_lie_within_the_seeds(report_dir):
+    records = json.loads((report_dir / "results.json").read_text())
+    text = (report_dir / "report.md").read_text()
+    cell = _task_table(text, "patrol")["IDDQN"].split("|")[2]
+    low, high = (float(v) for v in cell.split("[")[1].split("]")[0].split(","))
+    assert 80.0 <= low <= 90.0 <= high <= 100.0
+    assert len(records) == 9 and all("episodes" in r and "curve" in r for r in records)
+
+
+def test_raw_csv_has_one_line_per_run(report_dir):
+    with (report_dir / "results.csv").open() as stream:
+        lines = list(csv.DictReader(stream))
+    assert len(lines) == 9
+    iddqn = sorted(float(line["success_rate"]) for line in lines if line["algorithm"] == "IDDQN")
+    assert iddqn == [0.8, 0.9, 1.0]
+    assert {line["seed"] for line in lines} == {"0", "1", "2"}
+
+
+def test_figures_are_real_pngs_linked_from_the_report(report_dir):
+    text = (report_dir / "report.md").read_text()
+    for name in ("reward_curves", "success_rate", "path_length_tct", "trajectories_patrol"):
+        path = report_dir / "figures" / f"{name}.png"
+        assert f"](figures/{name}.png)" in text
+        with Image.open(path) as image:
+            pixels = np.asarray(image.convert("L"))
+        assert image.format == "PNG" and pixels.shape[0] > 200 and pixels.std() > 10  # not blank
+
+
+def test_report_without_results_is_a_clear_error(tmp_path):
+    with pytest.raises(ValueError, match="no run results"):
+        write_report(tmp_path)

@@ -1,0 +1,245 @@
+"""The grid runner: smoke comparison end to end, resume, --jobs 2, Ray, Ctrl-C during train and compare."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import yaml
+from stable_baselines3 import DQN
+
+from sb3_ranch.experiments import runner
+from sb3_ranch.experiments.cli import main
+from sb3_ranch.experiments.paper import PAPER
+from sb3_ranch.experiments.presets import load_preset
+from sb3_ranch.experiments.runner import grid_specs, result_path, run_grid
+from sb3_ranch.experiments.training import RunSpec, hyperparameter_entry
+
+SMOKE = load_preset("smoke")
+CLI = [sys.executable, "-m", "sb3_ranch.experiments.cli"]
+
+
+@pytest.fixture(scope="module")
+def smoke_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("smoke")
+    assert main(["compare", "--preset", "smoke", "--out", str(out), "--jobs", "2", "--no-progress"]) == 0
+    return out
+
+
+def _task_rows(text: str, task: str) -> list[str]:
+    section = text.split(f"### {task}\n\n", 1)[1].split("\n\n", 1)[0]
+    return [line.split("|")[1].strip() for line in section.splitlines()[2:]]
+
+
+def test_smoke_compare_writes_the_whole_report(smoke_dir):
+    specs = grid_specs(SMOKE)
+    assert len(specs) == len(SMOKE.algorithms) * 3 * len(SMOKE.seeds) == 36
+    results = [json.loads(result_path(smoke_dir, spec).read_text()) for spec in specs]
+    for spec, result in zip(specs, results, strict=True):
+        summary = result["summary"]
+        assert result["spec"] == spec.to_dict()
+        assert 0.0 <= summary["success_rate"] <= 1.0 and summary["n_episodes"] == SMOKE.eval_episodes
+        assert np.isfinite(summary["team_return"]) and summary["path_length"] >= 0.0
+        trajectory = np.array(result["trajectories"][0])
+        assert trajectory.shape == (result["episodes"][0]["length"] + 1, 3, 2)
+        if spec.algorithm != "Heuristic":  # a learning curve: before training, every eval_freq, at the end
+            assert [p["timesteps"] for p in result["curve"]] == [0.0, 300.0, 600.0]
+            assert (smoke_dir / "runs" / spec.run_id / "model.zip").is_file()
+    text = (smoke_dir / "report.md").read_text()
+    for task in SMOKE.tasks:
+        assert _task_rows(text, task) == list(SMOKE.algorithms)
+    assert "| 87.7 |" in text and "| 71.36 |" in text  # the paper's IDDQN SR (patrol) and TCT (herding)
+    assert all(f"| {row} |" in text for row in PAPER["success_rate"])
+    assert text.count("| patrol | ") == (len(SMOKE.algorithms) - 1) * 5  # IDDQN vs 5 rows x 5 metrics
+    for name in (
+        "reward_curves",
+        "success_rate",
+        "path_length_tct",
+        *(f"trajectories_{t}" for t in SMOKE.tasks),
+    ):
+        assert (smoke_dir / "figures" / f"{name}.png").stat().st_size > 10_000
+    assert len((smoke_dir / "results.csv").read_text().splitlines()) == 37
+    tensorboard_runs = sorted(p.name for p in (smoke_dir / "tensorboard").iterdir())
+    assert len(tensorboard_runs) == 30 and "herding_MATD3_seed1_1" in tensorboard_runs
+
+
+def test_rerun_skips_finished_runs_and_redoes_missing_ones(smoke_dir, monkeypatch):
+    specs = grid_specs(SMOKE)
+    calls = []
+    real_execute = runner.execute_run
+    monkeypatch.setattr(
+        runner, "execute_run", lambda spec, out: calls.append(spec) or real_execute(spec, out)
+    )
+    assert run_grid(specs, smoke_dir, progress=False)[0] == json.loads(
+        result_path(smoke_dir, specs[0]).read_text()
+    )
+    assert calls == []
+    missing = next(spec for spec in specs if spec.algorithm == "Heuristic")
+    result_path(smoke_dir, missing).unlink()
+    run_grid(specs, smoke_dir, progress=False)
+    assert calls == [missing] and result_path(smoke_dir, missing).is_file()
+    # A changed spec (here more evaluation episodes) is not a finished run.
+    changed = RunSpec(**{**missing.to_dict(), "eval_episodes": 3})
+    assert runner.load_finished(smoke_dir, changed) is None
+
+
+def _mini_specs():
+    return [
+        RunSpec(
+            "MADQN",
+            "patrol",
+            seed,
+            n_timesteps=300,
+            eval_episodes=2,
+            env_kwargs={"max_cycles": 30},
+            hyperparameters={"learning_starts": 60},
+        )
+        for seed in (0, 1)
+    ] + [
+        RunSpec("Heuristic", "herding", seed, n_timesteps=1, eval_episodes=2, env_kwargs={"max_cycles": 30})
+        for seed in (0, 1)
+    ]
+
+
+def _summaries(results):
+    return [(r["run_id"], r["summary"], r["episodes"]) for r in results]
+
+
+@pytest.fixture(scope="module")
+def serial_results(tmp_path_factory):
+    return run_grid(_mini_specs(), tmp_path_factory.mktemp("serial"), jobs=1, progress=False)
+
+
+def test_jobs_2_gives_the_serial_results(serial_results, tmp_path):
+    parallel = run_grid(_mini_specs(), tmp_path, jobs=2, progress=False)
+    assert _summaries(parallel) == _summaries(serial_results)
+
+
+def test_ray_backend_on_a_local_instance(serial_results, tmp_path):
+    pytest.importorskip("ray")
+    results = run_grid(_mini_specs(), tmp_path, jobs=2, backend="ray", progress=False)
+    assert _summaries(results) == _summaries(serial_results)
+
+
+def test_grid_arguments_are_validated(tmp_path):
+    with pytest.raises(ValueError, match="backend"):
+        run_grid([], tmp_path, backend="slurm")
+    with pytest.raises(ValueError, match="jobs"):
+        run_grid([], tmp_path, jobs=0)
+    with pytest.raises(ValueError, match="address"):
+        run_grid([], tmp_path, address="ray://host:10001")
+
+
+def _start(args, cwd):
+    """A CLI subprocess that turns SIGINT into KeyboardInterrupt (even if our own parent ignores SIGINT)."""
+    return subprocess.Popen(
+        [*CLI, *args],
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        env={**os.environ, "OMP_NUM_THREADS": "1"},
+    )
+
+
+def _wait_for(predicate, timeout=240.0):
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < deadline, "timed out waiting for the subprocess"
+        time.sleep(0.2)
+
+
+def test_ctrl_c_during_train_leaves_a_usable_checkpoint(tmp_path):
+    out = tmp_path / "out"
+    proc = _start(
+        [
+            "train",
+            "--algo",
+            "MADQN",
+            "--task",
+            "patrol",
+            "--timesteps",
+            "1e7",
+            "--out",
+            str(out),
+            "--env-kwarg",
+            "max_cycles=50",
+            "--checkpoint-freq",
+            "300",
+        ],
+        tmp_path,
+    )
+    run_dir = out / "runs" / "patrol" / "MADQN" / "seed_0"
+    _wait_for(lambda: (run_dir / "checkpoints" / "model_300_steps.zip").is_file() or proc.poll() is not None)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr and "interrupted" in stderr
+    model = DQN.load(run_dir / "interrupted.zip")
+    assert model.num_timesteps >= 300
+    from sb3_ranch.envs import make_vec_env
+
+    actions, _ = model.predict(make_vec_env("patrol", seed=0, max_cycles=50).reset(), deterministic=True)
+    assert actions.shape == (3,) and model.action_space.contains(int(actions[0]))
+    assert not (run_dir / "result.json").exists()  # an interrupted run has no result
+
+
+def test_interrupted_compare_resumes(tmp_path):
+    preset = {
+        "name": "interrupt",
+        "algorithms": ["MADQN"],
+        "tasks": ["patrol"],
+        "seeds": 6,
+        "n_timesteps": 900,
+        "eval_episodes": 1,
+        "env_kwargs": {"max_cycles": 50},
+        "hyperparameters": {"*": {"learning_starts": 90}},
+    }
+    preset_file = tmp_path / "interrupt.yml"
+    preset_file.write_text(yaml.safe_dump(preset))
+    out = tmp_path / "out"
+    args = ["compare", "--preset", str(preset_file), "--out", str(out), "--no-report"]
+    proc = _start(args, tmp_path)
+    _wait_for(lambda: any(out.glob("runs/*/*/*/result.json")) or proc.poll() is not None)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    finished = {p: p.read_text() for p in out.glob("runs/*/*/*/result.json")}
+    assert 1 <= len(finished) < 6
+    assert not list(out.glob("runs/**/.result.json.*"))  # no half-written temporary file left
+    rerun = subprocess.run([*CLI, *args, "--no-progress"], capture_output=True, text=True, timeout=600)
+    assert rerun.returncode == 0, rerun.stderr
+    assert {p: p.read_text() for p in finished} == finished  # finished runs were not redone
+    assert len(list(out.glob("runs/*/*/*/result.json"))) == 6
+
+
+def test_shipped_presets():
+    assert set(SMOKE.algorithms) >= {"IDDQN", "MADDQN", "MATD3", "MADQN", "PER-DDQN", "Heuristic"}
+    assert SMOKE.tasks == ("patrol", "interception", "herding")
+    standard, paper = load_preset("standard"), load_preset("paper")
+    assert len(standard.seeds) >= 5 and set(standard.algorithms) == set(SMOKE.algorithms)
+    assert paper.n_timesteps == 10**4 * 500 * 3 and paper.env_kwargs["max_cycles"] == 500
+    for preset in (SMOKE, standard, paper):  # every run's hyperparameters load and validate
+        for spec in grid_specs(preset)[: len(preset.algorithms) * len(preset.tasks)]:
+            if spec.algorithm != "Heuristic":
+                assert hyperparameter_entry(spec).n_envs >= 1
+
+
+def test_preset_errors_name_the_problem(tmp_path):
+    bad = tmp_path / "bad.yml"
+    bad.write_text("name: x\nalgorithms: [IDDQN]\nseeds: 2\nn_timesteps: 10\neval_episodes: 1\nepisodes: 3\n")
+    with pytest.raises(ValueError, match=r"unknown preset keys \['episodes'\]"):
+        load_preset(bad)
+    bad.write_text("name: x\nalgorithms: [IDDQN, Nope]\nn_timesteps: 10\neval_episodes: 1\n")
+    with pytest.raises(ValueError, match="Nope"):
+        load_preset(bad)
+    bad.write_text("name: x\nalgorithms: [IDDQN]\ntasks: [mowing]\nn_timesteps: 10\neval_episodes: 1\n")
+    with pytest.raises(ValueError, match="tasks"):
+        load_preset(bad)
+    with pytest.raises(ValueError, match="preset must be one of"):
+        load_preset("huge")
