@@ -160,15 +160,15 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         if self.render_mode is not None:
             self.trails.append(p.robot_pos.copy())
         self._update_task()
-        terms = self._reward_terms(command, step_length)
+        terms = {name: value.tolist() for name, value in self._reward_terms(command, step_length).items()}
         self.prev_action = command
-        total = np.sum(list(terms.values()), axis=0)
+        total = [sum(column) for column in zip(*terms.values(), strict=True)]
         done = self.succeeded or self.failed
         truncated = not done and self.steps >= self.max_cycles
         infos = self._infos(terms, done or truncated)
         agents = self.agents
         obs = self._observations()
-        rewards = {a: float(total[i]) for i, a in enumerate(agents)}
+        rewards = dict(zip(agents, total, strict=True))
         terminations = dict.fromkeys(agents, done)
         truncations = dict.fromkeys(agents, truncated)
         if done or truncated:
@@ -263,14 +263,15 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         if self.task_obs_dim:
             self._task_observation(out[:, self._common_obs_dim :])
         obs = np.empty(out.shape, np.float32)
-        np.clip(out, -1.0, 1.0, out=obs, casting="unsafe")
+        np.minimum(out, 1.0, out=out)
+        np.maximum(out, -1.0, out=obs, casting="unsafe")
         return dict(zip(self.possible_agents, obs, strict=True))
 
-    def _infos(self, terms: dict[str, np.ndarray], episode_end: bool) -> dict[str, dict]:
+    def _infos(self, terms: dict[str, list[float]], episode_end: bool) -> dict[str, dict]:
         infos = {}
         metrics = self._episode_metrics() if episode_end else None
         for i, agent in enumerate(self.possible_agents):
-            info: dict[str, Any] = {"reward_terms": {name: float(v[i]) for name, v in terms.items()}}
+            info: dict[str, Any] = {"reward_terms": {name: v[i] for name, v in terms.items()}}
             if metrics is not None:
                 info.update(metrics)
                 info["path_length"] = float(self.path_length[i])

@@ -152,9 +152,14 @@ class InterceptionEnv(RanchParallelEnv):
         self.credit = np.zeros((self.n_robots, r), dtype=bool)
         self.loose_time = np.zeros(r)
         self.escaped = np.zeros(self.n_cattle, dtype=bool)
+        self._no_credit = np.zeros((self.n_robots, r), dtype=bool)
+        self._next_break = 0
+        self._update_runaway_mask()
 
     def _start_breakaways(self) -> None:
         """Runaways whose time has come pick the animal at the herd's edge toward their escape direction."""
+        if self._next_break >= self.n_runaways or self.break_time[self._next_break] > self.time:
+            return
         due = (self.runaway_animal < 0) & (self.break_time <= self.time)
         pos = self.pasture.cattle_pos
         for r in np.flatnonzero(due):
@@ -162,25 +167,34 @@ class InterceptionEnv(RanchParallelEnv):
             reach[self.runaway_animal[self.runaway_animal >= 0]] = -np.inf
             self.runaway_animal[r] = int(np.argmax(reach))
             self.loose[r] = True
+            self._next_break += 1
+        self._update_runaway_mask()
+
+    def _update_runaway_mask(self) -> None:
+        """The herd model's runaway mask and escape directions (rebuilt only when ``loose`` changes)."""
+        self._runaway_mask = np.zeros(self.n_cattle, dtype=bool)
+        self._runaway_dir = np.zeros((self.n_cattle, 2))
+        idx = self.runaway_animal[self.loose]
+        self._runaway_mask[idx] = True
+        self._runaway_dir[idx] = self.escape_dir[self.loose]
 
     def _runaways(self) -> tuple[np.ndarray | None, np.ndarray | None]:
         self._start_breakaways()
-        mask = np.zeros(self.n_cattle, dtype=bool)
-        direction = np.zeros((self.n_cattle, 2))
-        idx = self.runaway_animal[self.loose]
-        mask[idx] = True
-        direction[idx] = self.escape_dir[self.loose]
-        return mask, direction
+        return self._runaway_mask, self._runaway_dir
 
     def _update_task(self) -> None:
         p = self.pasture
-        idx = np.maximum(self.runaway_animal, 0)
-        ahead = self.herd.robot_ahead[idx].T & self.loose[None, :]  # (M, R)
-        turned_now = ahead.any(axis=0)
-        self.credit = ahead
-        self.loose_time = np.where(turned_now, self.time - self.break_time, 0.0)
-        self.turned |= turned_now
-        self.loose &= ~turned_now
+        if self.loose.any():
+            ahead = self.herd.robot_ahead[np.maximum(self.runaway_animal, 0)].T & self.loose  # (M, R)
+            turned_now = ahead.any(axis=0)
+            self.credit = ahead
+            self.loose_time = np.where(turned_now, self.time - self.break_time, 0.0)
+            if turned_now.any():
+                self.turned |= turned_now
+                self.loose &= ~turned_now
+                self._update_runaway_mask()
+        else:
+            self.credit = self._no_credit
         self.escaped |= length(p.cattle_pos - self.area_centre) > self.area_radius
         self.failed = bool(self.escaped.any())
         self.succeeded = bool(not self.failed and self.turned.all())

@@ -73,11 +73,12 @@ class Pasture:
     def _add_circle(self, pos: np.ndarray, radius: float, kind: int, index: int = -1) -> pymunk.Body:
         body = pymunk.Body(1.0, float("inf"))
         body.position = (float(pos[0]), float(pos[1]))
-        shape = pymunk.Circle(body, radius)
+        shape = pymunk.Circle(body, radius)  # elasticity and friction stay at pymunk's default 0
         shape.collision_type = kind
-        shape.elasticity, shape.friction = 0.0, 0.0
-        shape.sensor = kind == PREDATOR
-        shape.robot_index = index
+        if kind == PREDATOR:
+            shape.sensor = True
+        if kind == ROBOT:
+            shape.robot_index = index
         self.space.add(body, shape)
         return body
 
