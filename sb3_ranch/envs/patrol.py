@@ -166,7 +166,8 @@ class PatrolEnv(RanchParallelEnv):
     def _reset_task(self) -> None:
         self.visited = np.zeros(self.n_waypoints, dtype=bool)
         self.detected_by = np.zeros(self.n_robots)
-        self._target_dist = self._open_target_distance(self._target_distances())
+        self._open = self._open_targets()
+        self._target_dist = self._open_target_distance(self._target_distances(), self._open)
 
     def _target_distances(self) -> np.ndarray:
         """``(n_robots, n_waypoints + n_predators)`` distances from the robots to waypoints and predators."""
@@ -174,9 +175,12 @@ class PatrolEnv(RanchParallelEnv):
         targets = np.concatenate([self.waypoints, p.predator_pos])
         return length(p.robot_pos[:, None, :] - targets[None, :, :])
 
-    def _open_target_distance(self, dist: np.ndarray) -> np.ndarray:
+    def _open_targets(self) -> np.ndarray:
+        """Mask over waypoints + predators: unvisited waypoints and active (undetected) predators."""
+        return np.concatenate([~self.visited, self.predators.active])
+
+    def _open_target_distance(self, dist: np.ndarray, is_open: np.ndarray) -> np.ndarray:
         """Distance of every robot to its nearest open target (see module docs)."""
-        is_open = np.concatenate([~self.visited, self.predators.active])
         if not is_open.any():
             return np.maximum(length(self.pasture.robot_pos - self.herd_centre) - GUARD_RADIUS, 0.0)
         return dist[:, is_open].min(axis=1)
@@ -184,7 +188,8 @@ class PatrolEnv(RanchParallelEnv):
     def _update_task(self) -> None:
         p, w = self.pasture, self.n_waypoints
         dist = self._target_distances()
-        self._progress = self._target_dist - self._open_target_distance(dist)
+        # progress toward the targets that were open before this step (a predator appearing is no progress)
+        self._progress = self._target_dist - self._open_target_distance(dist, self._open)
         reached = (dist[:, :w] <= self.waypoint_radius) & ~self.visited
         self.new_waypoints = reached.sum(axis=1)
         self.visited |= reached.any(axis=0)
@@ -193,7 +198,8 @@ class PatrolEnv(RanchParallelEnv):
         self.predators.check_reached(p.predator_pos, p.cattle_pos)
         self.failed = bool(self.predators.reached.any())
         self.succeeded = bool(not self.failed and self.visited.all() and self.predators.detected.all())
-        self._target_dist = self._open_target_distance(dist)
+        self._open = self._open_targets()
+        self._target_dist = self._open_target_distance(dist, self._open)
 
     def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
         c, p = self.reward_config, self.pasture

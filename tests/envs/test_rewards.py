@@ -190,3 +190,23 @@ def test_herding_success_pays_time_bonus():
     assert term["robot_0"] and not trunc["robot_0"] and infos["robot_0"]["is_success"]
     expected = HerdingRewardConfig().time_bonus * (100.0 - env.time) / 100.0
     assert infos["robot_0"]["reward_terms"]["time_bonus"] == pytest.approx(expected)
+
+
+def test_patrol_unnecessary_movement_in_the_env():
+    """Driving straight at the only open waypoint costs nothing; driving straight away costs 2 x step."""
+    env = make_parallel_env("patrol", n_robots=1, n_predators=0, n_waypoints=1, continuous_actions=True)
+    tau = PatrolRewardConfig().unnecessary_movement
+    for sign, expected_factor in ((1.0, 0.0), (-1.0, 2.0)):
+        env.reset(seed=1)
+        start = env.waypoints[0] + np.array([-20.0, 0.0])
+        start = np.clip(start, 5.0, 95.0)
+        env.set_positions(robot_pos=start[None, :])
+        env._reset_task()
+        heading = np.sign(env.waypoints[0][0] - start[0]) * sign
+        for _ in range(3):
+            _, _, _, _, infos = env.step({"robot_0": np.array([heading, 0.0], np.float32)})
+        moved = env.path_length[0]
+        assert moved > 0.5
+        term = infos["robot_0"]["reward_terms"]["unnecessary_movement"]
+        last_step = env.speed_history[env.steps % 64][0] * env.world.dt
+        assert term == pytest.approx(-tau * expected_factor * last_step, abs=0.02 * tau)
