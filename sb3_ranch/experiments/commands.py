@@ -9,7 +9,7 @@ from typing import Any
 
 from sb3_ranch.experiments.algorithms import get_algorithm
 from sb3_ranch.experiments.presets import load_preset
-from sb3_ranch.experiments.training import RunSpec
+from sb3_ranch.experiments.training import RunSpec, use_one_torch_thread
 
 DEFAULT_EVAL_EPISODES = 10
 
@@ -63,6 +63,7 @@ def train(args: argparse.Namespace) -> int:
     from sb3_ranch.experiments.training import execute_run
 
     spec = _train_spec(args)
+    use_one_torch_thread()
     run_dir = args.out / "runs" / spec.run_id
     print(f"training {spec.algorithm} on {spec.task} (seed {spec.seed}) for {spec.n_timesteps:,} timesteps")
     print(f"model and checkpoints: {run_dir}; TensorBoard: tensorboard --logdir {args.out / 'tensorboard'}")
@@ -91,6 +92,7 @@ def _policy_and_env(args: argparse.Namespace, render_mode: str | None = None) ->
     from sb3_ranch.envs import make_parallel_env
     from sb3_ranch.experiments.evaluation import heuristic_policy, model_policy
 
+    use_one_torch_thread()
     if args.heuristic:
         env = make_parallel_env(args.task, render_mode=render_mode, **_env_kwargs(args))
         return heuristic_policy(args.task), env, "Heuristic"

@@ -27,7 +27,7 @@ from typing import Any
 from tqdm.auto import tqdm
 
 from sb3_ranch.experiments.presets import Preset
-from sb3_ranch.experiments.training import RunSpec, execute_run
+from sb3_ranch.experiments.training import RunSpec, execute_run, use_one_torch_thread
 
 BACKENDS = ("local", "ray")
 
@@ -83,25 +83,19 @@ def load_finished(out: Path, spec: RunSpec) -> dict[str, Any] | None:
     return result if result.get("spec") == spec.to_dict() else None
 
 
-def _init_worker() -> None:
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    import torch
-
-    torch.set_num_threads(1)
-
-
 def _worker(spec: RunSpec, out: str) -> dict[str, Any]:
-    _init_worker()
+    use_one_torch_thread()
     return execute_run(spec, out)
 
 
 def _run_local(specs: Sequence[RunSpec], out: Path, jobs: int, on_result: Callable[[dict], None]) -> None:
     if jobs == 1:
+        use_one_torch_thread()
         for spec in specs:
             on_result(execute_run(spec, out))
         return
     with ProcessPoolExecutor(
-        max_workers=jobs, mp_context=get_context("spawn"), initializer=_init_worker
+        max_workers=jobs, mp_context=get_context("spawn"), initializer=use_one_torch_thread
     ) as pool:
         pending = {pool.submit(_worker, spec, str(out)) for spec in specs}
         try:

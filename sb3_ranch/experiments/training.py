@@ -15,6 +15,7 @@ episode metrics), ``trajectories`` (robot positions of the first ``n_trajectorie
 from __future__ import annotations
 
 import json
+import os
 import platform
 import time
 from dataclasses import asdict, dataclass, field
@@ -74,6 +75,15 @@ class RunSpec:
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON data (mappings as dicts)."""
         return json.loads(json.dumps(asdict(self)))  # tuples -> lists, as they come back from a result file
+
+
+def use_one_torch_thread() -> None:
+    """One torch thread in this process: the 32x32 networks gain nothing from more, and parallel runs on a
+    small CPU lose a lot to threads competing for its cores (measured: 5x the CPU time per timestep)."""
+    import torch
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    torch.set_num_threads(1)
 
 
 def env_id_of(task: str) -> str:
