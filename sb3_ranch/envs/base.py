@@ -140,25 +140,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         if not self.agents or self.pasture is None:
             raise RuntimeError("step() called on a finished episode: call reset() first")
         command = self._decode_actions(actions)
-        p, w = self.pasture, self.world
-        delta = command * w.robot_max_speed - p.robot_vel
-        max_change = w.robot_accel * w.dt
-        norm = length(delta)[:, None]
-        robot_vel = p.robot_vel + delta * np.minimum(1.0, max_change / np.maximum(norm, 1e-9))
-        self.predators.spawn_due(self.time, p)
-        cattle_vel = self.herd.velocities(
-            p.cattle_pos, p.cattle_vel, p.robot_pos, self.np_random, *self._runaways()
-        )
-        predator_vel = self.predators.velocities(p.predator_pos, p.cattle_pos)
-        prev_pos = p.robot_pos.copy()
-        p.step(robot_vel, cattle_vel, predator_vel)
-        self.steps += 1
-        step_length = length(p.robot_pos - prev_pos)
-        self.path_length += step_length
-        self.collisions += p.step_collisions
-        self.speed_history[self.steps % SPEED_HISTORY] = length(p.robot_vel)
-        if self.render_mode is not None:
-            self.trails.append(p.robot_pos.copy())
+        step_length = self._advance(command)
         self._update_task()
         terms = {name: value.tolist() for name, value in self._reward_terms(command, step_length).items()}
         self.prev_action = command
@@ -176,6 +158,29 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         if self.render_mode == "human":
             self.render()
         return obs, rewards, terminations, truncations, infos
+
+    def _advance(self, command: np.ndarray) -> np.ndarray:
+        """Move every body by one control step; return each robot's step length (m)."""
+        p, w = self.pasture, self.world
+        delta = command * w.robot_max_speed - p.robot_vel  # robots follow the command within robot_accel
+        scale = np.minimum(1.0, w.robot_accel * w.dt / np.maximum(length(delta), 1e-9))
+        robot_vel = p.robot_vel + delta * scale[:, None]
+        self.predators.spawn_due(self.time, p)
+        runaway, runaway_dir = self._runaways()
+        cattle_vel = self.herd.velocities(
+            p.cattle_pos, p.cattle_vel, p.robot_pos, self.np_random, runaway, runaway_dir
+        )
+        predator_vel = self.predators.velocities(p.predator_pos, p.cattle_pos)
+        prev_pos = p.robot_pos.copy()
+        p.step(robot_vel, cattle_vel, predator_vel)
+        self.steps += 1
+        step_length = length(p.robot_pos - prev_pos)
+        self.path_length += step_length
+        self.collisions += p.step_collisions
+        self.speed_history[self.steps % SPEED_HISTORY] = length(p.robot_vel)
+        if self.render_mode is not None:
+            self.trails.append(p.robot_pos.copy())
+        return step_length
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
