@@ -1,0 +1,152 @@
+"""IDDQN: paper defaults, the TS buffer wiring (seed, TD-error hook, pickling), SB3 fallbacks, ablations."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3.common.buffers import DictReplayBuffer, NStepReplayBuffer, ReplayBuffer
+from stable_baselines3.common.envs import BitFlippingEnv
+
+from sb3_ranch import DDQN, IDDQN
+from sb3_ranch.buffers import TSValueReplayBuffer
+
+SMALL = {"buffer_size": 2000, "learning_starts": 100, "batch_size": 32}
+SWITCHES = (
+    "use_ts_staging",
+    "use_value_admission",
+    "use_value_eviction",
+    "use_balanced_sampling",
+    "use_refresh",
+)
+
+
+def test_defaults_are_the_papers() -> None:
+    model = IDDQN("MlpPolicy", "CartPole-v1")
+    assert (model.gamma, model.batch_size, model.learning_rate) == (0.9, 128, 0.006)
+    assert (model.tau, model.target_update_interval, model.buffer_size) == (0.01, 2, 100_000)
+    hidden = [m.out_features for m in model.q_net.q_net if isinstance(m, th.nn.Linear)][:-1]
+    assert hidden == [32, 32]
+    assert type(model.replay_buffer) is TSValueReplayBuffer
+    assert model.adaptive_target_update and model.target_update_rule.tau_base == 0.01
+    # a user's net_arch wins
+    assert (
+        IDDQN("MlpPolicy", "CartPole-v1", buffer_size=100, policy_kwargs={"net_arch": [8]})
+        .q_net.q_net[0]
+        .out_features
+        == 8
+    )
+
+
+def test_buffer_gets_the_seed_and_the_td_error_hook() -> None:
+    model = IDDQN("MlpPolicy", "CartPole-v1", seed=42, **SMALL)
+    assert model.replay_buffer.seed == 42
+    assert model.replay_buffer._td_error_fn == model._td_errors
+    model.learn(600)
+    stats = model.replay_buffer.stats()
+    assert stats["buffer/ts_flushes"] > 0 and stats["buffer/refreshed"] > 0
+    assert stats["buffer/admitted"] < 600  # value admission discarded part of each TS flush
+
+
+def test_ddqn_with_the_ts_buffer_is_iddqn_without_adaptive_target() -> None:
+    model = DDQN("MlpPolicy", "CartPole-v1", replay_buffer_class=TSValueReplayBuffer, seed=1, **SMALL)
+    assert model.replay_buffer._td_error_fn == model._td_errors
+    model.learn(500)
+    assert model.replay_buffer.stats()["buffer/ts_flushes"] > 0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "buffer_class", "reason"),
+    [
+        ({"n_steps": 3}, NStepReplayBuffer, "n_steps=3"),
+        (
+            {"optimize_memory_usage": True, "replay_buffer_kwargs": {"handle_timeout_termination": False}},
+            ReplayBuffer,
+            "optimize_memory_usage",
+        ),
+        (
+            {"n_steps": 2, "replay_buffer_kwargs": {"ts_size": 16, "use_refresh": False}},
+            NStepReplayBuffer,
+            "ts_size",
+        ),
+    ],
+)
+def test_sb3_features_fall_back_to_sb3_buffers_with_a_warning(
+    kwargs: dict, buffer_class: type, reason: str
+) -> None:
+    with pytest.warns(UserWarning, match=reason):
+        model = IDDQN("MlpPolicy", "CartPole-v1", buffer_size=500, learning_starts=50, **kwargs)
+    assert type(model.replay_buffer) is buffer_class
+    model.learn(150)
+
+
+def test_dict_observations_fall_back_to_the_dict_buffer() -> None:
+    with pytest.warns(UserWarning, match="Dict observation"):
+        model = IDDQN("MultiInputPolicy", BitFlippingEnv(n_bits=4), buffer_size=500, learning_starts=50)
+    assert type(model.replay_buffer) is DictReplayBuffer
+    model.learn(150)
+
+
+def _pickled_fields(buffer: ReplayBuffer) -> dict[str, bytes]:
+    """Each attribute of a buffer's pickled state, pickled; the gym spaces (whose lazily created RNG does
+    not survive pickling byte for byte) and the staging buffer (compared on its own) left out."""
+    state = buffer.__getstate__() if hasattr(buffer, "__getstate__") else vars(buffer)
+    skip = {"observation_space", "action_space", "_ts"}
+    return {key: pickle.dumps(value) for key, value in state.items() if key not in skip}
+
+
+def test_replay_buffer_save_load_preserves_all_state_and_reattaches_the_hook(tmp_path) -> None:
+    kwargs = dict(SMALL, replay_buffer_kwargs={"ts_size": 64})
+    model = IDDQN("MlpPolicy", "CartPole-v1", seed=3, **kwargs).learn(1230)
+    buffer = model.replay_buffer
+    assert buffer.n_staged > 0 and buffer.stats()["buffer/evicted"] >= 0  # TS holds staged transitions
+    model.save_replay_buffer(tmp_path / "buffer.pkl")
+
+    fresh = IDDQN("MlpPolicy", "CartPole-v1", seed=4, **kwargs)
+    fresh.load_replay_buffer(tmp_path / "buffer.pkl")
+    loaded = fresh.replay_buffer
+    assert loaded._td_error_fn == fresh._td_errors  # re-attached to the loading model
+    # everything but the hook, byte for byte: ER and TS arrays, priorities, counts, sum trees, RNG state
+    assert _pickled_fields(loaded) == _pickled_fields(buffer)
+    assert _pickled_fields(loaded._ts) == _pickled_fields(buffer._ts)
+    # the state is really there: priorities, counts and the staged TS rows
+    assert loaded.stats() == buffer.stats()
+    np.testing.assert_array_equal(loaded._ts.observations, buffer._ts.observations)
+    fresh.learn(400)  # flushes call the re-attached hook
+    assert loaded.n_flushes > buffer.n_flushes
+
+
+def test_the_hook_is_not_pickled() -> None:
+    model = IDDQN("MlpPolicy", "CartPole-v1", **SMALL).learn(300)
+    payload = pickle.dumps(model.replay_buffer)
+    assert pickle.loads(payload)._td_error_fn is None
+    assert len(payload) < len(pickle.dumps(model.replay_buffer.observations)) * 20  # no model inside
+
+
+@pytest.mark.parametrize("switch", [*SWITCHES, "all"])
+def test_each_ablation_switch_trains(switch: str) -> None:
+    off = SWITCHES if switch == "all" else (switch,)
+    model = IDDQN(
+        "MlpPolicy", "CartPole-v1", seed=0, replay_buffer_kwargs={name: False for name in off}, **SMALL
+    ).learn(400)
+    assert model._n_updates > 0 and np.isfinite(model.logger.name_to_value["train/loss"])
+    if switch == "all":  # uniform FIFO replay: everything admitted, nothing evaluated
+        stats = model.replay_buffer.stats()
+        assert stats["buffer/admitted"] == 400 and stats["buffer/refreshed"] == 0
+
+
+@pytest.mark.parametrize(
+    ("buffer_kwargs", "name"),
+    [
+        ({"ts_size": 0}, "ts_size"),
+        ({"admission_ratio": 1.5}, "admission_ratio"),
+        ({"balance_weight": -0.1}, "balance_weight"),
+        ({"admission_exponent": -1.0}, "admission_exponent"),
+        ({"use_refresh": "no"}, "use_refresh"),
+    ],
+)
+def test_bad_buffer_hyperparameters_raise_at_construction(buffer_kwargs: dict, name: str) -> None:
+    with pytest.raises(ValueError, match=name):
+        IDDQN("MlpPolicy", "CartPole-v1", buffer_size=1000, replay_buffer_kwargs=buffer_kwargs)
