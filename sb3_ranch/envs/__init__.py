@@ -60,3 +60,6 @@ def _register() -> None:
 
 
 _register()
+# Gymnasium ids (RanchPatrol-v0, ...) for RL Zoo and gymnasium tooling; cheap (gymnasium is already
+# imported through pettingzoo), see sb3_ranch.registration.
+import sb3_ranch.registration  # noqa: E402, F401
