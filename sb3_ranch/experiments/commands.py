@@ -181,7 +181,7 @@ def record(args: argparse.Namespace) -> int:
         imageio.mimsave(args.out, frames, fps=args.fps, macro_block_size=1)
     trajectory_path = args.trajectory or args.out.with_suffix(".png")
     title = f"{args.task}, seed {args.seed}: {'success' if episode.success else 'no success'}"
-    plots.trajectories({label: episode.trajectory}, trajectory_path, title, pasture_size=size)
+    plots.trajectories({label: episode.trajectory}, trajectory_path, title, size, {label: episode.herd})
     print_json(
         {
             "video": str(args.out),

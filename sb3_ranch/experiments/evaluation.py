@@ -14,7 +14,8 @@ Per episode (read from the robots' ``infos`` at the episode end, keys of docs/de
 - ``collisions``: the sum over robots of each robot's ``collisions``;
 - ``task_metrics``: every other numeric end-of-episode info (``coverage``, ``animals_escaped``, ...),
   averaged over robots;
-- optionally the trajectory: every robot's position at every step, ``(steps + 1, n_robots, 2)`` in metres.
+- optionally the trajectory: every robot's position at every step, ``(steps + 1, n_robots, 2)`` in metres,
+  and the herd at the start and the end, ``(2, n_cattle, 2)``.
 """
 
 from __future__ import annotations
@@ -54,12 +55,15 @@ class EpisodeResult:
     collisions: float
     task_metrics: Mapping[str, float] = field(default_factory=dict)
     trajectory: np.ndarray | None = None
+    herd: np.ndarray | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (the trajectory as nested lists)."""
         data = asdict(self)
         data["task_metrics"] = dict(self.task_metrics)
-        data["trajectory"] = None if self.trajectory is None else np.round(self.trajectory, 3).tolist()
+        for key in ("trajectory", "herd"):
+            value = getattr(self, key)
+            data[key] = None if value is None else np.round(value, 3).tolist()
         return data
 
 
@@ -84,6 +88,11 @@ def heuristic_policy(task: str) -> Policy:
 def robot_positions(env: ParallelEnv) -> np.ndarray:
     """Every robot's position ``(n_robots, 2)`` in metres, read from the env's pasture."""
     return np.array(env.unwrapped.pasture.robot_pos, dtype=float)
+
+
+def herd_positions(env: ParallelEnv) -> np.ndarray:
+    """Every animal's position ``(n_cattle, 2)`` in metres."""
+    return np.array(env.unwrapped.pasture.cattle_pos, dtype=float)
 
 
 def _end_metrics(infos: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
@@ -123,6 +132,7 @@ def run_episode(
     observations, _ = env.reset(seed=seed)
     team_return, steps = 0.0, 0
     positions = [robot_positions(env)] if record_trajectory else None
+    herd_start = herd_positions(env) if record_trajectory else None
     if on_step is not None:
         on_step(env)
     while True:
@@ -136,7 +146,9 @@ def run_episode(
         if all(terminations[a] or truncations[a] for a in terminations):
             break
     trajectory = None if positions is None else np.stack(positions)
-    return EpisodeResult(team_return=team_return, length=steps, trajectory=trajectory, **_end_metrics(infos))
+    herd = None if herd_start is None else np.stack([herd_start, herd_positions(env)])
+    metrics = _end_metrics(infos)
+    return EpisodeResult(team_return=team_return, length=steps, trajectory=trajectory, herd=herd, **metrics)
 
 
 def evaluate(

@@ -134,11 +134,16 @@ def bar_panels(
 
 
 def trajectories(
-    paths_by_row: Mapping[str, np.ndarray], path: Path, title: str, pasture_size: float = 100.0
+    paths_by_row: Mapping[str, np.ndarray],
+    path: Path,
+    title: str,
+    pasture_size: float = 100.0,
+    herds_by_row: Mapping[str, np.ndarray] | None = None,
 ) -> Path:
     """One panel per row: every robot's path of one evaluation episode in the pasture (metres).
 
     :param paths_by_row: per row, positions of shape ``(steps + 1, n_robots, 2)``.
+    :param herds_by_row: per row, the herd at the start and the end, ``(2, n_cattle, 2)`` (grey / brown dots).
     """
     rows = list(paths_by_row)
     n_cols = min(4, max(len(rows), 1))
@@ -149,6 +154,11 @@ def trajectories(
         ax.axis("off")
     for ax, row in zip(axes.ravel(), rows, strict=False):
         positions = np.asarray(paths_by_row[row], dtype=float)
+        herd = (herds_by_row or {}).get(row)
+        if herd is not None:
+            herd = np.asarray(herd, dtype=float)
+            ax.scatter(herd[0, :, 0], herd[0, :, 1], s=6, color="lightgrey", label="herd, start")
+            ax.scatter(herd[1, :, 0], herd[1, :, 1], s=6, color="saddlebrown", label="herd, end")
         for robot in range(positions.shape[1]):
             xy = positions[:, robot]
             color = robot_colors(robot % 9)

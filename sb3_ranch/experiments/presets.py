@@ -41,7 +41,7 @@ import yaml
 from sb3_ranch.experiments.algorithms import get_algorithm
 
 PRESET_DIR = Path(__file__).resolve().parents[2] / "zoo_hparams" / "presets"
-PRESET_NAMES = ("smoke", "standard", "paper")
+PRESET_NAMES = ("smoke", "standard", "paper", "ablations")
 TASK_NAMES = ("patrol", "interception", "herding")
 
 

@@ -219,15 +219,17 @@ def _curves(results: Sequence[Mapping[str, Any]], rows: Sequence[str], tasks: Se
     return curves
 
 
-def _first_trajectories(results: Sequence[Mapping[str, Any]], rows: Sequence[str], task: str) -> dict:
-    """Per row, the first recorded evaluation trajectory of its lowest seed on ``task``."""
-    first = {}
+def _first_trajectories(results: Sequence[Mapping[str, Any]], rows: Sequence[str], task: str) -> tuple:
+    """Per row, the first recorded evaluation trajectory (robots, herd) of its lowest seed on ``task``."""
+    first, herds = {}, {}
     for row in rows:
         runs = [r for r in results if r["spec"]["algorithm"] == row and r["spec"]["task"] == task]
         runs = sorted((r for r in runs if r["trajectories"]), key=lambda r: r["spec"]["seed"])
         if runs:
             first[row] = np.array(runs[0]["trajectories"][0])
-    return first
+            if runs[0].get("herds"):
+                herds[row] = np.array(runs[0]["herds"][0])
+    return first, herds
 
 
 def _figures(
@@ -283,10 +285,13 @@ def _figures(
         ),
     }
     for task in tasks:
-        first = _first_trajectories(results, rows, task)
+        first, herds = _first_trajectories(results, rows, task)
         if first:
             paths[f"trajectories_{task}"] = plots.trajectories(
-                first, figures / f"trajectories_{task}.png", f"{task}: first evaluation episode, lowest seed"
+                first,
+                figures / f"trajectories_{task}.png",
+                f"{task}: first evaluation episode, lowest seed",
+                herds_by_row=herds,
             )
     return paths
 

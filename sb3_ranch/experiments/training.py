@@ -7,9 +7,10 @@ propagates), saves ``model.zip``, then runs the greedy evaluation episodes on a 
 task and action mode and returns the result record (a JSON-ready dict):
 
 ``run_id``, ``spec``, ``summary`` (:func:`sb3_ranch.experiments.evaluation.summarize`), ``episodes`` (per
-episode metrics), ``trajectories`` (robot positions of the first ``n_trajectories`` episodes), ``curve``
-(learning-curve points), ``hyperparameters`` (the validated file entry), ``env_kwargs``, ``timing``
-(train / eval seconds, timesteps per second) and ``versions``.
+episode metrics), ``trajectories`` (robot positions of the first ``n_trajectories`` episodes),
+``herds`` (their herd at the start and the end), ``curve`` (learning-curve points), ``hyperparameters``
+(the validated file entry), ``env_kwargs``, ``timing`` (train / eval wall seconds, the run's CPU seconds,
+timesteps per second) and ``versions``.
 """
 
 from __future__ import annotations
@@ -233,8 +234,9 @@ def execute_run(spec: RunSpec, out: Path, progress_bar: bool = False, verbose: i
         "run_id": spec.run_id,
         "spec": spec.to_dict(),
         "summary": summarize(episodes),
-        "episodes": [{**e.to_dict(), "trajectory": None} for e in episodes],
+        "episodes": [{**e.to_dict(), "trajectory": None, "herd": None} for e in episodes],
         "trajectories": [e.to_dict()["trajectory"] for e in episodes if e.trajectory is not None],
+        "herds": [e.to_dict()["herd"] for e in episodes if e.herd is not None],
         "curve": curve,
         "hyperparameters": None if entry is None else entry.raw,
         "env_kwargs": _env_kwargs_of(spec, entry),

@@ -46,6 +46,7 @@ def test_smoke_compare_writes_the_whole_report(smoke_dir):
         assert np.isfinite(summary["team_return"]) and summary["path_length"] >= 0.0
         trajectory = np.array(result["trajectories"][0])
         assert trajectory.shape == (result["episodes"][0]["length"] + 1, 3, 2)
+        assert np.array(result["herds"][0]).shape == (2, 20, 2)  # the herd (20 animals) at start and end
         if spec.algorithm != "Heuristic":  # a learning curve: before training, every eval_freq, at the end
             assert [p["timesteps"] for p in result["curve"]] == [0.0, 300.0, 600.0]
             assert (smoke_dir / "runs" / spec.run_id / "model.zip").is_file()
@@ -224,7 +225,9 @@ def test_shipped_presets():
     standard, paper = load_preset("standard"), load_preset("paper")
     assert len(standard.seeds) >= 5 and set(standard.algorithms) == set(SMOKE.algorithms)
     assert paper.n_timesteps == 10**4 * 500 * 3 and paper.env_kwargs["max_cycles"] == 500
-    for preset in (SMOKE, standard, paper):  # every run's hyperparameters load and validate
+    ablations = load_preset("ablations")
+    assert len(ablations.algorithms) == 7 and all(row.startswith("IDDQN") for row in ablations.algorithms)
+    for preset in (SMOKE, standard, paper, ablations):  # every run's hyperparameters load and validate
         for spec in grid_specs(preset)[: len(preset.algorithms) * len(preset.tasks)]:
             if spec.algorithm != "Heuristic":
                 assert hyperparameter_entry(spec).n_envs >= 1
@@ -243,3 +246,20 @@ def test_preset_errors_name_the_problem(tmp_path):
         load_preset(bad)
     with pytest.raises(ValueError, match="preset must be one of"):
         load_preset("huge")
+
+
+def test_ablation_rows_switch_exactly_one_mechanism_off():
+    def switches(row):
+        kwargs = hyperparameter_entry(
+            RunSpec(row, "herding", 0, n_timesteps=10, eval_episodes=1)
+        ).model_kwargs
+        buffer = {k: v for k, v in kwargs["replay_buffer_kwargs"].items() if k.startswith("use_")}
+        return {**buffer, "adaptive_target_update": kwargs.get("adaptive_target_update", True)}
+
+    full = switches("IDDQN")
+    assert all(full.values()) and len(full) == 6
+    for row in load_preset("ablations").algorithms[1:]:
+        off = [name for name, on in switches(row).items() if not on]
+        assert len(off) == 1 and off[0].removeprefix("use_").startswith(row.split("-no-")[1].split("-")[0]), (
+            row
+        )
