@@ -10,7 +10,8 @@ import pytest
 import yaml
 
 from sb3_ranch.experiments.hparams import algorithm_class
-from sb3_ranch.experiments.zoo import NET_ARCHS, enjoy_ranch, main
+from sb3_ranch.experiments.zoo import NET_ARCHS, main
+from sb3_ranch.experiments.zoo_enjoy import enjoy_ranch
 
 # short episodes keep the evaluation episodes cheap; everything else comes from zoo_hparams/*.yml
 SHORT = ["--env-kwargs", "max_cycles:40"]
