@@ -119,7 +119,10 @@ def _run_ray(
     started_here = not ray.is_initialized()
     if started_here:
         local = {"num_cpus": jobs, "include_dashboard": False} if address is None else {}
-        ray.init(address=address, log_to_driver=False, **local)
+        try:
+            ray.init(address=address, log_to_driver=False, **local)
+        except (ConnectionError, RuntimeError) as error:  # a wrong or unreachable --address
+            raise ValueError(f"address: cannot connect to Ray at {address!r}: {error}") from None
     try:
         remote = ray.remote(num_cpus=1)(_worker)
         pending = [remote.remote(spec, str(out)) for spec in specs]
