@@ -20,6 +20,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+import torch
 
 pytestmark = [pytest.mark.sb3_conformance, pytest.mark.slow]
 
@@ -40,12 +41,15 @@ SB3_TEST_FILES = [
     "test_identity.py",
     "test_spaces.py",
 ]
-#: passed / skipped counts of a full run. 59 DQN cases are selected; 5 of them skip without CUDA
-#: (SB3's own skips); the plugin's EXCLUDED table says which ones are excluded and why.
+#: passed / skipped counts of a full run on a CPU-only machine. 59 DQN cases are selected; 5 of them skip
+#: without CUDA (SB3's own skips); the plugin's EXCLUDED table says which ones are excluded and why (one
+#: IDDQN exclusion applies only without CUDA).
 EXPECTED = {
     "DDQN": {"passed": 52, "skipped": 5},
     "IDDQN": {"passed": 50, "skipped": 5},
 }
+if torch.cuda.is_available():  # SB3's CUDA cases run (not verified here: no GPU on the development box)
+    EXPECTED = {"DDQN": {"passed": 57, "skipped": 0}, "IDDQN": {"passed": 56, "skipped": 0}}
 
 
 def _unpack_sdist(target: Path) -> None:
