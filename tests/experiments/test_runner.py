@@ -23,19 +23,18 @@ SMOKE = load_preset("smoke")
 CLI = [sys.executable, "-m", "sb3_ranch.experiments.cli"]
 
 
-@pytest.fixture(scope="module")
-def smoke_dir(tmp_path_factory):
-    out = tmp_path_factory.mktemp("smoke")
-    assert main(["compare", "--preset", "smoke", "--out", str(out), "--jobs", "2", "--no-progress"]) == 0
-    return out
-
-
 def _task_rows(text: str, task: str) -> list[str]:
     section = text.split(f"### {task}\n\n", 1)[1].split("\n\n", 1)[0]
     return [line.split("|")[1].strip() for line in section.splitlines()[2:]]
 
 
-def test_smoke_compare_writes_the_whole_report(smoke_dir):
+# The expensive grids run once per test (not in module fixtures, which pytest-xdist would rebuild on
+# every worker that runs one of their tests).
+def test_smoke_compare_writes_the_whole_report_and_resumes(tmp_path, monkeypatch):
+    smoke_dir = tmp_path / "smoke"
+    assert (
+        main(["compare", "--preset", "smoke", "--out", str(smoke_dir), "--jobs", "2", "--no-progress"]) == 0
+    )
     specs = grid_specs(SMOKE)
     assert len(specs) == len(SMOKE.algorithms) * 3 * len(SMOKE.seeds) == 36
     results = [json.loads(result_path(smoke_dir, spec).read_text()) for spec in specs]
@@ -66,9 +65,10 @@ def test_smoke_compare_writes_the_whole_report(smoke_dir):
     assert len((smoke_dir / "results.csv").read_text().splitlines()) == 37
     tensorboard_runs = sorted(p.name for p in (smoke_dir / "tensorboard").iterdir())
     assert len(tensorboard_runs) == 30 and "herding_MATD3_seed1_1" in tensorboard_runs
+    _check_rerun_skips_finished_runs_and_redoes_missing_ones(smoke_dir, monkeypatch)
 
 
-def test_rerun_skips_finished_runs_and_redoes_missing_ones(smoke_dir, monkeypatch):
+def _check_rerun_skips_finished_runs_and_redoes_missing_ones(smoke_dir, monkeypatch):
     specs = grid_specs(SMOKE)
     calls = []
     real_execute = runner.execute_run
@@ -110,20 +110,15 @@ def _summaries(results):
     return [(r["run_id"], r["summary"], r["episodes"]) for r in results]
 
 
-@pytest.fixture(scope="module")
-def serial_results(tmp_path_factory):
-    return run_grid(_mini_specs(), tmp_path_factory.mktemp("serial"), jobs=1, progress=False)
-
-
-def test_jobs_2_gives_the_serial_results(serial_results, tmp_path):
-    parallel = run_grid(_mini_specs(), tmp_path, jobs=2, progress=False)
-    assert _summaries(parallel) == _summaries(serial_results)
-
-
-def test_ray_backend_on_a_local_instance(serial_results, tmp_path):
-    pytest.importorskip("ray")
-    results = run_grid(_mini_specs(), tmp_path, jobs=2, backend="ray", progress=False)
-    assert _summaries(results) == _summaries(serial_results)
+def test_jobs_2_and_ray_give_the_serial_results(tmp_path):
+    serial = run_grid(_mini_specs(), tmp_path / "serial", jobs=1, progress=False)
+    parallel = run_grid(_mini_specs(), tmp_path / "jobs2", jobs=2, progress=False)
+    assert _summaries(parallel) == _summaries(serial)
+    pytest.importorskip("ray", reason="the ray extra is not installed (pip install -e '.[ray]')")
+    on_ray = run_grid(
+        _mini_specs(), tmp_path / "ray", jobs=2, backend="ray", progress=False
+    )  # local instance
+    assert _summaries(on_ray) == _summaries(serial)
 
 
 def test_grid_arguments_are_validated(tmp_path):
