@@ -83,7 +83,8 @@ def _unpack_sdist(target: Path) -> None:
                 for m in tar.getmembers()
                 if m.name.startswith(prefix + "tests/") or m.name == prefix + "pyproject.toml"
             ]
-            tar.extractall(staging, members=members, filter="data")
+            safe = {"filter": "data"} if hasattr(tarfile, "data_filter") else {}  # Python >= 3.10.12
+            tar.extractall(staging, members=members, **safe)
         try:
             os.rename(staging / prefix, target)
         except OSError:  # another xdist worker won the race
