@@ -47,7 +47,7 @@ def test_smoke_compare_writes_the_whole_report_and_resumes(tmp_path, monkeypatch
         assert trajectory.shape == (result["episodes"][0]["length"] + 1, 3, 2)
         assert np.array(result["herds"][0]).shape == (2, 20, 2)  # the herd (20 animals) at start and end
         if spec.algorithm != "Heuristic":  # a learning curve: before training, every eval_freq, at the end
-            assert [p["timesteps"] for p in result["curve"]] == [0.0, 300.0, 600.0]
+            assert [p["timesteps"] for p in result["curve"]] == [0.0, 225.0, 450.0]
             assert (smoke_dir / "runs" / spec.run_id / "model.zip").is_file()
     text = (smoke_dir / "report.md").read_text()
     for task in SMOKE.tasks:

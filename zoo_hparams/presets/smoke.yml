@@ -7,9 +7,9 @@ description: every row and task, 2 seeds, tiny budgets (a pipeline check, not a 
 algorithms: [IDDQN, MADDQN, MATD3, MADQN, PER-DDQN, Heuristic]
 tasks: [patrol, interception, herding]
 seeds: 2
-n_timesteps: 600          # SB3 timesteps = robot transitions: 200 env steps of 3 robots
+n_timesteps: 450          # SB3 timesteps = robot transitions: 150 env steps of 3 robots
 eval_episodes: 2
-eval_freq: 300
+eval_freq: 225
 curve_episodes: 1
 env_kwargs:
   max_cycles: 50
