@@ -139,10 +139,13 @@ def test_prioritized_buffer_gets_abs_td_errors_and_weights_the_loss() -> None:
     model = linear_model(
         replay_buffer_class=PrioritizedReplayBuffer,
         replay_buffer_kwargs={"importance_sampling": True, "alpha": 1.0},
+        seed=0,
     )
     fill_with_hand_transitions(model)
     model.replay_buffer.sample(1)  # new slots enter the sum tree at the first sample
-    model.replay_buffer.update_priorities(np.array([0, 1]), np.array([0.1, 5.0]))  # unequal IS weights
+    # Unequal IS weights, but not so skewed that a batch of 16 could miss one of the two transitions
+    # (priorities 1 : 2 -> both drawn with probability 1 - (1/3)^16 - (2/3)^16 > 0.998; the seed fixes it).
+    model.replay_buffer.update_priorities(np.array([0, 1]), np.array([1.0, 2.0]))
     spy = SampleSpy(model.replay_buffer)
     model.train(gradient_steps=1, batch_size=16)
     (samples,), ((indices, td_abs),) = spy.samples, spy.updates
