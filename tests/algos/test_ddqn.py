@@ -158,10 +158,17 @@ def test_prioritized_buffer_gets_abs_td_errors_and_weights_the_loss() -> None:
 
 
 def test_buffer_accepting_a_seed_gets_the_algorithm_seed() -> None:
+    user_kwargs = {"alpha": 0.6}
     model = DDQN(
-        "MlpPolicy", "CartPole-v1", buffer_size=100, seed=123, replay_buffer_class=PrioritizedReplayBuffer
+        "MlpPolicy",
+        "CartPole-v1",
+        buffer_size=100,
+        seed=123,
+        replay_buffer_class=PrioritizedReplayBuffer,
+        replay_buffer_kwargs=user_kwargs,
     )
     assert model.replay_buffer.seed == 123
+    assert user_kwargs == {"alpha": 0.6}  # the caller's mapping is not written into
     assert DDQN("MlpPolicy", "CartPole-v1", buffer_size=100, seed=5).replay_buffer_kwargs == {}
 
 

@@ -65,7 +65,8 @@ class DDQN(DQN):
         if self.seed is None or buffer_class is None or "seed" in self.replay_buffer_kwargs:
             return
         if "seed" in inspect.signature(buffer_class.__init__).parameters:
-            self.replay_buffer_kwargs["seed"] = self.seed
+            # a new dict: never write into the mapping the caller passed in
+            self.replay_buffer_kwargs = {**self.replay_buffer_kwargs, "seed": self.seed}
 
     def _attach_td_error_fn(self) -> None:
         """Let a buffer that evaluates eq. (3) itself (TS flushes, refresh) call :meth:`_td_errors`."""
