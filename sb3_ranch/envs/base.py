@@ -328,6 +328,15 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         """Scenario drawing primitives: ``("circle", centre, radius, rgb, width)`` or ``("rect", ...)``."""
         return []
 
+    def scene(self) -> list[tuple]:
+        """The scenario's landmarks now (waypoints, intrusion area, runaway markers, pen) as primitives
+        ``("circle", centre, radius, rgb, width)`` / ``("rect", low, high, rgb, width)``, metres and 0-255
+        colours: what the renderer draws under the animals, for plots of the same scene."""
+        return [
+            (kind, *(np.asarray(v, dtype=float).tolist() if isinstance(v, np.ndarray) else v for v in rest))
+            for kind, *rest in self._render_targets()
+        ]
+
     def herd_disc(self, centre: np.ndarray, spacing: float = 1.6) -> np.ndarray:
         """Initial herd positions: a jittered sunflower disc around ``centre`` (no overlapping bodies)."""
         n = self.n_cattle

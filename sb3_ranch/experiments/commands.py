@@ -173,6 +173,7 @@ def record(args: argparse.Namespace) -> int:
         env, policy, args.seed, record_trajectory=True, on_step=lambda e: frames.append(e.render())
     )
     size = float(env.unwrapped.world.size)
+    scene = env.unwrapped.scene()  # at the episode's end: visited waypoints are green
     env.close()
     args.out.parent.mkdir(parents=True, exist_ok=True)
     if args.out.suffix.lower() == ".gif":
@@ -181,7 +182,9 @@ def record(args: argparse.Namespace) -> int:
         imageio.mimsave(args.out, frames, fps=args.fps, macro_block_size=1)
     trajectory_path = args.trajectory or args.out.with_suffix(".png")
     title = f"{args.task}, seed {args.seed}: {'success' if episode.success else 'no success'}"
-    plots.trajectories({label: episode.trajectory}, trajectory_path, title, size, {label: episode.herd})
+    plots.trajectories(
+        {label: episode.trajectory}, trajectory_path, title, size, {label: episode.herd}, {label: scene}
+    )
     print_json(
         {
             "video": str(args.out),

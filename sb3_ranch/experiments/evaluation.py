@@ -95,6 +95,21 @@ def herd_positions(env: ParallelEnv) -> np.ndarray:
     return np.array(env.unwrapped.pasture.cattle_pos, dtype=float)
 
 
+def scene_at_reset(task: str, env_kwargs: Mapping[str, Any], seed: int) -> list[tuple]:
+    """The landmarks (waypoints, area, pen: :meth:`RanchEnv.scene`) of the episode reset with ``seed``.
+
+    Rebuilt from the seed rather than stored: a reset is deterministic, so this also serves result files
+    written before scenes existed.
+    """
+    from sb3_ranch.envs import make_parallel_env
+
+    env = make_parallel_env(task, **dict(env_kwargs))
+    env.reset(seed=seed)
+    scene = env.unwrapped.scene()
+    env.close()
+    return scene
+
+
 def _end_metrics(infos: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
     robot_infos = list(infos.values())
     first = robot_infos[0]

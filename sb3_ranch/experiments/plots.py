@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -139,11 +140,14 @@ def trajectories(
     title: str,
     pasture_size: float = 100.0,
     herds_by_row: Mapping[str, np.ndarray] | None = None,
+    scenes_by_row: Mapping[str, Sequence[tuple]] | None = None,
 ) -> Path:
     """One panel per row: every robot's path of one evaluation episode in the pasture (metres).
 
     :param paths_by_row: per row, positions of shape ``(steps + 1, n_robots, 2)``.
     :param herds_by_row: per row, the herd at the start and the end, ``(2, n_cattle, 2)`` (grey / brown dots).
+    :param scenes_by_row: per row, the task's landmarks (waypoints, intrusion area, pen) as the env's
+        :meth:`~sb3_ranch.envs.base.RanchEnv.scene` primitives, drawn under the paths.
     """
     rows = list(paths_by_row)
     n_cols = min(4, max(len(rows), 1))
@@ -154,6 +158,8 @@ def trajectories(
         ax.axis("off")
     for ax, row in zip(axes.ravel(), rows, strict=False):
         positions = np.asarray(paths_by_row[row], dtype=float)
+        for primitive in (scenes_by_row or {}).get(row, ()):
+            ax.add_patch(_scene_patch(primitive))
         herd = (herds_by_row or {}).get(row)
         if herd is not None:
             herd = np.asarray(herd, dtype=float)
@@ -174,3 +180,16 @@ def trajectories(
     axes[0][0].legend(fontsize=7, loc="upper left")
     fig.suptitle(title + "  (o: start, square: end)")
     return _save(fig, path)
+
+
+def _scene_patch(primitive: Sequence[Any]) -> Any:
+    """A matplotlib patch for one scene primitive (see :func:`trajectories`)."""
+    kind, *rest = primitive
+    if kind == "circle":
+        centre, radius, colour, _ = rest
+        return plt.Circle(centre, radius, fill=False, color=np.asarray(colour) / 255, lw=1.2, ls="--")
+    if kind == "rect":
+        (x0, y0), (x1, y1), colour, _ = rest
+        rgba = (*(np.asarray(colour) / 255), 0.25)
+        return plt.Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor=rgba, edgecolor=rgba[:3], lw=1.5)
+    raise ValueError(f"unknown scene primitive {kind!r}")

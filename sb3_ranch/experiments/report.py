@@ -220,16 +220,23 @@ def _curves(results: Sequence[Mapping[str, Any]], rows: Sequence[str], tasks: Se
 
 
 def _first_trajectories(results: Sequence[Mapping[str, Any]], rows: Sequence[str], task: str) -> tuple:
-    """Per row, the first recorded evaluation trajectory (robots, herd) of its lowest seed on ``task``."""
-    first, herds = {}, {}
+    """Per row, the first recorded evaluation trajectory (robots, herd, landmarks) of its lowest seed on
+    ``task``."""
+    from sb3_ranch.experiments.evaluation import scene_at_reset
+    from sb3_ranch.experiments.training import RunSpec
+
+    first, herds, scenes = {}, {}, {}
     for row in rows:
         runs = [r for r in results if r["spec"]["algorithm"] == row and r["spec"]["task"] == task]
         runs = sorted((r for r in runs if r["trajectories"]), key=lambda r: r["spec"]["seed"])
         if runs:
-            first[row] = np.array(runs[0]["trajectories"][0])
-            if runs[0].get("herds"):
-                herds[row] = np.array(runs[0]["herds"][0])
-    return first, herds
+            run = runs[0]
+            first[row] = np.array(run["trajectories"][0])
+            if run.get("herds"):
+                herds[row] = np.array(run["herds"][0])
+            eval_seed = RunSpec(**run["spec"]).eval_seed
+            scenes[row] = scene_at_reset(task, run.get("env_kwargs", {}), eval_seed)
+    return first, herds, scenes
 
 
 def _figures(
@@ -285,13 +292,14 @@ def _figures(
         ),
     }
     for task in tasks:
-        first, herds = _first_trajectories(results, rows, task)
+        first, herds, scenes = _first_trajectories(results, rows, task)
         if first:
             paths[f"trajectories_{task}"] = plots.trajectories(
                 first,
                 figures / f"trajectories_{task}.png",
                 f"{task}: first evaluation episode, lowest seed",
                 herds_by_row=herds,
+                scenes_by_row=scenes,
             )
     return paths
 

@@ -57,3 +57,20 @@ def test_render_without_mode_warns_and_returns_none():
     env.reset(seed=0)
     with pytest.warns(UserWarning, match="render_mode"):
         assert env.render() is None
+
+
+def test_scene_lists_the_task_landmarks_in_metres():
+    patrol = make_parallel_env("patrol", n_waypoints=4)
+    patrol.reset(seed=3)
+    scene = patrol.unwrapped.scene()
+    assert [p[0] for p in scene] == ["circle"] * 4
+    np.testing.assert_allclose([p[1] for p in scene], patrol.unwrapped.waypoints)
+    herding = make_parallel_env("herding")
+    herding.reset(seed=3)
+    ((kind, low, high, _, _),) = herding.unwrapped.scene()
+    assert kind == "rect"
+    np.testing.assert_allclose([low, high], [herding.unwrapped.pen_low, herding.unwrapped.pen_high])
+    interception = make_parallel_env("interception")
+    interception.reset(seed=3)
+    kind, centre, radius, _, _ = interception.unwrapped.scene()[0]
+    assert kind == "circle" and radius == interception.unwrapped.area_radius
