@@ -18,7 +18,8 @@ API: ``load_hparams(algo, env_id, path=None, overrides=None, n_actions=2) -> dic
 kwargs for ``algorithm_class(algo)(env=vec_env, **kwargs)`` (``policy`` included);
 ``load_entry(...) -> HyperparamEntry`` adds ``n_timesteps``, ``n_envs`` (games, each of ``n_robots``
 robots) and ``env_kwargs``; ``parse_entry(algo, env_id, mapping)`` validates an in-memory mapping;
-``ALGO_NAMES``, ``HPARAMS_DIR`` (env var ``SB3_RANCH_HPARAMS_DIR`` overrides it), ``hparams_path``.
+``ALGO_NAMES``, ``HPARAMS_DIR`` (env var ``SB3_RANCH_HPARAMS_DIR`` overrides it; presets follow it),
+``hparams_path``.
 ``overrides`` (a preset, the zoo's ``-params``) are merged onto the file's entry before validation:
 nested mappings key by key (an ablation sets one ``replay_buffer_kwargs`` switch), other values replaced.
 """
@@ -52,8 +53,19 @@ from sb3_ranch.experiments._hparam_checks import (
 from sb3_ranch.registration import task_of
 
 ALGO_NAMES: tuple[str, ...] = ("iddqn", "ddqn", "dqn", "td3", "per_ddqn")
-_REPO_HPARAMS = Path(__file__).resolve().parents[2] / "zoo_hparams"
-HPARAMS_DIR = Path(os.environ.get("SB3_RANCH_HPARAMS_DIR", _REPO_HPARAMS))
+
+
+def _hparams_dir() -> Path:
+    """``$SB3_RANCH_HPARAMS_DIR``, else the checkout's top-level ``zoo_hparams/`` (source / editable install),
+    else the copy a wheel installs as ``sb3_ranch/zoo_hparams/`` (pyproject.toml maps it there)."""
+    if "SB3_RANCH_HPARAMS_DIR" in os.environ:
+        return Path(os.environ["SB3_RANCH_HPARAMS_DIR"])
+    checkout = Path(__file__).resolve().parents[2] / "zoo_hparams"
+    return checkout if checkout.is_dir() else Path(__file__).resolve().parents[1] / "zoo_hparams"
+
+
+#: the hyperparameter files; presets are in its ``presets/`` folder
+HPARAMS_DIR = _hparams_dir()
 #: keys read by the zoo / runner, not passed to the algorithm's constructor
 ZOO_KEYS = frozenset({"n_timesteps", "n_envs", "env_kwargs", "noise_type", "noise_std"})
 #: constructor arguments that belong to the caller, never to a hyperparameter file

@@ -39,8 +39,9 @@ from typing import Any
 import yaml
 
 from sb3_ranch.experiments.algorithms import get_algorithm
+from sb3_ranch.experiments.hparams import HPARAMS_DIR
 
-PRESET_DIR = Path(__file__).resolve().parents[2] / "zoo_hparams" / "presets"
+PRESET_DIR = HPARAMS_DIR / "presets"
 PRESET_NAMES = ("smoke", "standard", "paper", "ablations")
 TASK_NAMES = ("patrol", "interception", "herding")
 
