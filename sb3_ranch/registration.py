@@ -89,6 +89,11 @@ class SingleRobotEnv(gym.Env):
             infos.get(self._agent, {}),
         )
 
+    @property
+    def complexity(self) -> float:
+        """The scene complexity of the one-robot env (read by IDDQN's adaptive target update)."""
+        return self._env.unwrapped.complexity
+
     def render(self):
         return self._env.render()
 

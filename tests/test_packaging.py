@@ -28,9 +28,7 @@ def test_wheel_holds_every_module_and_hyperparameter_file(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
     modules = {p.relative_to(ROOT).as_posix() for p in (ROOT / "sb3_ranch").rglob("*.py")}
     assert modules - names == set()  # a new subpackage must be listed in pyproject.toml
-    hparams = {
-        "sb3_ranch/" + p.relative_to(ROOT).as_posix() for p in (ROOT / "zoo_hparams").rglob("*.yml")
-    }
+    hparams = {"sb3_ranch/" + p.relative_to(ROOT).as_posix() for p in (ROOT / "zoo_hparams").rglob("*.yml")}
     assert hparams and hparams - names == set()
 
 

@@ -297,8 +297,20 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         """Runaway mask and escape directions for the herd model (interception only)."""
         return None, None
 
+    @property
+    def complexity(self) -> float:
+        """Scene complexity in [0, 1] that IDDQN's adaptive target update reads: ``L / (L + n_robots)`` with
+        ``L`` the number of targets the team must serve at once (:meth:`_task_load`), so more targets per
+        robot is a harder scene (docs/environments.md)."""
+        load = float(self._task_load())
+        return load / (load + self.n_robots)
+
     # ------------------------------------------------------------------ scenario hooks
     n_predators: int = 0
+
+    def _task_load(self) -> float:
+        """Targets the team must serve at once (waypoints and predators, runaways, groups of animals)."""
+        raise NotImplementedError
 
     def _configure_task(self, **task_kwargs: Any) -> None:
         """Validate and store the scenario's own arguments."""

@@ -170,5 +170,8 @@ class HerdingEnv(RanchParallelEnv):
     def _task_metrics(self) -> dict[str, Any]:
         return {"herd_in_pen_fraction": self.in_pen_fraction}
 
+    def _task_load(self) -> float:
+        return self.n_cattle / 10  # the herd moves as a flock: one target per ten animals
+
     def _render_targets(self) -> list[tuple]:
         return [("rect", self.pen_low, self.pen_high, (60, 110, 200), 3)]

@@ -245,6 +245,9 @@ class InterceptionEnv(RanchParallelEnv):
             "runaways_total": int(self.n_runaways),
         }
 
+    def _task_load(self) -> float:
+        return self.n_runaways
+
     def _render_targets(self) -> list[tuple]:
         out: list[tuple] = [("circle", self.area_centre, self.area_radius, (200, 60, 60), 2)]
         pos = self.pasture.cattle_pos

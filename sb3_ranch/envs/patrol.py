@@ -238,6 +238,9 @@ class PatrolEnv(RanchParallelEnv):
             "predator_reached_herd": bool(self.failed),
         }
 
+    def _task_load(self) -> float:
+        return self.n_waypoints + self.n_predators
+
     def _render_targets(self) -> list[tuple]:
         out: list[tuple] = []
         for wp, done in zip(self.waypoints, self.visited, strict=True):

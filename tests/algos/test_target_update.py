@@ -118,6 +118,18 @@ def test_iddqn_reads_complexity_from_the_env_or_the_user() -> None:
     assert plain.target_update_rule.complexity == 0.5
 
 
+def test_ranch_envs_report_their_complexity_to_iddqn() -> None:
+    from sb3_ranch.envs import make_vec_env
+
+    # patrol: 6 waypoints + 2 predators for 3 robots; 4 + 1 for 1 robot
+    model = IDDQN("MlpPolicy", make_vec_env("patrol", n_envs=1, seed=0), buffer_size=1000)
+    assert model.target_update_rule.complexity == pytest.approx(8 / 11)
+    fewer = make_vec_env("patrol", n_envs=1, n_robots=1, n_waypoints=4, n_predators=1, seed=0)
+    assert IDDQN("MlpPolicy", fewer, buffer_size=1000).target_update_rule.complexity == pytest.approx(5 / 6)
+    herding = gym.make("RanchHerding-v0", n_cattle=40)  # the gymnasium id: 4 groups of ten, one robot
+    assert IDDQN("MlpPolicy", herding, buffer_size=1000).target_update_rule.complexity == pytest.approx(0.8)
+
+
 def test_iddqn_tau_follows_the_rule_and_is_logged() -> None:
     model = IDDQN("MlpPolicy", "CartPole-v1", buffer_size=2000, learning_starts=200, seed=0)
     model.learn(1000)
