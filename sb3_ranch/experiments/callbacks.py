@@ -8,7 +8,8 @@
   before training) and keeps the points of the learning curve; each point is logged as ``eval/...``.
 - :func:`checkpoint_callback` wraps SB3's ``CheckpointCallback`` with a frequency in *timesteps* (SB3
   counts calls, i.e. vector steps of ``num_envs`` timesteps each).
-- :func:`learn_saving_on_interrupt` runs ``model.learn`` and, on Ctrl-C, saves the model before re-raising.
+- :func:`learn_saving_on_interrupt` runs ``model.learn`` and, on Ctrl-C, saves the model (and its replay
+  buffer) before re-raising.
 """
 
 from __future__ import annotations
@@ -100,10 +101,21 @@ def learn_saving_on_interrupt(
     model: BaseAlgorithm, interrupt_path: Path, **learn_kwargs: Any
 ) -> BaseAlgorithm:
     """``model.learn(**learn_kwargs)``; on ``KeyboardInterrupt`` save the model to ``interrupt_path``
-    (a zip SB3's ``load`` reads) and re-raise, so the caller decides how to exit.
+    (a zip SB3's ``load`` reads) and, for off-policy models, the replay buffer beside it
+    (``<stem>_replay_buffer.pkl``, for ``load_replay_buffer``), then re-raise so the caller decides how
+    to exit. ``model.load(path)`` + ``load_replay_buffer`` + ``learn(..., reset_num_timesteps=False)``
+    continues the run.
     """
     try:
         return model.learn(**learn_kwargs)
     except KeyboardInterrupt:
         model.save(interrupt_path)
+        if getattr(model, "replay_buffer", None) is not None:
+            model.save_replay_buffer(replay_buffer_path(interrupt_path))
         raise
+
+
+def replay_buffer_path(model_path: Path) -> Path:
+    """Where :func:`learn_saving_on_interrupt` puts the replay buffer of the model saved at ``model_path``."""
+    model_path = Path(model_path)
+    return model_path.with_name(f"{model_path.stem}_replay_buffer.pkl")

@@ -81,7 +81,11 @@ def _add_policy_source(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--task", choices=TASK_NAMES, required=True, help="task: %(choices)s")
     parser.add_argument(
-        "--seed", type=_non_negative_int, default=0, help="seed of the first episode (default 0)"
+        "--seed",
+        type=_non_negative_int,
+        default=None,
+        help="seed of the first episode (default: the first evaluation seed of the run whose result.json "
+        "is beside --model, i.e. the report's episodes; else 0)",
     )
     _add_env_kwargs(parser)
 
@@ -107,7 +111,10 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--algo", choices=learners, required=True, metavar="ALGO", help="one of: %(choices)s")
     train.add_argument("--task", choices=TASK_NAMES, required=True, help="task: %(choices)s")
     train.add_argument(
-        "--preset", default=None, help="take budgets from a preset (smoke, standard, paper or a .yml)"
+        "--preset",
+        default=None,
+        help="take the run from a preset (smoke, standard, paper or a .yml): its budgets, evaluation, "
+        "checkpoint frequency, env kwargs and the row's hyperparameter overrides; flags win",
     )
     train.add_argument(
         "--hparams", type=Path, default=None, help="hyperparameter YAML (default zoo_hparams/<algo>.yml)"
@@ -132,8 +139,14 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument(
         "--checkpoint-freq",
         type=_non_negative_int,
-        default=0,
-        help="save a checkpoint every N timesteps into the run folder (default 0: final only)",
+        default=None,
+        help="save a checkpoint every N timesteps into the run folder (default: preset, else 0: final only)",
+    )
+    train.add_argument(
+        "--tensorboard-log",
+        type=Path,
+        default=None,
+        help="TensorBoard folder (default OUT/tensorboard; run name <task>_<algo>_seed<s>_<n>)",
     )
     train.add_argument("--no-progress-bar", action="store_true", help="hide SB3's progress bar")
     train.add_argument("--verbose", type=int, choices=(0, 1, 2), default=0, help="SB3 verbosity (default 0)")

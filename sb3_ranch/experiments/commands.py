@@ -9,7 +9,7 @@ from typing import Any
 
 from sb3_ranch.experiments.algorithms import get_algorithm
 from sb3_ranch.experiments.presets import load_preset
-from sb3_ranch.experiments.training import RunSpec, use_one_torch_thread
+from sb3_ranch.experiments.training import RunSpec, run_inputs, use_one_torch_thread
 
 DEFAULT_EVAL_EPISODES = 10
 
@@ -21,6 +21,23 @@ def print_json(data: Any) -> None:
 
 def _env_kwargs(args: argparse.Namespace) -> dict[str, Any]:
     return dict(args.env_kwarg)
+
+
+def _run_near(model_path: Path) -> dict[str, Any]:
+    """The ``result.json`` beside a model (a run of ``train`` / ``compare``), or ``{}``."""
+    result_file = model_path.parent / "result.json"
+    if result_file.is_file():
+        return json.loads(result_file.read_text(encoding="utf-8"))
+    return {}
+
+
+def _first_seed(args: argparse.Namespace) -> int:
+    """``--seed``, else the first evaluation seed of the run beside the model (so ``evaluate`` repeats the
+    report's episodes), else 0."""
+    if args.seed is not None:
+        return args.seed
+    spec = _run_near(args.model).get("spec") if args.model is not None else None
+    return RunSpec(**spec).eval_seed if spec else 0
 
 
 def _train_spec(args: argparse.Namespace) -> RunSpec:
@@ -52,7 +69,7 @@ def _train_spec(args: argparse.Namespace) -> RunSpec:
         curve_episodes=pick(None, "curve_episodes", 3),
         env_kwargs={**(dict(preset.env_kwargs) if preset else {}), **_env_kwargs(args)},
         hyperparameters=preset.overrides_for(args.algo) if preset else {},
-        checkpoint_freq=args.checkpoint_freq,
+        checkpoint_freq=pick(args.checkpoint_freq, "checkpoint_freq", 0),
         hparams_path=None if args.hparams is None else str(args.hparams),
     )
 
@@ -66,9 +83,16 @@ def train(args: argparse.Namespace) -> int:
     use_one_torch_thread()
     run_dir = args.out / "runs" / spec.run_id
     print(f"training {spec.algorithm} on {spec.task} (seed {spec.seed}) for {spec.n_timesteps:,} timesteps")
-    print(f"model and checkpoints: {run_dir}; TensorBoard: tensorboard --logdir {args.out / 'tensorboard'}")
+    tensorboard = args.tensorboard_log or args.out / "tensorboard"
+    print(f"model and checkpoints: {run_dir}; TensorBoard: tensorboard --logdir {tensorboard}")
     try:
-        result = execute_run(spec, args.out, progress_bar=not args.no_progress_bar, verbose=args.verbose)
+        result = execute_run(
+            spec,
+            args.out,
+            progress_bar=not args.no_progress_bar,
+            verbose=args.verbose,
+            tensorboard_log=args.tensorboard_log,
+        )
     except KeyboardInterrupt:
         print(f"interrupted: model saved to {run_dir / 'interrupted.zip'}")
         raise
@@ -77,34 +101,35 @@ def train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _env_kwargs_near(model_path: Path) -> dict[str, Any]:
-    """The env kwargs a model was trained with, from the ``result.json`` beside it (if any)."""
-    result_file = model_path.parent / "result.json"
-    if result_file.is_file():
-        return dict(json.loads(result_file.read_text(encoding="utf-8")).get("env_kwargs") or {})
-    return {}
-
-
 def _policy_and_env(args: argparse.Namespace, render_mode: str | None = None) -> tuple[Any, Any, str]:
     """The policy (model or heuristic), a matching ``ParallelEnv`` and a label for ``evaluate``/``record``."""
     from gymnasium import spaces
 
     from sb3_ranch.envs import make_parallel_env
     from sb3_ranch.experiments.evaluation import heuristic_policy, model_policy
+    from sb3_ranch.experiments.hparams import check_env_kwargs
 
     use_one_torch_thread()
     if args.heuristic:
-        env = make_parallel_env(args.task, render_mode=render_mode, **_env_kwargs(args))
+        env_kwargs = check_env_kwargs(args.task, _env_kwargs(args))
+        env = make_parallel_env(args.task, render_mode=render_mode, **env_kwargs)
         return heuristic_policy(args.task), env, "Heuristic"
     if args.algo is None:
         raise ValueError("--algo is required with --model (it picks the class that loads the model)")
     if not args.model.is_file():
         raise FileNotFoundError(f"model file not found: {args.model}")
-    model = get_algorithm(args.algo).load_class().load(args.model, device="cpu")
-    env_kwargs = {**_env_kwargs_near(args.model), **_env_kwargs(args)}
+    row, run = get_algorithm(args.algo), _run_near(args.model)
+    trained_as = run.get("spec", {}).get("algorithm")
+    if trained_as is not None and trained_as != row.name:
+        raise ValueError(f"--algo {args.algo}: {args.model} was trained as {trained_as} (its result.json)")
+    try:
+        model = row.load_class().load(args.model, device="cpu")
+    except Exception as error:  # a zip of another algorithm family, or not an SB3 model at all
+        raise ValueError(f"cannot load {args.model} as {row.name}: {type(error).__name__}: {error}") from None
+    env_kwargs = {**(run.get("env_kwargs") or {}), **_env_kwargs(args)}
     env_kwargs["continuous_actions"] = isinstance(model.action_space, spaces.Box)
-    env = make_parallel_env(args.task, render_mode=render_mode, **env_kwargs)
-    return model_policy(model), env, get_algorithm(args.algo).name
+    env = make_parallel_env(args.task, render_mode=render_mode, **check_env_kwargs(args.task, env_kwargs))
+    return model_policy(model), env, row.name
 
 
 def evaluate(args: argparse.Namespace) -> int:
@@ -112,7 +137,7 @@ def evaluate(args: argparse.Namespace) -> int:
     from sb3_ranch.experiments import evaluation
 
     policy, env, label = _policy_and_env(args)
-    episodes = evaluation.evaluate(env, policy, args.episodes, args.seed)
+    episodes = evaluation.evaluate(env, policy, args.episodes, _first_seed(args))
     env.close()
     summary = {"algorithm": label, "task": args.task, **evaluation.summarize(episodes)}
     if args.json is not None:
@@ -131,6 +156,8 @@ def compare(args: argparse.Namespace) -> int:
     if args.address is not None and args.backend != "ray":
         raise ValueError("--address needs --backend ray")
     specs = grid_specs(preset)
+    for spec in specs:  # every run's hyperparameters and env kwargs, before preset.json is replaced
+        run_inputs(spec)
     print(
         f"preset {preset.name}: {len(specs)} runs, {args.jobs} job(s), {args.backend} backend -> {args.out}"
     )
@@ -169,8 +196,9 @@ def record(args: argparse.Namespace) -> int:
         raise ValueError(f"--out must end in .gif or .mp4, got {args.out.name!r}")
     policy, env, label = _policy_and_env(args, render_mode="rgb_array")
     frames: list[Any] = []
+    seed = _first_seed(args)
     episode = run_episode(
-        env, policy, args.seed, record_trajectory=True, on_step=lambda e: frames.append(e.render())
+        env, policy, seed, record_trajectory=True, on_step=lambda e: frames.append(e.render())
     )
     size = float(env.unwrapped.world.size)
     scene = env.unwrapped.scene()  # at the episode's end: visited waypoints are green
@@ -181,7 +209,7 @@ def record(args: argparse.Namespace) -> int:
     else:
         imageio.mimsave(args.out, frames, fps=args.fps, macro_block_size=1)
     trajectory_path = args.trajectory or args.out.with_suffix(".png")
-    title = f"{args.task}, seed {args.seed}: {'success' if episode.success else 'no success'}"
+    title = f"{args.task}, seed {seed}: {'success' if episode.success else 'no success'}"
     plots.trajectories(
         {label: episode.trajectory}, trajectory_path, title, size, {label: episode.herd}, {label: scene}
     )

@@ -154,6 +154,17 @@ def env_options(task: str) -> dict[str, Any]:
     return options
 
 
+def check_env_kwargs(task: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """Validate env kwargs of ``task`` as a hyperparameter file's ``env_kwargs`` are (names, types, ranges):
+    for runs with no file, the heuristic's and ``evaluate``/``record``'s ``--env-kwarg``."""
+    from sb3_ranch.registration import ENV_IDS
+
+    env_id = next((i for i, t in ENV_IDS.items() if t == task), None)
+    if env_id is None:
+        raise HyperparamError(f"task must be one of {sorted(ENV_IDS.values())}, got {task!r}")
+    return _env_kwargs(dict(env_kwargs), env_id)
+
+
 def _env_kwargs(value: Any, env_id: str) -> dict[str, Any]:
     """Keys must be constructor arguments of the task's env; types follow their defaults."""
     task = task_of(env_id)

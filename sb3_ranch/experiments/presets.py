@@ -116,6 +116,19 @@ class Preset:
         return data
 
 
+def _seeds(value: Any, source: str) -> tuple[int, ...]:
+    """``seeds: 5`` (seeds 0-4) or ``seeds: [3, 7]``; anything else (``"3"``, ``2.0``, ``[-1]``) fails."""
+
+    def is_seed(s: Any) -> bool:
+        return isinstance(s, int) and not isinstance(s, bool) and s >= 0
+
+    if is_seed(value) and value >= 1:
+        return tuple(range(value))
+    if isinstance(value, list | tuple) and value and all(is_seed(s) for s in value):
+        return tuple(value)
+    raise ValueError(f"{source}: seeds must be a count >= 1 or a list of seeds >= 0, got {value!r}")
+
+
 def preset_from_dict(data: Mapping[str, Any], source: str = "preset") -> Preset:
     """Build a :class:`Preset` from parsed YAML, rejecting unknown keys by name.
 
@@ -129,8 +142,7 @@ def preset_from_dict(data: Mapping[str, Any], source: str = "preset") -> Preset:
     if unknown:
         raise ValueError(f"{source}: unknown preset keys {unknown}; allowed: {sorted(allowed)}")
     values = dict(data)
-    seeds = values.get("seeds", 1)
-    values["seeds"] = tuple(range(seeds)) if isinstance(seeds, int) else tuple(int(s) for s in seeds)
+    values["seeds"] = _seeds(values.get("seeds", 1), source)
     values["algorithms"] = tuple(values.get("algorithms", ()))
     values["tasks"] = tuple(values.get("tasks", TASK_NAMES))
     for name in ("n_timesteps", "eval_freq"):  # YAML reads 1.5e7 as a float

@@ -3,7 +3,8 @@
 A run's folder ``OUT/runs/<task>/<row>/seed_<s>/`` holds ``result.json`` (written atomically: a temporary
 file then ``os.replace``), ``model.zip`` and any checkpoints; TensorBoard logs go to
 ``OUT/tensorboard/<task>_<row>_seed<s>_<n>/``. :func:`run_grid` skips every run whose ``result.json``
-exists and was made from the same :class:`RunSpec`, so an interrupted ``compare`` resumes where it stopped.
+exists and was made from the same :class:`RunSpec`, hyperparameters and env kwargs, so an interrupted
+``compare`` resumes where it stopped and an edited YAML file reruns what it changes.
 
 Backends: ``local`` runs ``jobs`` worker processes (``spawn``, torch with one thread each; ``jobs=1`` runs
 in this process); ``ray`` submits every run as a Ray task with ``num_cpus=1`` to ``ray.init(address)``
@@ -27,7 +28,7 @@ from typing import Any
 from tqdm.auto import tqdm
 
 from sb3_ranch.experiments.presets import Preset
-from sb3_ranch.experiments.training import RunSpec, execute_run, use_one_torch_thread
+from sb3_ranch.experiments.training import RunSpec, execute_run, run_inputs, use_one_torch_thread
 
 BACKENDS = ("local", "ray")
 
@@ -73,14 +74,23 @@ def result_path(out: Path, spec: RunSpec) -> Path:
     return Path(out) / "runs" / spec.run_id / "result.json"
 
 
-def load_finished(out: Path, spec: RunSpec) -> dict[str, Any] | None:
-    """The stored result of ``spec`` if it exists, parses and was made from an equal spec."""
+def load_finished(out: Path, spec: RunSpec, inputs: dict[str, Any] | None = None) -> dict[str, Any] | None:
+    """The stored result of ``spec`` if it exists, parses and was made from an equal spec.
+
+    :param inputs: the run's :func:`~sb3_ranch.experiments.training.run_inputs`; when given, the result
+        must also have been made from the same resolved hyperparameters and env kwargs (an edited YAML
+        file makes it stale).
+    """
     path = result_path(out, spec)
     try:
         result = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    return result if result.get("spec") == spec.to_dict() else None
+    if result.get("spec") != spec.to_dict():
+        return None
+    if inputs is not None and any(result.get(key) != value for key, value in inputs.items()):
+        return None
+    return result
 
 
 def _worker(spec: RunSpec, out: str) -> dict[str, Any]:
@@ -164,7 +174,8 @@ def run_grid(
     if address is not None and backend != "ray":
         raise ValueError("address is only used with backend 'ray'")
     out = Path(out)
-    pending = [spec for spec in specs if load_finished(out, spec) is None]
+    inputs = {spec.run_id: run_inputs(spec) for spec in specs}  # every run checked before any starts
+    pending = [spec for spec in specs if load_finished(out, spec, inputs[spec.run_id]) is None]
     bar = tqdm(
         total=len(specs), initial=len(specs) - len(pending), desc="compare", unit="run", disable=not progress
     )

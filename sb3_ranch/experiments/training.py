@@ -110,8 +110,23 @@ def hyperparameter_entry(spec: RunSpec) -> Any:
 
 def _env_kwargs_of(spec: RunSpec, entry: Any | None) -> dict[str, Any]:
     """The env's kwargs: the hyperparameter file's with the spec's on top (learners), or the spec's alone
-    on top of the env defaults (heuristic)."""
-    return dict(entry.env_kwargs) if entry is not None else dict(spec.env_kwargs)
+    on top of the env defaults (heuristic; checked like a file's ``env_kwargs``)."""
+    from sb3_ranch.experiments.hparams import check_env_kwargs
+
+    return dict(entry.env_kwargs) if entry is not None else check_env_kwargs(spec.task, spec.env_kwargs)
+
+
+def run_inputs(spec: RunSpec) -> dict[str, Any]:
+    """What a run is made from besides its spec: the resolved hyperparameters (``None`` for the heuristic)
+    and env kwargs, as its ``result.json`` stores them. Raises for invalid overrides or env kwargs, so a
+    grid can check every run before it starts one, and a finished run whose YAML file changed since is
+    seen as stale."""
+    entry = None if get_algorithm(spec.algorithm).is_heuristic else hyperparameter_entry(spec)
+    record = {
+        "hyperparameters": None if entry is None else entry.raw,
+        "env_kwargs": _env_kwargs_of(spec, entry),
+    }
+    return json.loads(json.dumps(record))  # as read back from a result file (tuples -> lists)
 
 
 def build_model(spec: RunSpec, entry: Any, tensorboard_log: Path | None = None, verbose: int = 0) -> Any:
@@ -146,12 +161,20 @@ def tb_log_name(spec: RunSpec) -> str:
 
 
 def train(
-    spec: RunSpec, entry: Any, out: Path, progress_bar: bool = False, verbose: int = 0
+    spec: RunSpec,
+    entry: Any,
+    out: Path,
+    progress_bar: bool = False,
+    verbose: int = 0,
+    tensorboard_log: Path | None = None,
 ) -> tuple[Any, list[dict[str, float]]]:
     """Train a learner's run; save ``model.zip`` in its folder; return the model and its learning curve.
 
-    On Ctrl-C the model is saved to ``interrupted.zip`` in the run folder and ``KeyboardInterrupt``
-    propagates (the run then has no result and is redone by the next ``compare``).
+    On Ctrl-C the model is saved to ``interrupted.zip`` (and its replay buffer to
+    ``interrupted_replay_buffer.pkl``) in the run folder and ``KeyboardInterrupt`` propagates (the run
+    then has no result and is redone by the next ``compare``).
+
+    :param tensorboard_log: TensorBoard folder (default ``out/tensorboard``).
     """
     from stable_baselines3.common.callbacks import CallbackList
 
@@ -164,7 +187,8 @@ def train(
 
     run_dir = out / "runs" / spec.run_id
     run_dir.mkdir(parents=True, exist_ok=True)
-    model = build_model(spec, entry, tensorboard_log=out / "tensorboard", verbose=verbose)
+    tensorboard_log = out / "tensorboard" if tensorboard_log is None else Path(tensorboard_log)
+    model = build_model(spec, entry, tensorboard_log=tensorboard_log, verbose=verbose)
     callbacks: list[Any] = [TaskMetricsCallback()]
     curve_callback = None
     if spec.eval_freq > 0:
@@ -203,13 +227,20 @@ def _versions() -> dict[str, str]:
     }
 
 
-def execute_run(spec: RunSpec, out: Path, progress_bar: bool = False, verbose: int = 0) -> dict[str, Any]:
+def execute_run(
+    spec: RunSpec,
+    out: Path,
+    progress_bar: bool = False,
+    verbose: int = 0,
+    tensorboard_log: Path | None = None,
+) -> dict[str, Any]:
     """Train (unless the row is the heuristic) and evaluate one run; return its result record (unwritten).
 
     :param spec: the run.
     :param out: the grid's output folder (the run's model, checkpoints and TensorBoard logs go below it).
     :param progress_bar: SB3's training progress bar.
     :param verbose: SB3 verbosity.
+    :param tensorboard_log: TensorBoard folder (default ``out/tensorboard``).
     """
     from sb3_ranch.experiments.evaluation import evaluate, heuristic_policy, model_policy, summarize
 
@@ -220,7 +251,7 @@ def execute_run(spec: RunSpec, out: Path, progress_bar: bool = False, verbose: i
     if row.is_heuristic:
         policy = heuristic_policy(spec.task)
     else:
-        model, curve = train(spec, entry, Path(out), progress_bar=progress_bar, verbose=verbose)
+        model, curve = train(spec, entry, Path(out), progress_bar, verbose, tensorboard_log)
         policy = model_policy(model)
     trained = time.perf_counter()
     eval_env = make_eval_env(spec, entry)

@@ -58,6 +58,11 @@ def test_top_level_help_lists_every_command(capsys):
         (["evaluate", "--task", "patrol", "--model", "missing.zip"], "--algo is required"),
         (["record", "--task", "patrol", "--heuristic", "--out", "video.txt"], "must end in .gif or .mp4"),
         (["report", "no/such/folder"], "no such folder"),
+        (["evaluate", "--heuristic", "--task", "herding", "--env-kwarg", "foo=1"], "env_kwargs: foo"),
+        (
+            ["record", "--heuristic", "--task", "patrol", "--out", "a.gif", "--env-kwarg", "n_cattle=x"],
+            "n_cattle",
+        ),
         (["train", "--algo", "MADQN", "--task", "patrol", "--env-kwarg", "bogus"], "KEY=VALUE"),
         (
             [
@@ -140,49 +145,51 @@ def test_train_then_evaluate_and_report(tmp_path, capsys):
         "--env-kwarg",
         "max_cycles=40",
         "--no-progress-bar",
+        "--tensorboard-log",
+        str(tmp_path / "tb"),
     ]
     assert main(argv) == 0
     trained = json.loads(capsys.readouterr().out.split("\n", 2)[2])
     model = out / "runs" / "patrol" / "MADQN" / "seed_0" / "model.zip"
     assert model.is_file() and trained["n_episodes"] == 2
-    # evaluate reads the env kwargs (max_cycles=40) from the result.json beside the model.
-    assert (
-        main(
-            [
-                "evaluate",
-                "--model",
-                str(model),
-                "--algo",
-                "MADQN",
-                "--task",
-                "patrol",
-                "--episodes",
-                "2",
-                "--seed",
-                str(1_000_000),
-            ]
-        )
-        == 0
-    )
+    assert list((tmp_path / "tb" / "patrol_MADQN_seed0_1").glob("events.out.tfevents.*"))
+    # evaluate reads the env kwargs (max_cycles=40) and the first evaluation seed from the result.json
+    # beside the model, so without --seed it repeats the run's own evaluation episodes.
+    evaluate = ["evaluate", "--model", str(model), "--task", "patrol", "--episodes", "2"]
+    assert main([*evaluate, "--algo", "MADQN"]) == 0
     evaluated = json.loads(capsys.readouterr().out)
     assert evaluated["episode_length"] <= 40
     assert evaluated["team_return"] == pytest.approx(trained["team_return"])  # same greedy episodes
+    assert main([*evaluate, "--algo", "MADQN", "--seed", "0"]) == 0
+    assert json.loads(capsys.readouterr().out)["team_return"] != pytest.approx(trained["team_return"])
+    assert main([*evaluate, "--algo", "IDDQN"]) == 2
+    assert "was trained as MADQN" in capsys.readouterr().err
     assert main(["report", str(out)]) == 0
     assert "| MADQN |" in (out / "report.md").read_text()
 
 
-def test_record_heuristic_gif_and_trajectory(tmp_path, capsys):
-    video = tmp_path / "herding.gif"
+@pytest.mark.parametrize("suffix", [".gif", ".mp4"])
+def test_record_heuristic_video_and_trajectory(tmp_path, capsys, suffix):
+    video = tmp_path / f"herding{suffix}"
     argv = ["record", "--heuristic", "--task", "herding", "--out", str(video), "--env-kwarg", "max_cycles=20"]
     assert main(argv) == 0
     printed = json.loads(capsys.readouterr().out)
-    frames = imageio.mimread(video)
+    frames = imageio.mimread(video)  # the MP4 through imageio-ffmpeg (a declared dependency)
     assert len(frames) == printed["frames"] == 21  # the reset frame and one per step
-    assert frames[0].ndim == 3 and frames[0].shape[2] in (3, 4)
+    assert frames[0].ndim == 3 and frames[0].shape[2] in (3, 4) and frames[0].std() > 10
     assert (tmp_path / "herding.png").stat().st_size > 10_000
 
 
-def test_zoo_forwards_its_arguments(capsys):
-    assert main(["zoo", "--help"]) == 0
-    text = capsys.readouterr().out
-    assert all(command in text for command in ("train", "enjoy", "optimize"))
+def test_train_takes_the_whole_run_from_a_preset():
+    from sb3_ranch.experiments.commands import _train_spec
+    from sb3_ranch.experiments.presets import load_preset
+
+    paper = load_preset("paper")
+    argv = ["train", "--algo", "IDDQN", "--task", "herding", "--preset", "paper"]
+    spec = _train_spec(build_parser().parse_args(argv))
+    assert spec.checkpoint_freq == paper.checkpoint_freq > 0  # a 1.5e7-step run keeps checkpoints
+    assert (spec.n_timesteps, spec.eval_freq) == (paper.n_timesteps, paper.eval_freq)
+    assert spec.env_kwargs == dict(paper.env_kwargs)
+    flags = ["--checkpoint-freq", "0", "--timesteps", "99"]
+    spec = _train_spec(build_parser().parse_args([*argv, *flags]))
+    assert (spec.checkpoint_freq, spec.n_timesteps) == (0, 99)  # flags win

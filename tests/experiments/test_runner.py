@@ -178,6 +178,8 @@ def test_ctrl_c_during_train_leaves_a_usable_checkpoint(tmp_path):
     assert "Traceback" not in stderr and "interrupted" in stderr
     model = DQN.load(run_dir / "interrupted.zip")
     assert model.num_timesteps >= 300
+    model.load_replay_buffer(run_dir / "interrupted_replay_buffer.pkl")  # training can go on from here
+    assert model.replay_buffer.size() * model.n_envs >= 300 - model.n_envs
     from sb3_ranch.envs import make_vec_env
 
     actions, _ = model.predict(make_vec_env("patrol", seed=0, max_cycles=50).reset(), deterministic=True)
@@ -258,3 +260,46 @@ def test_ablation_rows_switch_exactly_one_mechanism_off():
         assert len(off) == 1 and off[0].removeprefix("use_").startswith(row.split("-no-")[1].split("-")[0]), (
             row
         )
+
+
+def test_edited_hyperparameter_file_makes_finished_runs_stale(tmp_path, monkeypatch):
+    import shutil
+
+    from sb3_ranch.experiments import hparams
+    from sb3_ranch.experiments.training import run_inputs
+
+    files = tmp_path / "hparams"
+    shutil.copytree(hparams.HPARAMS_DIR, files)
+    spec = RunSpec(
+        "MADQN", "patrol", 0, n_timesteps=150, eval_episodes=1, env_kwargs={"max_cycles": 30},
+        hyperparameters={"learning_starts": 30}, hparams_path=str(files / "dqn.yml"),
+    )  # fmt: skip
+    (first,) = run_grid([spec], tmp_path / "out", progress=False)
+    assert runner.load_finished(tmp_path / "out", spec, run_inputs(spec)) == first
+    edited = (files / "dqn.yml").read_text().replace("learning_rate: 0.006", "learning_rate: 0.0001")
+    assert edited != (files / "dqn.yml").read_text()
+    (files / "dqn.yml").write_text(edited)
+    assert runner.load_finished(tmp_path / "out", spec, run_inputs(spec)) is None  # stale: rerun
+    (second,) = run_grid([spec], tmp_path / "out", progress=False)
+    assert second["hyperparameters"]["learning_rate"] == 0.0001 != first["hyperparameters"]["learning_rate"]
+
+
+def test_grid_checks_every_run_before_starting_one(tmp_path):
+    specs = [
+        RunSpec("Heuristic", "herding", 0, n_timesteps=1, eval_episodes=1, env_kwargs={"max_cycles": 20}),
+        RunSpec("MADQN", "patrol", 0, n_timesteps=90, eval_episodes=1, hyperparameters={"lerning_rate": 1}),
+    ]
+    with pytest.raises(ValueError, match="lerning_rate"):
+        run_grid(specs, tmp_path, progress=False)
+    assert not (tmp_path / "runs").exists()  # the heuristic run before it did not start either
+    heuristic = RunSpec("Heuristic", "herding", 0, n_timesteps=1, eval_episodes=1, env_kwargs={"pen_sise": 9})
+    with pytest.raises(ValueError, match="pen_sise"):
+        run_grid([heuristic], tmp_path, progress=False)
+
+
+@pytest.mark.parametrize("seeds", ['"3"', "2.0", "[-1]", "[]", "0", "true"])
+def test_preset_seeds_must_be_a_count_or_a_list(tmp_path, seeds):
+    bad = tmp_path / "bad.yml"
+    bad.write_text(f"name: x\nalgorithms: [IDDQN]\nseeds: {seeds}\nn_timesteps: 10\neval_episodes: 1\n")
+    with pytest.raises(ValueError, match="seeds must be"):
+        load_preset(bad)
