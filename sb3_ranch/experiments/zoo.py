@@ -4,17 +4,21 @@ rl_zoo3 has no plugin API (maintainer's answer in DLR-RM/rl-baselines3-zoo #384)
 
 1. registers our algorithms in rl_zoo3's module-level tables: ``ALGOS`` (``iddqn`` -> ``IDDQN``,
    ``ddqn`` and ``per_ddqn`` -> ``DDQN``; ``dqn`` and ``td3`` are rl_zoo3's own), ``HYPERPARAMS_SAMPLER``
-   and ``HYPERPARAMS_CONVERTER`` (optuna search spaces around the paper's values);
+   and ``HYPERPARAMS_CONVERTER`` (optuna search spaces around the paper's values for all five,
+   :mod:`sb3_ranch.zoo.samplers`);
 2. runs rl_zoo3's own ``train()`` with :class:`RanchExperimentManager` in place of ``ExperimentManager``:
    hyperparameters come from ``zoo_hparams/<algo>.yml`` through the safe loader
    (:mod:`sb3_ranch.experiments.hparams`, nothing is ``eval``-ed), and for the ranch ids
    (:data:`sb3_ranch.registration.ENV_IDS`) ``create_envs`` builds the parameter-sharing vector env
    ``sb3_ranch.envs.make_vec_env``; ``-params`` / ``--env-kwargs`` values are parsed with
-   ``yaml.safe_load`` instead of rl_zoo3's ``eval``;
+   ``yaml.safe_load`` instead of rl_zoo3's ``eval``; the env gets a ``VecMonitor`` writing
+   ``<run>/0.monitor.csv`` (one row per robot-episode) for ``rl_zoo3.plots``, and training adds
+   :class:`~sb3_ranch.experiments.callbacks.TaskMetricsCallback` (``rollout/team_return``, ``task/*``);
 3. corrects the callback frequencies: one vec-env step of a ranch env is ``n_envs x n_robots`` SB3
    timesteps, but rl_zoo3 divides ``--eval-freq`` / ``--save-freq`` (and the optuna evaluation interval)
    by ``n_envs`` only, so evaluations and checkpoints would come ``n_robots`` times too rarely;
-4. ``enjoy`` on a ranch id runs our own loop (rl_zoo3's loop assumes one SB3 env per game).
+4. ``enjoy`` on a ranch id runs our own loop (rl_zoo3's loop assumes one SB3 env per game);
+5. bad options end in one line on stderr and exit status 2 (:mod:`sb3_ranch.zoo.errors`).
 
 Distributed sweeps: start ``sb3-ranch zoo optimize --algo iddqn --env RanchHerding-v0 --storage
 postgresql://user@host/db --study-name herding-iddqn --n-trials 20`` on every machine; optuna shares the
@@ -33,10 +37,14 @@ from typing import Any
 
 import yaml
 from rl_zoo3.exp_manager import ExperimentManager
-from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 
 from sb3_ranch.experiments.hparams import ALGO_NAMES, HyperparamError, env_options, hparams_path, load_entry
 from sb3_ranch.registration import ENV_IDS, task_of
+from sb3_ranch.zoo.errors import ZooUsageError, first_line, parser_errors_raise
+from sb3_ranch.zoo.samplers import NET_ARCHS, SEARCH_SPACES
+
+__all__ = ["NET_ARCHS", "RanchExperimentManager", "main", "make_ranch_vec_env", "register_algorithms"]
 
 COMMANDS = ("train", "enjoy", "optimize")
 USAGE = f"""usage: sb3-ranch zoo {{{",".join(COMMANDS)}}} [options]   (or: python -m sb3_ranch.zoo ...)
@@ -50,8 +58,6 @@ ids: {", ".join(ENV_IDS)}; algorithms: {", ".join(ALGO_NAMES)}
   sb3-ranch zoo optimize --algo iddqn --env RanchHerding-v0 -n 30000 --n-trials 10 \\
       --storage postgresql://user@db-host/optuna --study-name herding-iddqn
   sb3-ranch zoo enjoy --algo iddqn --env RanchHerding-v0 -f logs -n 2000"""
-#: optuna net architectures (the paper's 32 x 32 first)
-NET_ARCHS = {"tiny": [32, 32], "small": [64, 64], "medium": [256, 256]}
 
 
 class RanchExperimentManager(ExperimentManager):
@@ -106,6 +112,10 @@ class RanchExperimentManager(ExperimentManager):
         if self.save_freq > 0:
             self.save_freq = max(self.save_freq // self.n_robots, 1)
         super().create_callbacks()
+        if self.task is not None:  # the harness's TensorBoard tags: rollout/team_return, task/*
+            from sb3_ranch.experiments.callbacks import TaskMetricsCallback
+
+            self.callbacks.append(TaskMetricsCallback())
 
     def _create_pruner(self, pruner_method: str):
         n_evaluations = self.n_evaluations
@@ -117,109 +127,54 @@ class RanchExperimentManager(ExperimentManager):
             self.n_evaluations = n_evaluations
 
     def create_envs(self, n_envs: int, eval_env: bool = False, no_log: bool = False) -> VecEnv:
+        """Our parameter-sharing vec env for the ranch ids; like upstream, training envs (not eval envs,
+        not optuna trials) log episodes to ``<save_path>/0.monitor.csv`` for ``rl_zoo3.plots``."""
         if self.task is None:
             return super().create_envs(n_envs, eval_env=eval_env, no_log=no_log)
-        return make_ranch_vec_env(
-            self.task, n_envs, self.seed, self.eval_env_kwargs if eval_env else self.env_kwargs
-        )
+        env_kwargs = self.eval_env_kwargs if eval_env else self.env_kwargs
+        if eval_env or no_log:
+            return make_ranch_vec_env(self.task, n_envs, self.seed, env_kwargs)
+        env = make_ranch_vec_env(self.task, n_envs, self.seed, env_kwargs, monitor=False)
+        # one row per robot-episode; `l` in vec-env steps, so the rows' `l` sum to SB3 timesteps
+        filename = f"{self.save_path}/0"
+        return VecMonitor(env, filename=filename, info_keywords=("team_return", "is_success"))
 
 
-def make_ranch_vec_env(task: str, n_envs: int, seed: int | None, env_kwargs: dict[str, Any]) -> VecEnv:
+def make_ranch_vec_env(
+    task: str, n_envs: int, seed: int | None, env_kwargs: dict[str, Any], monitor: bool = True
+) -> VecEnv:
     """``sb3_ranch.envs.make_vec_env`` from zoo-style ``env_kwargs`` (``continuous_actions`` inside).
 
     :param task: ranch task name
     :param n_envs: games run side by side
     :param seed: seed of the first game
     :param env_kwargs: env keyword arguments
+    :param monitor: wrap in an in-memory ``VecMonitor`` (``False``: the caller adds its own)
     """
     from sb3_ranch.envs import make_vec_env
 
     kwargs = dict(env_kwargs)
     continuous = bool(kwargs.pop("continuous_actions", False))
-    return make_vec_env(task, n_envs=n_envs, seed=seed, continuous_actions=continuous, **kwargs)
-
-
-# ----- optuna search spaces --------------------------------------------------------------------------
-def convert_ddqn_params(params: dict[str, Any]) -> dict[str, Any]:
-    """optuna trial params -> constructor kwargs (``HYPERPARAMS_CONVERTER`` for ddqn/per_ddqn/iddqn).
-
-    :param params: ``trial.params`` as sampled by :func:`sample_ddqn_params`
-    """
-    kwargs = {k: v for k, v in params.items() if k not in ("one_minus_gamma", "batch_size_pow", "net_arch")}
-    kwargs["gamma"] = 1.0 - params["one_minus_gamma"]
-    kwargs["batch_size"] = 2 ** params["batch_size_pow"]
-    kwargs["gradient_steps"] = params["train_freq"]  # one gradient step per collected vec-env step
-    kwargs["policy_kwargs"] = {"net_arch": list(NET_ARCHS[params["net_arch"]])}
-    return kwargs
-
-
-def sample_ddqn_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
-    """Search space around the paper's values (gamma 0.9, lr 0.006, batch 128, tau 0.01, interval 2,
-    32 x 32), all of which lie inside it (``HYPERPARAMS_SAMPLER`` signature of rl_zoo3).
-
-    :param trial: the optuna trial
-    :param n_actions: unused (discrete actions)
-    :param n_envs: unused
-    :param additional_args: unused
-    """
-    params = {
-        "one_minus_gamma": trial.suggest_float("one_minus_gamma", 0.005, 0.2, log=True),
-        "learning_rate": trial.suggest_float("learning_rate", 1e-4, 1e-2, log=True),
-        "batch_size_pow": trial.suggest_int("batch_size_pow", 5, 8),
-        "tau": trial.suggest_float("tau", 1e-3, 1.0, log=True),
-        "target_update_interval": trial.suggest_int("target_update_interval", 1, 1000, log=True),
-        "train_freq": trial.suggest_int("train_freq", 1, 4),
-        "exploration_fraction": trial.suggest_float("exploration_fraction", 0.05, 0.5),
-        "exploration_final_eps": trial.suggest_float("exploration_final_eps", 0.0, 0.2),
-        "net_arch": trial.suggest_categorical("net_arch", list(NET_ARCHS)),
-    }
-    return convert_ddqn_params(params)
-
-
-#: IDDQN's TS-buffer constants searched on top of the DDQN space (paper: admission ratio 0.7)
-_TS_SEARCH = ("admission_ratio", "balance_weight", "ts_size")
-
-
-def convert_iddqn_params(params: dict[str, Any]) -> dict[str, Any]:
-    """:func:`convert_ddqn_params` plus the TS-buffer constants moved into ``replay_buffer_kwargs``.
-
-    :param params: ``trial.params`` as sampled by :func:`sample_iddqn_params`
-    """
-    kwargs = convert_ddqn_params({k: v for k, v in params.items() if k not in _TS_SEARCH})
-    kwargs["replay_buffer_kwargs"] = {k: params[k] for k in _TS_SEARCH if k in params}
-    return kwargs
-
-
-def sample_iddqn_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
-    """:func:`sample_ddqn_params` plus TS admission ratio, balance weight z (eq. 6) and TS size K.
-
-    :param trial: the optuna trial
-    :param n_actions: unused (discrete actions)
-    :param n_envs: unused
-    :param additional_args: unused
-    """
-    sample_ddqn_params(trial, n_actions, n_envs, additional_args)
-    trial.suggest_float("admission_ratio", 0.3, 1.0)
-    trial.suggest_float("balance_weight", 0.0, 1.0)
-    trial.suggest_categorical("ts_size", [64, 128, 256, 512])
-    return convert_iddqn_params(dict(trial.params))
+    return make_vec_env(
+        task, n_envs=n_envs, seed=seed, continuous_actions=continuous, monitor=monitor, **kwargs
+    )
 
 
 def register_algorithms() -> None:
-    """Add our algorithms to rl_zoo3's ``ALGOS``, ``HYPERPARAMS_SAMPLER``, ``HYPERPARAMS_CONVERTER``
+    """Add our algorithms to rl_zoo3's ``ALGOS`` and our search spaces (also for ``dqn``/``td3``, whose
+    rl_zoo3 spaces exclude the paper's values) to ``HYPERPARAMS_SAMPLER``, ``HYPERPARAMS_CONVERTER``
     (idempotent; rl_zoo3 imports these dicts by reference, so updating them is enough)."""
     from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
     from rl_zoo3.utils import ALGOS
 
     from sb3_ranch.experiments.hparams import algorithm_class
 
-    for algo in ("iddqn", "ddqn", "per_ddqn"):
+    for algo, (sampler, converter) in SEARCH_SPACES.items():
         try:
             ALGOS[algo] = algorithm_class(algo)
         except (ImportError, AttributeError):  # an algorithm missing from this install: not offered
             continue
-        HYPERPARAMS_SAMPLER[algo] = sample_iddqn_params if algo == "iddqn" else sample_ddqn_params
-        HYPERPARAMS_CONVERTER[algo] = convert_iddqn_params if algo == "iddqn" else convert_ddqn_params
+        HYPERPARAMS_SAMPLER[algo], HYPERPARAMS_CONVERTER[algo] = sampler, converter
 
 
 # ----- command line ----------------------------------------------------------------------------------
@@ -254,7 +209,8 @@ def _rl_zoo_patched(argv: Sequence[str]) -> Iterator[None]:
     rl_zoo3.train.ExperimentManager = RanchExperimentManager
     rl_zoo3.train.StoreDict = rl_zoo3.enjoy.StoreDict = SafeStoreDict
     try:
-        yield
+        with parser_errors_raise():
+            yield
     finally:
         sys.argv, rl_zoo3.train.ExperimentManager, rl_zoo3.train.StoreDict, rl_zoo3.enjoy.StoreDict = saved
 
@@ -279,19 +235,39 @@ def prepare_study(storage: str, study_name: str | None, attempts: int = 5) -> No
     :param attempts: tries before giving up
     """
     import optuna
+    from sqlalchemy.exc import ArgumentError
 
-    if storage.endswith(".log") or study_name is None:
-        return  # journal files and unnamed studies are left to rl_zoo3
+    if storage.endswith(".log"):
+        return  # journal files are left to rl_zoo3
+    _check_storage_url(storage)
+    if study_name is None:
+        return  # unnamed studies are left to rl_zoo3
     for attempt in range(attempts):
         try:
             optuna.create_study(
                 storage=storage, study_name=study_name, load_if_exists=True, direction="maximize"
             )
             return
-        except Exception:  # sqlalchemy IntegrityError/ProgrammingError from the schema race
+        except ArgumentError as error:  # a URL sqlalchemy parses but cannot use: no retry helps
+            raise ZooUsageError(f"--storage {storage!r}: {first_line(error)}") from error
+        except Exception as error:  # sqlalchemy IntegrityError/ProgrammingError from the schema race
             if attempt == attempts - 1:
-                raise
+                raise ZooUsageError(f"--storage {storage!r}: {first_line(error)}") from error
             time.sleep(0.5 * (attempt + 1))
+
+
+def _check_storage_url(storage: str) -> None:
+    """Parse ``storage`` and load its database driver without connecting (one line if it fails)."""
+    from sqlalchemy.engine import make_url
+    from sqlalchemy.exc import ArgumentError
+
+    try:
+        make_url(storage).get_dialect()
+    except (ArgumentError, ImportError) as error:  # NoSuchModuleError is an ArgumentError
+        raise ZooUsageError(
+            f"--storage {storage!r} is not a usable database URL ({first_line(error)}); "
+            "e.g. sqlite:///study.db, postgresql://user@host/db or a journal file study.log"
+        ) from error
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -317,28 +293,35 @@ def main(argv: Sequence[str] | None = None) -> int:
             rest.remove("--optim-plots")
         elif "--no-optim-plots" not in rest:
             rest.append("--no-optim-plots")
-        storage = _option(rest, "--storage")
-        if storage is not None:
-            prepare_study(storage, _option(rest, "--study-name"))
     try:
+        if command == "optimize" and (storage := _option(rest, "--storage")) is not None:
+            prepare_study(storage, _option(rest, "--study-name"))
         with _rl_zoo_patched([f"sb3-ranch zoo {command}", *rest]):
             _check_env_id(_option(rest, "--env"))
-            if command == "enjoy" and task_of(_option(rest, "--env") or "") is not None:
-                from sb3_ranch.experiments.zoo_enjoy import enjoy_ranch
-
-                enjoy_ranch(rest)
-            elif command == "enjoy":
-                import rl_zoo3.enjoy
-
-                rl_zoo3.enjoy.enjoy()
-            else:
-                import rl_zoo3.train
-
-                rl_zoo3.train.train()
-    except HyperparamError as error:  # a bad file or override: one line, not a traceback
+            _run(command, rest)
+    except (HyperparamError, ZooUsageError) as error:  # a bad option or file: one line, no traceback
         print(f"sb3-ranch zoo {command}: error: {error}", file=sys.stderr)
         return 2
     return 0
+
+
+def _run(command: str, rest: list[str]) -> None:
+    """Our enjoy loop for the ranch ids (and for ``enjoy --help`` without a foreign ``--env``),
+    else rl_zoo3's ``enjoy()`` / ``train()``."""
+    env_id = _option(rest, "--env")
+    asks_help = "-h" in rest or "--help" in rest
+    if command == "enjoy" and (task_of(env_id or "") is not None or (asks_help and env_id is None)):
+        from sb3_ranch.experiments.zoo_enjoy import enjoy_ranch
+
+        enjoy_ranch(rest)
+    elif command == "enjoy":
+        import rl_zoo3.enjoy
+
+        rl_zoo3.enjoy.enjoy()
+    else:
+        import rl_zoo3.train
+
+        rl_zoo3.train.train()
 
 
 def _check_env_id(env_id: str | None) -> None:

@@ -10,6 +10,7 @@ import yaml
 from sb3_ranch.experiments.hparams import ALGO_NAMES
 from sb3_ranch.experiments.zoo import SafeStoreDict, make_ranch_vec_env
 from sb3_ranch.registration import task_of
+from sb3_ranch.zoo.errors import ZooUsageError, first_line
 
 
 def _enjoy_parser() -> argparse.ArgumentParser:
@@ -26,6 +27,8 @@ def _enjoy_parser() -> argparse.ArgumentParser:
     parser.add_argument("--n-envs", type=int, default=1, help="games run side by side")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--stochastic", action="store_true", help="sample actions instead of greedy ones")
+    parser.add_argument("--deterministic", action="store_true", help="greedy actions (the default)")
+    parser.add_argument("--num-threads", type=int, default=-1, help="torch threads (-1: torch's default)")
     parser.add_argument("--load-best", action="store_true")
     parser.add_argument("--load-checkpoint", type=int, help="timesteps of the checkpoint to load")
     parser.add_argument("--load-last-checkpoint", action="store_true")
@@ -49,18 +52,29 @@ def enjoy_ranch(argv: Sequence[str]) -> dict[str, float]:
     from rl_zoo3.utils import ALGOS, get_model_path
 
     args = _enjoy_parser().parse_args(argv)
+    if args.deterministic and args.stochastic:
+        raise ZooUsageError("--deterministic and --stochastic exclude each other")
+    if args.num_threads > 0:
+        import torch
+
+        torch.set_num_threads(args.num_threads)
     env_name = EnvironmentName(args.env)
-    _, model_path, log_path = get_model_path(
-        args.exp_id,
-        args.folder,
-        args.algo,
-        env_name,
-        args.load_best,
-        args.load_checkpoint,
-        args.load_last_checkpoint,
-    )
-    with open(f"{log_path}/{env_name}/config.yml", encoding="utf-8") as stream:
-        env_kwargs = {**(yaml.safe_load(stream).get("env_kwargs") or {}), **args.env_kwargs}
+    try:  # rl_zoo3 asserts on a missing folder or model
+        _, model_path, log_path = get_model_path(
+            args.exp_id,
+            args.folder,
+            args.algo,
+            env_name,
+            args.load_best,
+            args.load_checkpoint,
+            args.load_last_checkpoint,
+        )
+        with open(f"{log_path}/{env_name}/config.yml", encoding="utf-8") as stream:
+            env_kwargs = {**(yaml.safe_load(stream).get("env_kwargs") or {}), **args.env_kwargs}
+    except (AssertionError, OSError, ValueError) as error:
+        raise ZooUsageError(
+            f"no trained {args.algo} model for {args.env} in {args.folder!r}: {first_line(error)}"
+        ) from error
     env = make_ranch_vec_env(task_of(args.env), args.n_envs, args.seed, env_kwargs)
     model = ALGOS[args.algo].load(model_path, device=args.device)
     rewards, successes = [], []

@@ -28,21 +28,27 @@ def _run_dir(folder, algo: str, env_id: str):
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "algo, env_id",
-    [("iddqn", "RanchPatrol-v0"), ("iddqn", "RanchInterception-v0"), ("iddqn", "RanchHerding-v0"),
-     ("td3", "RanchHerding-v0")],
+    "algo, env_id, n_timesteps, buffer",
+    [("iddqn", "RanchPatrol-v0", 3000, "TSValueReplayBuffer"),
+     ("iddqn", "RanchInterception-v0", 3000, "TSValueReplayBuffer"),
+     ("iddqn", "RanchHerding-v0", 3000, "TSValueReplayBuffer"),
+     ("per_ddqn", "RanchPatrol-v0", 1500, "PrioritizedReplayBuffer"),
+     ("td3", "RanchHerding-v0", 1500, "ReplayBuffer")],
 )  # fmt: skip
-def test_zoo_train_with_our_yaml_on_each_task(tmp_path, algo, env_id):
-    _train(tmp_path, algo, env_id, "-n", "1500", "--eval-freq", "750", "--eval-episodes", "3")
+def test_zoo_train_with_our_yaml_on_each_task(tmp_path, algo, env_id, n_timesteps, buffer):
+    # dqn.yml goes through rl_zoo3 in tests/zoo/test_zoo_logging.py, ddqn.yml in the tests below
+    half = n_timesteps // 2
+    _train(tmp_path, algo, env_id, "-n", str(n_timesteps), "--eval-freq", str(half), "--eval-episodes", "3")
     run = _run_dir(tmp_path, algo, env_id)
     model = algorithm_class(algo).load(run / f"{env_id}.zip")
-    assert model.num_timesteps >= 1500
+    assert model.num_timesteps >= n_timesteps
     assert model.gamma == 0.9 and model.batch_size == 128 and model.lr_schedule(1.0) == 0.006
     assert model.n_envs == 3  # one game, three robots sharing the policy
+    assert type(model.replay_buffer).__name__ == buffer
     saved = yaml.safe_load((run / env_id / "config.yml").read_text())  # plain data, safe to read
     continuous = {"continuous_actions": True} if algo == "td3" else {}
     assert saved["env_kwargs"] == {"n_robots": 3, "max_cycles": 40, **continuous}
-    assert np.load(run / "evaluations.npz")["timesteps"].tolist() == [750, 1500]
+    assert np.load(run / "evaluations.npz")["timesteps"].tolist() == [half, n_timesteps]
 
 
 @pytest.mark.slow
@@ -103,7 +109,9 @@ def test_params_overrides_are_parsed_safely_and_validated(tmp_path, capsys):
            "-params", "learning_rate:1e-3", "policy_kwargs:{net_arch: [16, 16]}")  # fmt: skip
     model = algorithm_class("ddqn").load(_run_dir(tmp_path, "ddqn", "RanchPatrol-v0") / "RanchPatrol-v0.zip")
     assert model.lr_schedule(1.0) == 0.001 and model.policy_kwargs["net_arch"] == [16, 16]
-    stats = enjoy_ranch(["--algo", "ddqn", "--env", "RanchPatrol-v0", "-f", str(tmp_path), "-n", "100"])
+    # --deterministic and --num-threads: the options rl_zoo3's enjoy --help lists are accepted too
+    enjoy = ["--algo", "ddqn", "--env", "RanchPatrol-v0", "-f", str(tmp_path), "-n", "100"]
+    stats = enjoy_ranch([*enjoy, "--deterministic", "--num-threads", "1"])
     assert stats["episodes"] >= 6  # 100 steps of 40-step episodes, 3 robots each
     assert 0.0 <= stats["success_rate"] <= 1.0 and np.isfinite(stats["mean_reward"])
 
