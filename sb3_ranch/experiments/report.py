@@ -1,6 +1,7 @@
 """The comparison report: ``report.md`` with tables, statistics and figures, plus raw per-seed CSV/JSON.
 
-``write_report(out)`` reads every ``out/runs/<task>/<row>/seed_<s>/result.json`` and writes, into ``out``:
+``write_report(out)`` reads the ``out/runs/<task>/<row>/seed_<s>/result.json`` of the folder's preset grid
+(:mod:`sb3_ranch.experiments.results`) and writes, into ``out``:
 
 - ``report.md``: per task, the paper's table layout (rows algorithms, columns SR / reward / TCT / PL) with
   our IQM over seeds, its 95 % stratified bootstrap CI and the Holm-adjusted rank-sum p-value against
@@ -16,7 +17,6 @@ Holm's correction is applied per task and metric over the comparisons of IDDQN w
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -31,6 +31,7 @@ from sb3_ranch.experiments import plots
 from sb3_ranch.experiments import stats as st
 from sb3_ranch.experiments.algorithms import ALGORITHMS, REFERENCE_ROW
 from sb3_ranch.experiments.paper import paper_series, paper_value
+from sb3_ranch.experiments.results import load_results, read_preset, write_raw
 
 
 @dataclass(frozen=True)
@@ -54,49 +55,9 @@ EXTRA_METRICS = (Metric("collisions", "Collisions", 1.0, higher_is_better=False)
 TASK_ORDER = ("patrol", "interception", "herding")
 
 
-def load_results(out: str | Path) -> list[dict[str, Any]]:
-    """Every run result below ``out/runs`` (sorted by path)."""
-    paths = sorted(Path(out).glob("runs/*/*/seed_*/result.json"))
-    return [json.loads(path.read_text(encoding="utf-8")) for path in paths]
-
-
 def _order(values: Sequence[str], preferred: Sequence[str]) -> list[str]:
     unique = list(dict.fromkeys(values))
     return sorted(unique, key=lambda v: (preferred.index(v) if v in preferred else len(preferred), v))
-
-
-def _record(result: Mapping[str, Any]) -> dict[str, Any]:
-    spec = result["spec"]
-    return {
-        "algorithm": spec["algorithm"],
-        "task": spec["task"],
-        "seed": spec["seed"],
-        "n_timesteps": spec["n_timesteps"],
-        "eval_episodes": spec["eval_episodes"],
-        **result["summary"],
-        "train_seconds": result["timing"]["train_seconds"],
-        "eval_seconds": result["timing"]["eval_seconds"],
-        "cpu_seconds": result["timing"].get("cpu_seconds", float("nan")),
-    }
-
-
-def write_raw(results: Sequence[Mapping[str, Any]], out: Path) -> list[dict[str, Any]]:
-    """Write ``results.csv`` (one line per run) and ``results.json`` (plus episodes and learning curves).
-
-    :return: the per-run records (the CSV's lines).
-    """
-    records = [_record(result) for result in results]
-    columns = list(dict.fromkeys(key for record in records for key in record))
-    with (out / "results.csv").open("w", newline="", encoding="utf-8") as stream:
-        writer = csv.DictWriter(stream, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(records)
-    detailed = [
-        {**record, "episodes": result["episodes"], "curve": result["curve"]}
-        for record, result in zip(records, results, strict=True)
-    ]
-    (out / "results.json").write_text(json.dumps(detailed, indent=1), encoding="utf-8")
-    return records
 
 
 def _scores(records: Sequence[Mapping[str, Any]], row: str, task: str, key: str) -> np.ndarray:
@@ -304,27 +265,27 @@ def _figures(
     return paths
 
 
-def _read_preset(out: Path) -> dict[str, Any]:
-    """The preset ``compare`` stored in ``out/preset.json`` (empty for a folder written by ``train``)."""
-    path = out / "preset.json"
-    return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
-
-
 def _setup_lines(results: Sequence[Mapping[str, Any]], out: Path, rows, tasks) -> list[str]:
-    preset = _read_preset(out)
+    preset = read_preset(out)
     seeds = sorted({r["spec"]["seed"] for r in results})
     specs = [r["spec"] for r in results]
-    timesteps = sorted({s["n_timesteps"] for s in specs})
+    timesteps = sorted({s["n_timesteps"] for s in specs if not ALGORITHMS[s["algorithm"]].is_heuristic})
     episodes = sorted({s["eval_episodes"] for s in specs})
     train_hours = sum(r["timing"]["train_seconds"] + r["timing"]["eval_seconds"] for r in results) / 3600
-    env_kwargs = sorted({json.dumps(r["env_kwargs"], sort_keys=True) for r in results})
+    env_kwargs = {
+        row: sorted(
+            {json.dumps(r["env_kwargs"], sort_keys=True) for r in results if r["spec"]["algorithm"] == row}
+        )
+        for row in rows
+    }
+    env_kwargs_text = "; ".join(f"{row} {', '.join(kwargs)}" for row, kwargs in env_kwargs.items())
     lines = [
         f"- preset: **{preset.get('name', 'custom')}**"
         + (f" — {preset['description']}" if preset.get("description") else ""),
         f"- grid: {len(rows)} rows x {len(tasks)} tasks x {len(seeds)} seeds {seeds} = {len(results)} runs",
         f"- training budget per run: {', '.join(f'{t:,}' for t in timesteps)} SB3 timesteps (robot "
         f"transitions); greedy evaluation episodes per run: {', '.join(map(str, episodes))}",
-        f"- env kwargs: {'; '.join(env_kwargs)}",
+        f"- env kwargs per row (the rest are the env defaults): {env_kwargs_text}",
         f"- run time: {train_hours:.2f} h summed over runs (training + evaluation, wall clock)",
         f"- generated {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')} from `{out}`",
     ]
@@ -362,8 +323,11 @@ def _timing_lines(records: Sequence[Mapping[str, Any]], rows: Sequence[str]) -> 
         mine = [r for r in records if r["algorithm"] == row]
         cpu = float(np.mean([r["cpu_seconds"] for r in mine]))
         steps = float(np.mean([r["n_timesteps"] for r in mine]))
-        rate = "–" if ALGORITHMS[row].is_heuristic else f"{steps / max(cpu, 1e-9):,.0f}"
         train = float(np.mean([r["train_seconds"] for r in mine]))
+        if ALGORITHMS[row].is_heuristic:  # nothing trained: no budget, no rate
+            lines.append(f"| {row} | {len(mine)} | – | {train:.1f} | {cpu:.1f} | – |")
+            continue
+        rate = f"{steps / max(cpu, 1e-9):,.0f}"
         lines.append(f"| {row} | {len(mine)} | {steps:,.0f} | {train:.1f} | {cpu:.1f} | {rate} |")
     return lines
 
@@ -376,15 +340,18 @@ def write_report(out: str | Path) -> Path:
     :raises ValueError: when ``out`` holds no run results.
     """
     out = Path(out)
-    results = load_results(out)
+    results, ignored = load_results(out)
     if not results:
         raise ValueError(f"no run results under {out / 'runs'}: run `sb3-ranch compare` first")
     records = write_raw(results, out)
-    rows = _order([r["algorithm"] for r in records], [*_read_preset(out).get("algorithms", []), *ALGORITHMS])
+    rows = _order([r["algorithm"] for r in records], [*read_preset(out).get("algorithms", []), *ALGORITHMS])
     tasks = _order([r["task"] for r in records], list(TASK_ORDER))
     statistics = compute_statistics(records, rows, tasks)
     figures = _figures(results, statistics, rows, tasks, out)
-    lines = ["# sb3-ranch comparison", "", *_setup_lines(results, out, rows, tasks), ""]
+    lines = ["# sb3-ranch comparison", "", *_setup_lines(results, out, rows, tasks)]
+    if ignored:
+        lines.append(f"- {ignored} result file(s) under `runs/` are not in this preset's grid: left out")
+    lines.append("")
     lines += ["## Results beside the paper", ""]
     for task in tasks:
         lines += [f"### {task}", "", *_task_table(task, rows, statistics), ""]

@@ -129,3 +129,22 @@ def test_trajectory_plot_draws_the_scene_under_the_paths(tmp_path):
     assert (difference > 30).mean() > 0.005  # the pen is a visible filled square
     with pytest.raises(ValueError, match="unknown scene primitive"):
         plots.trajectories({"row": path}, tmp_path / "x.png", "t", scenes_by_row={"row": [("star", 1)]})
+
+
+def test_report_reads_only_the_preset_grid_of_its_folder(report_dir, tmp_path):
+    import shutil
+
+    from sb3_ranch.experiments.presets import preset_from_dict
+
+    out = tmp_path / "out"
+    shutil.copytree(report_dir / "runs", out / "runs")
+    grid = {"name": "two-rows", "algorithms": ["IDDQN", "MADDQN"], "tasks": ["patrol"], "seeds": 2}
+    preset = preset_from_dict({**grid, "n_timesteps": 1000, "eval_episodes": 1, "curve_episodes": 3})
+    write_json_atomic(out / "preset.json", preset.to_dict())
+    text = write_report(out).read_text()
+    table = _task_table(text, "patrol")
+    assert set(table) - {"Algorithm"} == {"IDDQN", "MADDQN"}  # MADQN, seed 2: from another grid
+    assert "2 rows x 1 tasks x 2 seeds [0, 1] = 4 runs" in text
+    assert "5 result file(s) under `runs/` are not in this preset's grid" in text
+    with (out / "results.csv").open() as stream:
+        assert len(list(csv.DictReader(stream))) == 4
