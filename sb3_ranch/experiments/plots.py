@@ -93,7 +93,10 @@ def _grouped_bars(
         if paper_values is not None:
             y = np.array([np.nan if v is None else v for v in paper_values[: len(tasks)]], dtype=float)
             ax.scatter(x, y, marker="x", color="black", zorder=3, s=25)
+        for xi in x[~np.isfinite(values[:, 0])]:  # no value (e.g. TCT of a row that never succeeded)
+            ax.annotate("–", (xi, 0), ha="center", va="bottom", fontsize=8, color=colors[row])
     ax.set_xticks(positions, tasks)
+    ax.set_xlim(-0.5, len(tasks) - 0.5)  # groups stay under their labels even when every bar is empty
     ax.grid(axis="y", alpha=0.3)
 
 
