@@ -303,3 +303,24 @@ def test_preset_seeds_must_be_a_count_or_a_list(tmp_path, seeds):
     bad.write_text(f"name: x\nalgorithms: [IDDQN]\nseeds: {seeds}\nn_timesteps: 10\neval_episodes: 1\n")
     with pytest.raises(ValueError, match="seeds must be"):
         load_preset(bad)
+
+
+def test_ablation_rows_run_through_compare_and_report(tmp_path):
+    rows = list(load_preset("ablations").algorithms)
+    preset = {
+        "name": "tiny-ablations",
+        "algorithms": rows,
+        "tasks": ["herding"],
+        "seeds": 1,
+        "n_timesteps": 240,
+        "eval_episodes": 1,
+        "env_kwargs": {"max_cycles": 30},
+        "hyperparameters": {"*": {"learning_starts": 60}},
+    }
+    preset_file = tmp_path / "tiny.yml"
+    preset_file.write_text(yaml.safe_dump(preset))
+    assert main(["compare", "--preset", str(preset_file), "--out", str(tmp_path), "--no-progress"]) == 0
+    table = _task_rows((tmp_path / "report.md").read_text(), "herding")
+    assert table == rows  # IDDQN first, then its 6 ablations
+    text = (tmp_path / "report.md").read_text()
+    assert all(f"| herding | {row} | SR (%) |" in text for row in rows[1:])  # each tested against IDDQN
