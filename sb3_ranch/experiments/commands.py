@@ -94,7 +94,7 @@ def train(args: argparse.Namespace) -> int:
             tensorboard_log=args.tensorboard_log,
         )
     except KeyboardInterrupt:
-        print(f"interrupted: model saved to {run_dir / 'interrupted.zip'}")
+        print(f"interrupted: model saved to {run_dir / 'interrupted.zip'} (replay buffer beside it)")
         raise
     write_json_atomic(result_path(args.out, spec), result)
     print_json({"run": spec.run_id, **result["summary"]})
@@ -119,9 +119,15 @@ def _policy_and_env(args: argparse.Namespace, render_mode: str | None = None) ->
     if not args.model.is_file():
         raise FileNotFoundError(f"model file not found: {args.model}")
     row, run = get_algorithm(args.algo), _run_near(args.model)
-    trained_as = run.get("spec", {}).get("algorithm")
-    if trained_as is not None and trained_as != row.name:
-        raise ValueError(f"--algo {args.algo}: {args.model} was trained as {trained_as} (its result.json)")
+    trained = run.get("spec", {})
+    if trained.get("algorithm", row.name) != row.name:
+        raise ValueError(
+            f"--algo {args.algo}: {args.model} was trained as {trained['algorithm']} (its result.json)"
+        )
+    if trained.get("task", args.task) != args.task:
+        raise ValueError(
+            f"--task {args.task}: {args.model} was trained on {trained['task']} (its result.json)"
+        )
     try:
         model = row.load_class().load(args.model, device="cpu")
     except Exception as error:  # a zip of another algorithm family, or not an SB3 model at all

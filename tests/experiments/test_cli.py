@@ -164,6 +164,8 @@ def test_train_then_evaluate_and_report(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["team_return"] != pytest.approx(trained["team_return"])
     assert main([*evaluate, "--algo", "IDDQN"]) == 2
     assert "was trained as MADQN" in capsys.readouterr().err
+    assert main(["evaluate", "--model", str(model), "--task", "herding", "--algo", "MADQN"]) == 2
+    assert "was trained on patrol" in capsys.readouterr().err
     assert main(["report", str(out)]) == 0
     assert "| MADQN |" in (out / "report.md").read_text()
 
