@@ -51,6 +51,19 @@ def _integer(minimum: int):
 _positive_int, _non_negative_int = _integer(1), _integer(0)
 
 
+def _device(text: str) -> str:
+    """A torch device string (``auto`` is SB3's: CUDA if present, else CPU)."""
+    if text == "auto":
+        return text
+    import torch
+
+    try:
+        torch.device(text)
+    except RuntimeError:
+        raise argparse.ArgumentTypeError(f"not a torch device: {text!r} (auto, cpu, cuda:1, ...)") from None
+    return text
+
+
 def _env_kwarg(text: str) -> tuple[str, Any]:
     key, sep, value = text.partition("=")
     if not sep or not key:
@@ -147,6 +160,9 @@ def build_parser() -> argparse.ArgumentParser:
         type=Path,
         default=None,
         help="TensorBoard folder (default OUT/tensorboard; run name <task>_<algo>_seed<s>_<n>)",
+    )
+    train.add_argument(
+        "--device", type=_device, default="auto", help="torch device: auto (CUDA if any), cpu, cuda:1, ..."
     )
     train.add_argument("--no-progress-bar", action="store_true", help="hide SB3's progress bar")
     train.add_argument("--verbose", type=int, choices=(0, 1, 2), default=0, help="SB3 verbosity (default 0)")

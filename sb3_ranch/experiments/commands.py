@@ -92,6 +92,7 @@ def train(args: argparse.Namespace) -> int:
             progress_bar=not args.no_progress_bar,
             verbose=args.verbose,
             tensorboard_log=args.tensorboard_log,
+            device=args.device,
         )
     except KeyboardInterrupt:
         print(f"interrupted: model saved to {run_dir / 'interrupted.zip'} (replay buffer beside it)")

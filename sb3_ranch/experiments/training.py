@@ -129,7 +129,9 @@ def run_inputs(spec: RunSpec) -> dict[str, Any]:
     return json.loads(json.dumps(record))  # as read back from a result file (tuples -> lists)
 
 
-def build_model(spec: RunSpec, entry: Any, tensorboard_log: Path | None = None, verbose: int = 0) -> Any:
+def build_model(
+    spec: RunSpec, entry: Any, tensorboard_log: Path | None = None, verbose: int = 0, device: str = "auto"
+) -> Any:
     """The SB3 model of a learner's run on its parameter-sharing vector env (seeded with ``spec.seed``)."""
     from sb3_ranch.envs import make_vec_env
 
@@ -144,6 +146,7 @@ def build_model(spec: RunSpec, entry: Any, tensorboard_log: Path | None = None, 
         seed=spec.seed,
         verbose=verbose,
         tensorboard_log=None if tensorboard_log is None else str(tensorboard_log),
+        device=device,
         **entry.constructor_kwargs(),
     )
 
@@ -167,6 +170,7 @@ def train(
     progress_bar: bool = False,
     verbose: int = 0,
     tensorboard_log: Path | None = None,
+    device: str = "auto",
 ) -> tuple[Any, list[dict[str, float]]]:
     """Train a learner's run; save ``model.zip`` in its folder; return the model and its learning curve.
 
@@ -175,6 +179,7 @@ def train(
     then has no result and is redone by the next ``compare``).
 
     :param tensorboard_log: TensorBoard folder (default ``out/tensorboard``).
+    :param device: torch device of the model (SB3's ``"auto"``: CUDA if there is one).
     """
     from stable_baselines3.common.callbacks import CallbackList
 
@@ -188,7 +193,7 @@ def train(
     run_dir = out / "runs" / spec.run_id
     run_dir.mkdir(parents=True, exist_ok=True)
     tensorboard_log = out / "tensorboard" if tensorboard_log is None else Path(tensorboard_log)
-    model = build_model(spec, entry, tensorboard_log=tensorboard_log, verbose=verbose)
+    model = build_model(spec, entry, tensorboard_log=tensorboard_log, verbose=verbose, device=device)
     callbacks: list[Any] = [TaskMetricsCallback()]
     curve_callback = None
     if spec.eval_freq > 0:
@@ -233,6 +238,7 @@ def execute_run(
     progress_bar: bool = False,
     verbose: int = 0,
     tensorboard_log: Path | None = None,
+    device: str = "auto",
 ) -> dict[str, Any]:
     """Train (unless the row is the heuristic) and evaluate one run; return its result record (unwritten).
 
@@ -241,6 +247,7 @@ def execute_run(
     :param progress_bar: SB3's training progress bar.
     :param verbose: SB3 verbosity.
     :param tensorboard_log: TensorBoard folder (default ``out/tensorboard``).
+    :param device: torch device of the model (``"auto"``, ``"cpu"``, ``"cuda"``, ...).
     """
     from sb3_ranch.experiments.evaluation import evaluate, heuristic_policy, model_policy, summarize
 
@@ -251,7 +258,7 @@ def execute_run(
     if row.is_heuristic:
         policy = heuristic_policy(spec.task)
     else:
-        model, curve = train(spec, entry, Path(out), progress_bar, verbose, tensorboard_log)
+        model, curve = train(spec, entry, Path(out), progress_bar, verbose, tensorboard_log, device)
         policy = model_policy(model)
     trained = time.perf_counter()
     eval_env = make_eval_env(spec, entry)

@@ -64,6 +64,7 @@ def test_top_level_help_lists_every_command(capsys):
             "n_cattle",
         ),
         (["train", "--algo", "MADQN", "--task", "patrol", "--env-kwarg", "bogus"], "KEY=VALUE"),
+        (["train", "--algo", "MADQN", "--task", "patrol", "--device", "nonsense"], "not a torch device"),
         (
             [
                 "train",
