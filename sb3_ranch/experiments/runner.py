@@ -15,6 +15,7 @@ path, so on a cluster point ``--out`` at a shared mount to collect them too.
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import tempfile
@@ -104,15 +105,19 @@ def _run_local(specs: Sequence[RunSpec], out: Path, jobs: int, on_result: Callab
         for spec in specs:
             on_result(execute_run(spec, out))
         return
+    queue = iter(specs)
     with ProcessPoolExecutor(
         max_workers=jobs, mp_context=get_context("spawn"), initializer=use_one_torch_thread
     ) as pool:
-        pending = {pool.submit(_worker, spec, str(out)) for spec in specs}
+        # At most `jobs` runs in flight: nothing waits in the pool's own queue, so after a Ctrl-C no worker
+        # picks up another run (each saves its interrupted run's model, see callbacks).
+        pending = {pool.submit(_worker, spec, str(out)) for spec in itertools.islice(queue, jobs)}
         try:
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
                     on_result(future.result())
+                    pending |= {pool.submit(_worker, spec, str(out)) for spec in itertools.islice(queue, 1)}
         except BaseException:
             for future in pending:
                 future.cancel()

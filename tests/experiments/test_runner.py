@@ -324,3 +324,41 @@ def test_ablation_rows_run_through_compare_and_report(tmp_path):
     assert table == rows  # IDDQN first, then its 6 ablations
     text = (tmp_path / "report.md").read_text()
     assert all(f"| herding | {row} | SR (%) |" in text for row in rows[1:])  # each tested against IDDQN
+
+
+def test_ctrl_c_of_a_parallel_compare_stops_every_run_and_starts_none(tmp_path):
+    preset = {
+        "name": "interrupt-jobs",
+        "algorithms": ["MADQN"],
+        "tasks": ["patrol"],
+        "seeds": 4,
+        "n_timesteps": 10**7,  # never finishes: every run is interrupted
+        "eval_episodes": 1,
+        "env_kwargs": {"max_cycles": 50},
+        "hyperparameters": {"*": {"learning_starts": 90}},
+    }
+    preset_file = tmp_path / "interrupt.yml"
+    preset_file.write_text(yaml.safe_dump(preset))
+    out = tmp_path / "out"
+    args = ["compare", "--preset", str(preset_file), "--out", str(out), "--jobs", "2", "--no-progress"]
+    proc = subprocess.Popen(
+        [*CLI, *args],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own process group, as a terminal's foreground job
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        env={**os.environ, "OMP_NUM_THREADS": "1"},
+    )
+    started = lambda: sorted(out.glob("tensorboard/*"))  # noqa: E731
+    _wait_for(lambda: len(started()) == 2 or proc.poll() is not None)
+    time.sleep(2.0)  # both runs inside learn()
+    os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C does: every process of the group gets SIGINT
+    _, stderr = proc.communicate(timeout=180)
+    assert proc.returncode == 130, stderr
+    assert [p.name for p in started()] == ["patrol_MADQN_seed0_1", "patrol_MADQN_seed1_1"]  # none after
+    for seed in (0, 1):
+        model = DQN.load(out / "runs" / "patrol" / "MADQN" / f"seed_{seed}" / "interrupted.zip")
+        assert model.num_timesteps > 0
+    assert not list(out.glob("runs/*/*/*/result.json"))
