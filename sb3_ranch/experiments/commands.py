@@ -9,7 +9,7 @@ from typing import Any
 
 from sb3_ranch.experiments.algorithms import get_algorithm
 from sb3_ranch.experiments.presets import load_preset
-from sb3_ranch.experiments.training import RunSpec, run_inputs, use_one_torch_thread
+from sb3_ranch.experiments.training import RunSpec, TrainOptions, use_one_torch_thread
 
 DEFAULT_EVAL_EPISODES = 10
 
@@ -86,14 +86,8 @@ def train(args: argparse.Namespace) -> int:
     tensorboard = args.tensorboard_log or args.out / "tensorboard"
     print(f"model and checkpoints: {run_dir}; TensorBoard: tensorboard --logdir {tensorboard}")
     try:
-        result = execute_run(
-            spec,
-            args.out,
-            progress_bar=not args.no_progress_bar,
-            verbose=args.verbose,
-            tensorboard_log=args.tensorboard_log,
-            device=args.device,
-        )
+        options = TrainOptions(not args.no_progress_bar, args.verbose, args.tensorboard_log, args.device)
+        result = execute_run(spec, args.out, options)
     except KeyboardInterrupt:
         print(f"interrupted: model saved to {run_dir / 'interrupted.zip'} (replay buffer beside it)")
         raise
@@ -157,14 +151,13 @@ def evaluate(args: argparse.Namespace) -> int:
 def compare(args: argparse.Namespace) -> int:
     """``sb3-ranch compare``: the preset's grid (resuming), then the report."""
     from sb3_ranch.experiments.report import write_report
-    from sb3_ranch.experiments.runner import grid_specs, run_grid, write_json_atomic
+    from sb3_ranch.experiments.runner import grid_inputs, grid_specs, run_grid, write_json_atomic
 
     preset = load_preset(args.preset)
     if args.address is not None and args.backend != "ray":
         raise ValueError("--address needs --backend ray")
     specs = grid_specs(preset)
-    for spec in specs:  # every run's hyperparameters and env kwargs, before preset.json is replaced
-        run_inputs(spec)
+    inputs = grid_inputs(specs)  # a bad preset fails here, before preset.json is replaced
     print(
         f"preset {preset.name}: {len(specs)} runs, {args.jobs} job(s), {args.backend} backend -> {args.out}"
     )
@@ -176,6 +169,7 @@ def compare(args: argparse.Namespace) -> int:
         backend=args.backend,
         address=args.address,
         progress=not args.no_progress,
+        inputs=inputs,
     )
     if not args.no_report:
         print(f"report: {write_report(args.out)}")

@@ -94,6 +94,12 @@ def load_finished(out: Path, spec: RunSpec, inputs: dict[str, Any] | None = None
     return result
 
 
+def grid_inputs(specs: Sequence[RunSpec]) -> dict[str, dict[str, Any]]:
+    """Per run id, the run's :func:`~sb3_ranch.experiments.training.run_inputs`: checks every run's
+    hyperparameters and env kwargs, so a bad preset fails before any run starts."""
+    return {spec.run_id: run_inputs(spec) for spec in specs}
+
+
 def _worker(spec: RunSpec, out: str) -> dict[str, Any]:
     use_one_torch_thread()
     return execute_run(spec, out)
@@ -161,6 +167,7 @@ def run_grid(
     backend: str = "local",
     address: str | None = None,
     progress: bool = True,
+    inputs: dict[str, dict[str, Any]] | None = None,
 ) -> list[dict[str, Any]]:
     """Run every spec not finished yet, writing each result atomically as it arrives.
 
@@ -170,6 +177,7 @@ def run_grid(
     :param backend: ``"local"`` or ``"ray"``.
     :param address: Ray cluster address (``None``: start a local instance); only with ``backend="ray"``.
     :param progress: show a progress bar with the grid's ETA.
+    :param inputs: :func:`grid_inputs` of ``specs`` if the caller has them already (computed otherwise).
     :return: the results of all specs, in order.
     """
     if backend not in BACKENDS:
@@ -179,7 +187,7 @@ def run_grid(
     if address is not None and backend != "ray":
         raise ValueError("address is only used with backend 'ray'")
     out = Path(out)
-    inputs = {spec.run_id: run_inputs(spec) for spec in specs}  # every run checked before any starts
+    inputs = grid_inputs(specs) if inputs is None else inputs  # every run checked before any starts
     pending = [spec for spec in specs if load_finished(out, spec, inputs[spec.run_id]) is None]
     bar = tqdm(
         total=len(specs), initial=len(specs) - len(pending), desc="compare", unit="run", disable=not progress

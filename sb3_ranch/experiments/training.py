@@ -78,6 +78,22 @@ class RunSpec:
         return json.loads(json.dumps(asdict(self)))  # tuples -> lists, as they come back from a result file
 
 
+@dataclass(frozen=True)
+class TrainOptions:
+    """How a learner's run is trained, apart from what it is (:class:`RunSpec`): output and hardware.
+
+    :param progress_bar: SB3's training progress bar.
+    :param verbose: SB3 verbosity.
+    :param tensorboard_log: TensorBoard folder (``None``: ``OUT/tensorboard``).
+    :param device: torch device of the model (SB3's ``"auto"``: CUDA if there is one, else CPU).
+    """
+
+    progress_bar: bool = False
+    verbose: int = 0
+    tensorboard_log: Path | None = None
+    device: str = "auto"
+
+
 def use_one_torch_thread() -> None:
     """One torch thread in this process: the 32x32 networks gain nothing from more, and parallel runs on a
     small CPU lose a lot to threads competing for its cores (measured: 5x the CPU time per timestep)."""
@@ -116,17 +132,26 @@ def _env_kwargs_of(spec: RunSpec, entry: Any | None) -> dict[str, Any]:
     return dict(entry.env_kwargs) if entry is not None else check_env_kwargs(spec.task, spec.env_kwargs)
 
 
-def run_inputs(spec: RunSpec) -> dict[str, Any]:
-    """What a run is made from besides its spec: the resolved hyperparameters (``None`` for the heuristic)
-    and env kwargs, as its ``result.json`` stores them. Raises for invalid overrides or env kwargs, so a
-    grid can check every run before it starts one, and a finished run whose YAML file changed since is
-    seen as stale."""
-    entry = None if get_algorithm(spec.algorithm).is_heuristic else hyperparameter_entry(spec)
+def _entry_of(spec: RunSpec) -> Any | None:
+    """The run's validated hyperparameters (``None`` for the heuristic, which has none)."""
+    return None if get_algorithm(spec.algorithm).is_heuristic else hyperparameter_entry(spec)
+
+
+def _inputs_record(spec: RunSpec, entry: Any | None) -> dict[str, Any]:
+    """The resolved hyperparameters and env kwargs, exactly as ``result.json`` stores them."""
     record = {
         "hyperparameters": None if entry is None else entry.raw,
         "env_kwargs": _env_kwargs_of(spec, entry),
     }
     return json.loads(json.dumps(record))  # as read back from a result file (tuples -> lists)
+
+
+def run_inputs(spec: RunSpec) -> dict[str, Any]:
+    """What a run is made from besides its spec: the resolved hyperparameters (``None`` for the heuristic)
+    and env kwargs, as its ``result.json`` stores them. Raises for invalid overrides or env kwargs, so a
+    grid can check every run before it starts one, and a finished run whose YAML file changed since is
+    seen as stale."""
+    return _inputs_record(spec, _entry_of(spec))
 
 
 def build_model(
@@ -164,22 +189,13 @@ def tb_log_name(spec: RunSpec) -> str:
 
 
 def train(
-    spec: RunSpec,
-    entry: Any,
-    out: Path,
-    progress_bar: bool = False,
-    verbose: int = 0,
-    tensorboard_log: Path | None = None,
-    device: str = "auto",
+    spec: RunSpec, entry: Any, out: Path, options: TrainOptions = TrainOptions()
 ) -> tuple[Any, list[dict[str, float]]]:
     """Train a learner's run; save ``model.zip`` in its folder; return the model and its learning curve.
 
     On Ctrl-C the model is saved to ``interrupted.zip`` (and its replay buffer to
     ``interrupted_replay_buffer.pkl``) in the run folder and ``KeyboardInterrupt`` propagates (the run
     then has no result and is redone by the next ``compare``).
-
-    :param tensorboard_log: TensorBoard folder (default ``out/tensorboard``).
-    :param device: torch device of the model (SB3's ``"auto"``: CUDA if there is one).
     """
     from stable_baselines3.common.callbacks import CallbackList
 
@@ -192,8 +208,8 @@ def train(
 
     run_dir = out / "runs" / spec.run_id
     run_dir.mkdir(parents=True, exist_ok=True)
-    tensorboard_log = out / "tensorboard" if tensorboard_log is None else Path(tensorboard_log)
-    model = build_model(spec, entry, tensorboard_log=tensorboard_log, verbose=verbose, device=device)
+    tensorboard_log = Path(options.tensorboard_log or out / "tensorboard")
+    model = build_model(spec, entry, tensorboard_log, options.verbose, options.device)
     callbacks: list[Any] = [TaskMetricsCallback()]
     curve_callback = None
     if spec.eval_freq > 0:
@@ -211,7 +227,7 @@ def train(
         total_timesteps=spec.n_timesteps,
         callback=CallbackList(callbacks),
         tb_log_name=tb_log_name(spec),
-        progress_bar=progress_bar,
+        progress_bar=options.progress_bar,
     )
     model.save(run_dir / "model.zip")
     model.get_env().close()
@@ -232,33 +248,23 @@ def _versions() -> dict[str, str]:
     }
 
 
-def execute_run(
-    spec: RunSpec,
-    out: Path,
-    progress_bar: bool = False,
-    verbose: int = 0,
-    tensorboard_log: Path | None = None,
-    device: str = "auto",
-) -> dict[str, Any]:
+def execute_run(spec: RunSpec, out: Path, options: TrainOptions = TrainOptions()) -> dict[str, Any]:
     """Train (unless the row is the heuristic) and evaluate one run; return its result record (unwritten).
 
     :param spec: the run.
     :param out: the grid's output folder (the run's model, checkpoints and TensorBoard logs go below it).
-    :param progress_bar: SB3's training progress bar.
-    :param verbose: SB3 verbosity.
-    :param tensorboard_log: TensorBoard folder (default ``out/tensorboard``).
-    :param device: torch device of the model (``"auto"``, ``"cpu"``, ``"cuda"``, ...).
+    :param options: progress bar, verbosity, TensorBoard folder, device.
     """
     from sb3_ranch.experiments.evaluation import evaluate, heuristic_policy, model_policy, summarize
 
     row = get_algorithm(spec.algorithm)
-    entry = None if row.is_heuristic else hyperparameter_entry(spec)
+    entry = _entry_of(spec)
     started, cpu_started = time.perf_counter(), time.process_time()
     curve: list[dict[str, float]] = []
     if row.is_heuristic:
         policy = heuristic_policy(spec.task)
     else:
-        model, curve = train(spec, entry, Path(out), progress_bar, verbose, tensorboard_log, device)
+        model, curve = train(spec, entry, Path(out), options)
         policy = model_policy(model)
     trained = time.perf_counter()
     eval_env = make_eval_env(spec, entry)
@@ -276,8 +282,7 @@ def execute_run(
         "trajectories": [e.to_dict()["trajectory"] for e in episodes if e.trajectory is not None],
         "herds": [e.to_dict()["herd"] for e in episodes if e.herd is not None],
         "curve": curve,
-        "hyperparameters": None if entry is None else entry.raw,
-        "env_kwargs": _env_kwargs_of(spec, entry),
+        **_inputs_record(spec, entry),
         "timing": {
             "train_seconds": train_seconds,
             "eval_seconds": evaluated - trained,

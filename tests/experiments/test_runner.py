@@ -130,7 +130,23 @@ def test_grid_arguments_are_validated(tmp_path):
         run_grid([], tmp_path, address="ray://host:10001")
 
 
-def _start(args, cwd):
+def _tiny_preset(tmp_path, **fields):
+    """A preset file of MADQN on patrol with tiny episodes; ``fields`` override any key."""
+    preset = {
+        "name": "tiny",
+        "algorithms": ["MADQN"],
+        "tasks": ["patrol"],
+        "eval_episodes": 1,
+        "env_kwargs": {"max_cycles": 50},
+        "hyperparameters": {"*": {"learning_starts": 90}},
+        **fields,
+    }
+    path = tmp_path / "tiny.yml"
+    path.write_text(yaml.safe_dump(preset))
+    return path
+
+
+def _start(args, cwd, own_process_group=False):
     """A CLI subprocess that turns SIGINT into KeyboardInterrupt (even if our own parent ignores SIGINT)."""
     return subprocess.Popen(
         [*CLI, *args],
@@ -138,6 +154,7 @@ def _start(args, cwd):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        start_new_session=own_process_group,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
         env={**os.environ, "OMP_NUM_THREADS": "1"},
     )
@@ -188,18 +205,7 @@ def test_ctrl_c_during_train_leaves_a_usable_checkpoint(tmp_path):
 
 
 def test_interrupted_compare_resumes(tmp_path):
-    preset = {
-        "name": "interrupt",
-        "algorithms": ["MADQN"],
-        "tasks": ["patrol"],
-        "seeds": 6,
-        "n_timesteps": 900,
-        "eval_episodes": 1,
-        "env_kwargs": {"max_cycles": 50},
-        "hyperparameters": {"*": {"learning_starts": 90}},
-    }
-    preset_file = tmp_path / "interrupt.yml"
-    preset_file.write_text(yaml.safe_dump(preset))
+    preset_file = _tiny_preset(tmp_path, seeds=6, n_timesteps=900)
     out = tmp_path / "out"
     args = ["compare", "--preset", str(preset_file), "--out", str(out), "--no-report"]
     proc = _start(args, tmp_path)
@@ -307,18 +313,7 @@ def test_preset_seeds_must_be_a_count_or_a_list(tmp_path, seeds):
 
 def test_ablation_rows_run_through_compare_and_report(tmp_path):
     rows = list(load_preset("ablations").algorithms)
-    preset = {
-        "name": "tiny-ablations",
-        "algorithms": rows,
-        "tasks": ["herding"],
-        "seeds": 1,
-        "n_timesteps": 240,
-        "eval_episodes": 1,
-        "env_kwargs": {"max_cycles": 30},
-        "hyperparameters": {"*": {"learning_starts": 60}},
-    }
-    preset_file = tmp_path / "tiny.yml"
-    preset_file.write_text(yaml.safe_dump(preset))
+    preset_file = _tiny_preset(tmp_path, algorithms=rows, tasks=["herding"], seeds=1, n_timesteps=240)
     assert main(["compare", "--preset", str(preset_file), "--out", str(tmp_path), "--no-progress"]) == 0
     table = _task_rows((tmp_path / "report.md").read_text(), "herding")
     assert table == rows  # IDDQN first, then its 6 ablations
@@ -327,30 +322,10 @@ def test_ablation_rows_run_through_compare_and_report(tmp_path):
 
 
 def test_ctrl_c_of_a_parallel_compare_stops_every_run_and_starts_none(tmp_path):
-    preset = {
-        "name": "interrupt-jobs",
-        "algorithms": ["MADQN"],
-        "tasks": ["patrol"],
-        "seeds": 4,
-        "n_timesteps": 10**7,  # never finishes: every run is interrupted
-        "eval_episodes": 1,
-        "env_kwargs": {"max_cycles": 50},
-        "hyperparameters": {"*": {"learning_starts": 90}},
-    }
-    preset_file = tmp_path / "interrupt.yml"
-    preset_file.write_text(yaml.safe_dump(preset))
+    preset_file = _tiny_preset(tmp_path, seeds=4, n_timesteps=10**7)  # never finishes: all interrupted
     out = tmp_path / "out"
     args = ["compare", "--preset", str(preset_file), "--out", str(out), "--jobs", "2", "--no-progress"]
-    proc = subprocess.Popen(
-        [*CLI, *args],
-        cwd=tmp_path,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,  # its own process group, as a terminal's foreground job
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-        env={**os.environ, "OMP_NUM_THREADS": "1"},
-    )
+    proc = _start(args, tmp_path, own_process_group=True)  # as a terminal's foreground job
     started = lambda: sorted(out.glob("tensorboard/*"))  # noqa: E731
     _wait_for(lambda: len(started()) == 2 or proc.poll() is not None)
     time.sleep(2.0)  # both runs inside learn()
