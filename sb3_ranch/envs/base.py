@@ -15,7 +15,7 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
 
-from sb3_ranch.envs.config import HerdConfig, PredatorConfig, WorldConfig, check_int
+from sb3_ranch.envs.config import HerdConfig, PredatorConfig, WorldConfig, check_int, check_range
 from sb3_ranch.envs.herd import Herd, length
 from sb3_ranch.envs.kernels import observe_kernel
 from sb3_ranch.envs.pasture import Pasture
@@ -26,6 +26,8 @@ N_DISCRETE_ACTIONS = 9
 _ANGLES = np.deg2rad(45.0 * np.arange(8))
 ACTION_HEADINGS = np.vstack([[0.0, 0.0], np.stack([np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)])
 RENDER_MODES = ("human", "rgb_array")
+REWARD_MODES = ("paper", "shaped")
+ROLE_OBS_DIM = 3  # assigned target: relative position (2) / world size, distance / world size
 SPEED_HISTORY = 64  # steps of robot speed kept for the speed-smoothness term
 
 
@@ -41,6 +43,14 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
     :param world: pasture/physics parameters
     :param herd: cattle behaviour parameters
     :param predators: predator parameters (used by scenarios that have predators)
+    :param decision_interval: control steps (of ``world.dt``) one action is held for (1-50); ``max_cycles``
+        still counts control steps, so an episode keeps its simulated length (docs/environments.md)
+    :param obs_agent_id: append a one-hot robot index to each observation (EPyMARL's ``obs_agent_id``)
+    :param obs_role_target: append the robot's assigned target (relative position, distance) to each
+        observation; the assignment is the scenario's ``_role_targets`` (see its module docs)
+    :param reward_mode: ``"paper"`` (the literal eq. (8)-(10) terms) or ``"shaped"`` (the scenario's task
+        events plus the potential-based shaping ``gamma * Phi(s') - Phi(s)``, Ng et al. 1999)
+    :param shaping_gamma: the learner's discount per decision, used by the shaping of ``"shaped"``
     """
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -62,12 +72,30 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         world: WorldConfig | None = None,
         herd: HerdConfig | None = None,
         predators: PredatorConfig | None = None,
+        decision_interval: int = 1,
+        obs_agent_id: bool = False,
+        obs_role_target: bool = False,
+        reward_mode: str = "paper",
+        shaping_gamma: float = 0.99,
         **task_kwargs: Any,
     ) -> None:
         EzPickle.__init__(
             self, n_robots, n_cattle, max_cycles, continuous_actions, render_mode, k_nearest, world, herd,
-            predators, **task_kwargs,
+            predators, decision_interval=decision_interval, obs_agent_id=obs_agent_id,
+            obs_role_target=obs_role_target, reward_mode=reward_mode, shaping_gamma=shaping_gamma,
+            **task_kwargs,
         )  # fmt: skip
+        check_int("decision_interval", decision_interval, 1, 50)
+        for name, flag in (("obs_agent_id", obs_agent_id), ("obs_role_target", obs_role_target)):
+            if not isinstance(flag, bool):
+                raise ValueError(f"{name} must be True or False, got {flag!r}")
+        if reward_mode not in REWARD_MODES:
+            raise ValueError(f"reward_mode must be one of {REWARD_MODES}, got {reward_mode!r}")
+        check_range("shaping_gamma", shaping_gamma, 0.0, 1.0)
+        self.decision_interval, self.reward_mode, self.shaping_gamma = (
+            decision_interval, reward_mode, float(shaping_gamma)
+        )
+        self.obs_agent_id, self.obs_role_target = obs_agent_id, obs_role_target
         check_int("n_robots", n_robots, 1, 10)
         check_int("n_cattle", n_cattle, 1, 200)
         check_int("max_cycles", max_cycles, 1, 100_000)
@@ -89,8 +117,11 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         self._agent_index = {agent: i for i, agent in enumerate(self.possible_agents)}
         self.agents: list[str] = []
         self._common_obs_dim = 5 + 4 * (n_robots - 1) + 5 + 4 * self.k_nearest
-        dim = self._common_obs_dim + self.task_obs_dim
+        extra_dim = ROLE_OBS_DIM * obs_role_target + n_robots * obs_agent_id
+        dim = self._common_obs_dim + self.task_obs_dim + extra_dim
         self._obs_buffer = np.zeros((n_robots, dim))
+        if obs_agent_id:
+            self._obs_buffer[:, dim - n_robots :] = np.eye(n_robots)  # constant: never overwritten
         obs_space = spaces.Box(-1.0, 1.0, (dim,), np.float32)
         if continuous_actions:
             act_space: spaces.Space = spaces.Box(-1.0, 1.0, (2,), np.float32)
@@ -140,14 +171,27 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         if not self.agents or self.pasture is None:
             raise RuntimeError("step() called on a finished episode: call reset() first")
         command = self._decode_actions(actions)
-        step_length = self._advance(command)
-        self._update_task()
-        terms = {name: value.tolist() for name, value in self._reward_terms(command, step_length).items()}
-        self.prev_action = command
-        total = [sum(column) for column in zip(*terms.values(), strict=True)]
+        shaped = self.reward_mode == "shaped"
+        potential_before = self._potential() if shaped else None
+        sums: dict[str, np.ndarray] = {}
+        for _ in range(self.decision_interval):  # the action is held for decision_interval control steps
+            step_length = self._advance(command)
+            self._update_task()
+            terms = self._event_terms(command, step_length) if shaped else self._reward_terms(command, step_length)
+            self.prev_action = command
+            for name, value in terms.items():
+                sums[name] = sums[name] + value if name in sums else np.asarray(value, dtype=np.float64)
+            if self.succeeded or self.failed or self.steps >= self.max_cycles:
+                break
         done = self.succeeded or self.failed
+        if shaped:
+            # Ng et al. (1999): F = gamma * Phi(s') - Phi(s), Phi = 0 at a terminal state
+            potential_after = 0.0 if done else self._potential()
+            sums["shaping"] = self.shaping_gamma * potential_after - potential_before
+        terms_lists = {name: value.tolist() for name, value in sums.items()}
+        total = [sum(column) for column in zip(*terms_lists.values(), strict=True)]
         truncated = not done and self.steps >= self.max_cycles
-        infos = self._infos(terms, done or truncated)
+        infos = self._infos(terms_lists, done or truncated)
         agents = self.agents
         obs = self._observations()
         rewards = dict(zip(agents, total, strict=True))
@@ -265,8 +309,13 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
             p.robot_pos, p.robot_vel, p.cattle_pos, p.cattle_vel, time_left, self.world.size,
             self.world.robot_max_speed, self.k_nearest, out,
         )  # fmt: skip
+        task_end = self._common_obs_dim + self.task_obs_dim
         if self.task_obs_dim:
-            self._task_observation(out[:, self._common_obs_dim :])
+            self._task_observation(out[:, self._common_obs_dim : task_end])
+        if self.obs_role_target:
+            relative = (self._role_targets() - p.robot_pos) / self.world.size
+            out[:, task_end : task_end + 2] = relative
+            out[:, task_end + 2] = np.sqrt((relative * relative).sum(axis=1))
         obs = np.empty(out.shape, np.float32)
         np.minimum(out, 1.0, out=out)
         np.maximum(out, -1.0, out=obs, casting="unsafe")
@@ -328,6 +377,20 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
 
     def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
         raise NotImplementedError
+
+    def _event_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+        """``reward_mode="shaped"``: the task events of one control step (targets reached, success,
+        failure), ``(n_robots,)`` each; zero for a robot that idles in a state where nothing happens."""
+        raise NotImplementedError(f"{type(self).__name__} has no reward_mode='shaped'")
+
+    def _potential(self) -> np.ndarray:
+        """``reward_mode="shaped"``: ``Phi(s) >= 0`` per robot ``(n_robots,)``, so that an idle robot's
+        shaping ``(gamma - 1) * Phi`` is never positive."""
+        raise NotImplementedError(f"{type(self).__name__} has no reward_mode='shaped'")
+
+    def _role_targets(self) -> np.ndarray:
+        """``(n_robots, 2)``: the point each robot is assigned to now (``obs_role_target``, shaping)."""
+        raise NotImplementedError(f"{type(self).__name__} has no role targets")
 
     def _task_observation(self, out: np.ndarray) -> None:
         """Write the scenario block of the observations into ``out`` ``(n_robots, task_obs_dim)``."""

@@ -65,7 +65,16 @@ import numpy as np
 from sb3_ranch.envs import rewards
 from sb3_ranch.envs.base import SPEED_HISTORY, RanchParallelEnv
 from sb3_ranch.envs.config import HerdingRewardConfig, check_range
-from sb3_ranch.envs.herd import length
+from sb3_ranch.envs.herd import length, unit
+from sb3_ranch.envs.roles import greedy_assignment
+
+
+# reward_mode="shaped" (docs/environments.md, "Shaped rewards")
+DRIVE_SPACING = 5.0  # lateral distance between the drive points behind the herd (m)
+DRIVE_BEHIND = 4.5  # drive points lie this far behind the herd's rear edge (m)
+HERD_SHAPING = 5.0  # Phi_i = HERD_SHAPING * (1 - d_herd_pen / size) + ROLE_SHAPING * (1 - d_i / size)
+ROLE_SHAPING = 1.0
+SUCCESS_BONUS = 5.0
 
 
 class HerdingEnv(RanchParallelEnv):
@@ -82,6 +91,11 @@ class HerdingEnv(RanchParallelEnv):
         world: Any = None,
         herd: Any = None,
         predators: Any = None,
+        decision_interval: int = 1,
+        obs_agent_id: bool = False,
+        obs_role_target: bool = False,
+        reward_mode: str = "paper",
+        shaping_gamma: float = 0.99,
         pen_size: float = 20.0,
         pen_fraction: float = 0.9,
         reward: HerdingRewardConfig | None = None,
@@ -96,6 +110,11 @@ class HerdingEnv(RanchParallelEnv):
             world,
             herd,
             predators,
+            decision_interval=decision_interval,
+            obs_agent_id=obs_agent_id,
+            obs_role_target=obs_role_target,
+            reward_mode=reward_mode,
+            shaping_gamma=shaping_gamma,
             pen_size=pen_size,
             pen_fraction=pen_fraction,
             reward=reward,
@@ -160,6 +179,31 @@ class HerdingEnv(RanchParallelEnv):
             ),
             "time_bonus": rewards.time_bonus_term(m, self.succeeded, self.time, t_max, c.time_bonus),
         }
+
+    def _role_targets(self) -> np.ndarray:
+        """Drive points: a line across the herd's pen-to-herd axis, ``DRIVE_BEHIND`` behind its rear edge,
+        ``DRIVE_SPACING`` apart, assigned to the robots greedily by distance."""
+        p, m = self.pasture, self.n_robots
+        centre = self.herd_centre
+        to_pen = unit(self.pen_centre - centre)
+        side = np.array([-to_pen[1], to_pen[0]])
+        rear = np.max((centre - p.cattle_pos) @ to_pen)
+        offsets = (np.arange(m) - (m - 1) / 2.0) * DRIVE_SPACING
+        slots = centre - (rear + DRIVE_BEHIND) * to_pen + offsets[:, None] * side
+        slots = np.clip(slots, 1.0, self.world.size - 1.0)
+        targets = np.empty((m, 2))
+        for r, j in greedy_assignment(length(p.robot_pos[:, None, :] - slots[None, :, :])):
+            targets[r] = slots[j]
+        return targets
+
+    def _potential(self) -> np.ndarray:
+        size = self.world.size
+        herd = HERD_SHAPING * (1.0 - min(float(length(self.herd_centre - self.pen_centre)), size) / size)
+        d = np.minimum(length(self._role_targets() - self.pasture.robot_pos), size)
+        return herd + ROLE_SHAPING * (1.0 - d / size)
+
+    def _event_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+        return {"success": np.full(self.n_robots, SUCCESS_BONUS * self.succeeded)}
 
     def _task_observation(self, out: np.ndarray) -> None:
         size = self.world.size

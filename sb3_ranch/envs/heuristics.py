@@ -22,6 +22,7 @@ import numpy as np
 
 from sb3_ranch.envs.base import ACTION_HEADINGS, N_DISCRETE_ACTIONS, RanchParallelEnv
 from sb3_ranch.envs.herd import unit
+from sb3_ranch.envs.roles import greedy_assignment
 
 
 def _unwrap(env: Any) -> RanchParallelEnv:
@@ -67,18 +68,6 @@ def go_around(pos: np.ndarray, target: np.ndarray, centre: np.ndarray, radius: f
         tangent = -tangent
     outward = max(0.0, (radius - dist_centre) / radius)
     return unit(tangent + 2.0 * outward * radial)
-
-
-def greedy_assignment(cost: np.ndarray) -> list[tuple[int, int]]:
-    """Pairs (row, column) taken in increasing ``cost``, each row and column at most once."""
-    pairs, rows, cols = [], set(), set()
-    for flat in np.argsort(cost, axis=None):
-        r, c = np.unravel_index(flat, cost.shape)
-        if r not in rows and c not in cols:
-            pairs.append((int(r), int(c)))
-            rows.add(r)
-            cols.add(c)
-    return pairs
 
 
 class PatrolHeuristic:

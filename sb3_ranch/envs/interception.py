@@ -71,10 +71,18 @@ from sb3_ranch.envs import rewards
 from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import InterceptionRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length
+from sb3_ranch.envs.roles import greedy_assignment, ring_points
 
 LEAD = 6.0  # the interception point lies this far ahead of a loose runaway (m)
 ROBOT_START_DISTANCE = 14.0  # the robots start side by side this far from the herd centre (m)
 GUARD_RADIUS = 12.0  # with no runaway loose, robots are drawn to this ring around the herd (m)
+# reward_mode="shaped" (docs/environments.md, "Shaped rewards")
+ROLE_GUARD_RADIUS = 16.0  # free robots guard evenly spaced points on this ring around the herd (m)
+SHAPING_SCALE = 1.0  # Phi_i = SHAPING_SCALE * (1 - min(d_i, SHAPING_RANGE) / SHAPING_RANGE)
+SHAPING_RANGE = 60.0  # m
+TURN_BONUS = 1.0  # paid to every robot per runaway turned back (team reward)
+SUCCESS_BONUS = 5.0
+FAILURE_PENALTY = 5.0  # an animal escaped
 
 
 class InterceptionEnv(RanchParallelEnv):
@@ -91,6 +99,11 @@ class InterceptionEnv(RanchParallelEnv):
         world: Any = None,
         herd: Any = None,
         predators: Any = None,
+        decision_interval: int = 1,
+        obs_agent_id: bool = False,
+        obs_role_target: bool = False,
+        reward_mode: str = "paper",
+        shaping_gamma: float = 0.99,
         n_runaways: int = 3,
         area_radius: float = 30.0,
         breakaway_window: tuple[float, float] = (6.0, 24.0),
@@ -106,6 +119,11 @@ class InterceptionEnv(RanchParallelEnv):
             world,
             herd,
             predators,
+            decision_interval=decision_interval,
+            obs_agent_id=obs_agent_id,
+            obs_role_target=obs_role_target,
+            reward_mode=reward_mode,
+            shaping_gamma=shaping_gamma,
             n_runaways=n_runaways,
             area_radius=area_radius,
             breakaway_window=breakaway_window,
@@ -225,6 +243,38 @@ class InterceptionEnv(RanchParallelEnv):
             "cooperation": rewards.action_cooperation_term(command, c.cooperation),
             "proximity": rewards.proximity_term(p.robot_pos, p.cattle_pos, c.proximity, c.proximity_beta),
             "completion": rewards.completion_term(self.n_robots, self.succeeded, c.completion),
+        }
+
+    def _role_targets(self) -> np.ndarray:
+        """Loose runaways' interception points go to the robots nearest to them (greedy, one robot each);
+        the other robots take evenly spaced guard points on a ring around the herd (greedy)."""
+        p, m = self.pasture, self.n_robots
+        targets = np.empty((m, 2))
+        free = np.arange(m)
+        if self.loose.any():
+            points = self.interception_points()[self.loose]
+            cost = length(p.robot_pos[:, None, :] - points[None, :, :])
+            pairs = greedy_assignment(cost)
+            for r, k in pairs:
+                targets[r] = points[k]
+            free = np.setdiff1d(free, [r for r, _ in pairs])
+        if len(free):
+            guards = ring_points(self.herd_centre, ROLE_GUARD_RADIUS, len(free), np.pi / len(free))
+            cost = length(p.robot_pos[free][:, None, :] - guards[None, :, :])
+            for r, g in greedy_assignment(cost):
+                targets[free[r]] = guards[g]
+        return targets
+
+    def _potential(self) -> np.ndarray:
+        d = np.minimum(length(self._role_targets() - self.pasture.robot_pos), SHAPING_RANGE)
+        return SHAPING_SCALE * (1.0 - d / SHAPING_RANGE)
+
+    def _event_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+        m = self.n_robots
+        return {
+            "turned": np.full(m, TURN_BONUS * float(self.credit.any(axis=0).sum())),
+            "success": np.full(m, SUCCESS_BONUS * self.succeeded),
+            "failure": np.full(m, -FAILURE_PENALTY * self.failed),
         }
 
     def _task_observation(self, out: np.ndarray) -> None:

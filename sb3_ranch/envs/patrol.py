@@ -87,9 +87,15 @@ import numpy as np
 from sb3_ranch.envs import rewards
 from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import PatrolRewardConfig, check_int, check_range
-from sb3_ranch.envs.herd import length
+from sb3_ranch.envs.herd import length, unit
+from sb3_ranch.envs.roles import claimed_targets
 
 GUARD_RADIUS = 15.0  # once every target is done, "closer to the target" means toward this ring (m)
+# reward_mode="shaped" (docs/environments.md, "Shaped rewards")
+SHAPING_SCALE = 1.0  # Phi_i = SHAPING_SCALE * (1 - d_i / size), d_i: distance to the robot's claimed target
+TARGET_BONUS = 1.0  # paid to every robot per waypoint reached or predator detected (team reward)
+SUCCESS_BONUS = 5.0  # paid to every robot when the episode succeeds
+FAILURE_PENALTY = 5.0  # charged to every robot when a predator reaches the herd
 
 
 def spaced_points(rng: np.random.Generator, n: int, low: float, high: float, spacing: float) -> np.ndarray:
@@ -120,6 +126,11 @@ class PatrolEnv(RanchParallelEnv):
         world: Any = None,
         herd: Any = None,
         predators: Any = None,
+        decision_interval: int = 1,
+        obs_agent_id: bool = False,
+        obs_role_target: bool = False,
+        reward_mode: str = "paper",
+        shaping_gamma: float = 0.99,
         n_waypoints: int = 6,
         n_predators: int = 2,
         waypoint_radius: float = 3.0,
@@ -135,6 +146,11 @@ class PatrolEnv(RanchParallelEnv):
             world,
             herd,
             predators,
+            decision_interval=decision_interval,
+            obs_agent_id=obs_agent_id,
+            obs_role_target=obs_role_target,
+            reward_mode=reward_mode,
+            shaping_gamma=shaping_gamma,
             n_waypoints=n_waypoints,
             n_predators=n_predators,
             waypoint_radius=waypoint_radius,
@@ -215,6 +231,30 @@ class PatrolEnv(RanchParallelEnv):
             "unnecessary_movement": rewards.unnecessary_movement_term(
                 rewards.unnecessary_movement(step_length, self._progress), c.unnecessary_movement
             ),
+        }
+
+    def _role_targets(self) -> np.ndarray:
+        """Each robot's claimed target: the nearest open target (unvisited waypoint or active undetected
+        predator) among those it is the closest robot to, else its nearest open target; with no target
+        open, the point of the herd's guard ring nearest to it."""
+        p = self.pasture
+        targets = np.concatenate([self.waypoints, p.predator_pos])[self._open]
+        if not len(targets):
+            return self.herd_centre + GUARD_RADIUS * unit(p.robot_pos - self.herd_centre)
+        dist = length(p.robot_pos[:, None, :] - targets[None, :, :])
+        return targets[claimed_targets(dist)]
+
+    def _potential(self) -> np.ndarray:
+        d = length(self._role_targets() - self.pasture.robot_pos)
+        return SHAPING_SCALE * (1.0 - np.minimum(d, self.world.size) / self.world.size)
+
+    def _event_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+        m = self.n_robots
+        done_now = float(self.new_waypoints.sum() + self.new_detections.sum())
+        return {
+            "targets": np.full(m, TARGET_BONUS * done_now),
+            "success": np.full(m, SUCCESS_BONUS * self.succeeded),
+            "failure": np.full(m, -FAILURE_PENALTY * self.failed),
         }
 
     def _task_observation(self, out: np.ndarray) -> None:

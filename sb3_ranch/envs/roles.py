@@ -1,0 +1,42 @@
+"""Role assignment shared by the scenarios' role targets (``obs_role_target``, shaped rewards) and the
+scripted heuristics: who serves which target, so that robots under one shared policy split up."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def greedy_assignment(cost: np.ndarray) -> list[tuple[int, int]]:
+    """Pairs (row, column) taken in increasing ``cost``, each row and column at most once.
+
+    :param cost: ``(n_rows, n_columns)``, e.g. robot-to-target distances
+    :return: ``min(n_rows, n_columns)`` pairs, cheapest first
+    """
+    pairs, rows, cols = [], set(), set()
+    for flat in np.argsort(cost, axis=None):
+        r, c = np.unravel_index(flat, cost.shape)
+        if r not in rows and c not in cols:
+            pairs.append((int(r), int(c)))
+            rows.add(r)
+            cols.add(c)
+            if len(pairs) == min(cost.shape):
+                break
+    return pairs
+
+
+def claimed_targets(dist: np.ndarray) -> np.ndarray:
+    """For every robot (row): the nearest target (column) among those it is the closest robot to; a robot
+    that is closest to none takes its nearest target. ``dist`` is ``(n_robots, n_targets)``, n_targets >= 1.
+
+    :return: ``(n_robots,)`` column index per robot
+    """
+    closest = dist <= dist.min(axis=0, keepdims=True)
+    owned = np.where(closest, dist, np.inf)
+    has_own = np.isfinite(owned).any(axis=1)
+    return np.where(has_own, owned.argmin(axis=1), dist.argmin(axis=1))
+
+
+def ring_points(centre: np.ndarray, radius: float, n: int, phase: float = 0.0) -> np.ndarray:
+    """``n`` points evenly spaced on the circle (``centre``, ``radius``), the first at angle ``phase``."""
+    angle = phase + 2.0 * np.pi * np.arange(n) / max(n, 1)
+    return centre + radius * np.stack([np.cos(angle), np.sin(angle)], axis=1)
