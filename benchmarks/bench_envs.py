@@ -8,10 +8,10 @@ Usage::
 resets included when an episode ends; one env step moves every robot once. "Vector" is
 ``make_vec_env(task, n_envs)`` stepped with random action arrays, reported in env steps/s (vector steps x
 ``n_envs``) and SB3 timesteps/s (x ``n_robots``); "factory us/env step" is what the vector layers (SuperSuit
-and ours) add to one env step, ``1/vector - 1/raw``. The references, mpe2 ``simple_tag_v3`` (4 agents,
-2 obstacles) and ``simple_spread_v3`` (3 agents), run with the same ``max_cycles`` in the same process, in
+and ours) add to one env step, ``1/vector - 1/raw``. The references, mpe2 ``simple_tag_v4`` (4 agents,
+2 obstacles) and ``simple_spread_v4`` (3 agents), run with the same ``max_cycles`` in the same process, in
 round robin with the ranch envs, so the ratios hold on any machine. Target: every ranch task >= 2x
-``simple_tag_v3`` raw steps/s with 20 cattle. Each figure is the median over ``--repeats`` timed runs, timed
+``simple_tag_v4`` raw steps/s with 20 cattle. Each figure is the median over ``--repeats`` timed runs, timed
 in CPU time of this process (``time.process_time``), so other jobs on a shared machine do not enter it.
 """
 
@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import torch
 from gymnasium import spaces
-from mpe2 import simple_spread_v3, simple_tag_v3
+from mpe2 import simple_spread_v4, simple_tag_v4
 from pettingzoo import ParallelEnv
 
 from sb3_ranch.envs import TASKS, make_parallel_env
@@ -131,8 +131,8 @@ def main() -> None:
     torch.set_num_threads(1)
     mpe = {"max_cycles": args.max_cycles}
     benches = [
-        Bench("mpe2 simple_tag_v3", simple_tag_v3.parallel_env, mpe),
-        Bench("mpe2 simple_spread_v3", simple_spread_v3.parallel_env, mpe, vector=[]),
+        Bench("mpe2 simple_tag_v4", simple_tag_v4.parallel_env, mpe),
+        Bench("mpe2 simple_spread_v4", simple_spread_v4.parallel_env, mpe, vector=[]),
     ]
     ranch = {"n_cattle": args.n_cattle, **mpe}
     benches += [Bench(task, functools.partial(make_parallel_env, task), ranch, vector=[]) for task in TASKS]
@@ -147,7 +147,7 @@ def main() -> None:
         print("| " + " | ".join(cells) + " |")
     slow = [bench.name for bench in benches[2:] if statistics.median(bench.raw) < TARGET_RATIO * reference]
     verdict = "met by every task" if not slow else f"NOT met by {', '.join(slow)}"
-    print(f"\ntarget raw >= {TARGET_RATIO:.0f}x simple_tag_v3: {verdict}")
+    print(f"\ntarget raw >= {TARGET_RATIO:.0f}x simple_tag_v4: {verdict}")
 
 
 if __name__ == "__main__":

@@ -162,8 +162,9 @@ def make_vec_env(
     The result has ``num_envs = n_envs * n_robots``; one ``step`` is ``n_envs * n_robots`` SB3 timesteps.
 
     :param task: one of ``sb3_ranch.envs.TASKS`` (built with ``make_parallel_env``), or a callable returning
-        a ``ParallelEnv`` whose agents all have the same spaces (e.g. ``simple_spread_v3.parallel_env``),
-        called as ``task(continuous_actions=continuous_actions, **env_kwargs)``.
+        a ``ParallelEnv`` whose agents all have the same spaces (e.g. mpe2's
+        ``simple_spread_v4.parallel_env``), called as
+        ``task(continuous_actions=continuous_actions, **env_kwargs)``.
     :param n_envs: number of env copies (>= 1).
     :param seed: seed of the first reset (copy ``c`` gets ``seed + c``); ``None`` leaves the envs unseeded.
         SB3's ``model = DQN(..., seed=s)`` reseeds through :meth:`SharedPolicyVecEnv.seed`.

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 from gymnasium.utils.env_checker import data_equivalence
-from mpe2 import simple_spread_v3
+from mpe2 import simple_spread_v4
 from pettingzoo.utils import BaseParallelWrapper
 from stable_baselines3 import DQN
 from stable_baselines3.common.logger import configure
@@ -167,7 +167,7 @@ def test_seed_gives_each_copy_its_own_seed_for_the_next_reset():
 
 def test_parallel_env_factory_and_vec_env_attributes():
     vec_env = make_vec_env(
-        simple_spread_v3.parallel_env, n_envs=2, seed=0, N=3, max_cycles=4, render_mode="rgb_array"
+        simple_spread_v4.parallel_env, n_envs=2, seed=0, N=3, max_cycles=4, render_mode="rgb_array"
     )
     assert vec_env.num_envs == 6
     assert vec_env.get_attr("max_cycles") == [4] * 6
