@@ -29,6 +29,7 @@ RENDER_MODES = ("human", "rgb_array")
 REWARD_MODES = ("paper", "shaped")
 ROLE_OBS_DIM = 3  # assigned target: relative position (2) / world size, distance / world size
 SPEED_HISTORY = 64  # steps of robot speed kept for the speed-smoothness term
+HEADING_MIN_SPEED = 0.1  # m/s: slower robots have no heading (the smoothness metric skips them)
 
 
 class RanchParallelEnv(ParallelEnv, EzPickle):
@@ -93,7 +94,9 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
             raise ValueError(f"reward_mode must be one of {REWARD_MODES}, got {reward_mode!r}")
         check_range("shaping_gamma", shaping_gamma, 0.0, 1.0)
         self.decision_interval, self.reward_mode, self.shaping_gamma = (
-            decision_interval, reward_mode, float(shaping_gamma)
+            decision_interval,
+            reward_mode,
+            float(shaping_gamma),
         )
         self.obs_agent_id, self.obs_role_target = obs_agent_id, obs_role_target
         check_int("n_robots", n_robots, 1, 10)
@@ -158,6 +161,9 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         self.path_length = np.zeros(m)
         self.collisions = np.zeros(m, dtype=np.int64)
         self.prev_action = np.zeros((m, 2))
+        self.heading_change = np.zeros(m)  # summed |change of heading| (rad) while moving
+        self._heading = np.zeros(m)
+        self._has_heading = np.zeros(m, dtype=bool)
         self.speed_history = np.zeros((SPEED_HISTORY, m))  # ring buffer of robot speeds, row = step % len
         self.trails: deque[np.ndarray] = deque(maxlen=300)
         self.succeeded = self.failed = False
@@ -177,7 +183,11 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         for _ in range(self.decision_interval):  # the action is held for decision_interval control steps
             step_length = self._advance(command)
             self._update_task()
-            terms = self._event_terms(command, step_length) if shaped else self._reward_terms(command, step_length)
+            terms = (
+                self._event_terms(command, step_length)
+                if shaped
+                else self._reward_terms(command, step_length)
+            )
             self.prev_action = command
             for name, value in terms.items():
                 sums[name] = sums[name] + value if name in sums else np.asarray(value, dtype=np.float64)
@@ -221,10 +231,22 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         step_length = length(p.robot_pos - prev_pos)
         self.path_length += step_length
         self.collisions += p.step_collisions
-        self.speed_history[self.steps % SPEED_HISTORY] = length(p.robot_vel)
+        speed = length(p.robot_vel)
+        self.speed_history[self.steps % SPEED_HISTORY] = speed
+        self._track_heading(p.robot_vel, speed)
         if self.render_mode is not None:
             self.trails.append(p.robot_pos.copy())
         return step_length
+
+    def _track_heading(self, velocity: np.ndarray, speed: np.ndarray) -> None:
+        """Add each moving robot's turn since its last heading (a stop and a turn count too) to
+        ``heading_change``: the path smoothness metric (Figs. 4-6 of the paper compare path smoothness)."""
+        moving = speed > HEADING_MIN_SPEED
+        heading = np.arctan2(velocity[:, 1], velocity[:, 0])
+        turn = np.abs((heading - self._heading + np.pi) % (2.0 * np.pi) - np.pi)
+        self.heading_change += np.where(moving & self._has_heading, turn, 0.0)
+        self._heading = np.where(moving, heading, self._heading)
+        self._has_heading |= moving
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -339,6 +361,8 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
             "completion_time": float(self.time),
             "team_path_length": float(self.path_length.mean()),
             "team_collisions": int(self.collisions.sum()),
+            # path smoothness: the team's summed heading change per metre travelled (rad/m, lower is smoother)
+            "heading_change_per_m": float(self.heading_change.sum() / max(self.path_length.sum(), 1e-9)),
             **self._task_metrics(),
         }
 

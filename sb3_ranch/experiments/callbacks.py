@@ -71,6 +71,8 @@ class LearningCurveCallback(BaseCallback):
         self.curve.append({"timesteps": float(self.num_timesteps), **summary})
         for key in ("team_return", "success_rate", "path_length", "completion_time", "collisions"):
             self.logger.record(f"eval/{key}", summary[key])
+        if "task/heading_change_per_m" in summary:
+            self.logger.record("eval/heading_change_per_m", summary["task/heading_change_per_m"])
         self.logger.dump(self.num_timesteps)
         self._next_eval = self.num_timesteps + self.eval_freq
 

@@ -185,6 +185,19 @@ def _nanmean(values: Sequence[float]) -> float:
     return float(np.mean(finite)) if finite else float("nan")
 
 
+def timesteps_to_success(curve: Sequence[Mapping[str, float]], threshold: float = 0.8) -> float:
+    """Sample efficiency: the timesteps of the first learning-curve point whose greedy success rate is
+    ``>= threshold`` (``nan`` if none reaches it, or there is no curve).
+
+    :param curve: learning-curve points with ``timesteps`` and ``success_rate`` (in [0, 1])
+    :param threshold: success rate to reach
+    """
+    for point in curve:
+        if point["success_rate"] >= threshold:
+            return float(point["timesteps"])
+    return float("nan")
+
+
 def summarize(episodes: Sequence[EpisodeResult]) -> dict[str, float]:
     """A run's metrics over its evaluation episodes: the numbers of the paper's table.
 

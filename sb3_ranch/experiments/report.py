@@ -51,7 +51,13 @@ METRICS = (
     Metric("completion_time", "TCT (s)", 1.0, higher_is_better=False, digits=2),
     Metric("path_length", "PL (m)", 1.0, higher_is_better=False),
 )
-EXTRA_METRICS = (Metric("collisions", "Collisions", 1.0, higher_is_better=False),)
+EXTRA_METRICS = (
+    Metric("collisions", "Collisions", 1.0, higher_is_better=False),
+    # sample efficiency: first learning-curve evaluation with >= 80 % greedy success (nan: never reached)
+    Metric("timesteps_to_80", "Timesteps to 80 % SR", 1.0, higher_is_better=False, digits=0),
+    # path smoothness (the paper's Figs. 4-6 argue smoother paths): heading change per metre travelled
+    Metric("task/heading_change_per_m", "Heading change (rad/m)", 1.0, higher_is_better=False, digits=3),
+)
 TASK_ORDER = ("patrol", "interception", "herding")
 
 
@@ -61,7 +67,9 @@ def _order(values: Sequence[str], preferred: Sequence[str]) -> list[str]:
 
 
 def _scores(records: Sequence[Mapping[str, Any]], row: str, task: str, key: str) -> np.ndarray:
-    return np.array([r[key] for r in records if r["algorithm"] == row and r["task"] == task], dtype=float)
+    # results written before a metric existed have no value for it: nan, left out of the statistics
+    chosen = [r.get(key, np.nan) for r in records if r["algorithm"] == row and r["task"] == task]
+    return np.array([np.nan if v is None or v == "" else v for v in chosen], dtype=float)
 
 
 def compute_statistics(
@@ -148,6 +156,19 @@ def _task_table(task: str, rows: Sequence[str], statistics: Mapping[str, Any]) -
     return lines
 
 
+def _extra_table(task: str, rows: Sequence[str], statistics: Mapping[str, Any]) -> list[str]:
+    """Collisions, sample efficiency and path smoothness of every row (IQM [CI], seeds with a value)."""
+    header = ["Algorithm"] + [m.label for m in EXTRA_METRICS]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for row in rows:
+        cells = []
+        for metric in EXTRA_METRICS:
+            cell = statistics["cells"][(task, row, metric.key)]
+            cells.append(f"{_cell(cell, metric)} (n={cell['n']})")
+        lines.append(f"| {row} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def _tests_table(statistics: Mapping[str, Any]) -> list[str]:
     lines = [
         f"| Task | {REFERENCE_ROW} vs | Metric | U | p | p (Holm) | P({REFERENCE_ROW} better) [95 % CI] |",
@@ -163,8 +184,10 @@ def _tests_table(statistics: Mapping[str, Any]) -> list[str]:
     return lines
 
 
-def _curves(results: Sequence[Mapping[str, Any]], rows: Sequence[str], tasks: Sequence[str]) -> dict:
-    """Per learner and task: the evaluation timesteps and the per-seed team returns at them."""
+def _curves(
+    results: Sequence[Mapping[str, Any]], rows: Sequence[str], tasks: Sequence[str], key: str = "team_return"
+) -> dict:
+    """Per learner and task: the evaluation timesteps and the per-seed values of ``key`` at them."""
     curves: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {}
     for row in rows:
         for task in tasks:
@@ -175,9 +198,16 @@ def _curves(results: Sequence[Mapping[str, Any]], rows: Sequence[str], tasks: Se
             if runs:
                 n = min(len(curve) for curve in runs)
                 steps = np.array([point["timesteps"] for point in runs[0][:n]])
-                values = np.array([[point["team_return"] for point in curve[:n]] for curve in runs])
+                values = np.array([[point.get(key, np.nan) for point in curve[:n]] for curve in runs])
                 curves.setdefault(row, {})[task] = (steps, values)
     return curves
+
+
+def _scaled(curves: dict, scale: float) -> dict:
+    return {
+        row: {task: (steps, scale * values) for task, (steps, values) in per_task.items()}
+        for row, per_task in curves.items()
+    }
 
 
 def _first_trajectories(results: Sequence[Mapping[str, Any]], rows: Sequence[str], task: str) -> tuple:
@@ -233,6 +263,16 @@ def _figures(
     paths = {
         "reward_curves": plots.learning_curves(
             _curves(results, rows, tasks), tasks, figures / "reward_curves.png", heuristic_lines
+        ),
+        "success_curves": plots.learning_curves(
+            _scaled(_curves(results, rows, tasks, "success_rate"), 100.0),
+            tasks,
+            figures / "success_curves.png",
+            {
+                row: {t: 100.0 * cells[(t, row, "success_rate")]["ci"].estimate for t in tasks}
+                for row in heuristic_lines
+            },
+            ylabel="greedy success rate (%)",
         ),
         "success_rate": plots.bar_chart(
             bars("success_rate", 100.0),
@@ -304,6 +344,10 @@ NOTES = """- **Ours** = interquartile mean (IQM) over seeds of each run's mean o
   **PL** is the mean over robots of each robot's path length in metres, over all evaluation episodes;
   **Reward** is the team return: the sum over robots of each robot's episode return under *our* reward
   functions (eqs. 8-10 as implemented in `sb3_ranch.envs`), so its scale is not the paper's.
+- **Timesteps to 80 % SR** (sample efficiency): the first learning-curve evaluation whose greedy success
+  rate reaches 80 %, IQM over the seeds that reached it (n = how many did); needs `eval_freq` > 0.
+  **Heading change** (path smoothness): the team's summed absolute change of heading per metre travelled
+  (rad/m; robots slower than 0.1 m/s have no heading), lower is smoother.
 - **Paper** = the numbers in the paper's text (its figures are not read); – = not reported. The paper gives
   no seeds, spread or episode counts.
 - **MATD3** here is SB3 TD3 with one actor and twin critics shared by all robots (parameter sharing, each
@@ -355,6 +399,12 @@ def write_report(out: str | Path) -> Path:
     lines += ["## Results beside the paper", ""]
     for task in tasks:
         lines += [f"### {task}", "", *_task_table(task, rows, statistics), ""]
+        lines += [
+            "Collisions, sample efficiency and path smoothness:",
+            "",
+            *_extra_table(task, rows, statistics),
+            "",
+        ]
     lines += ["Reading the tables:", "", NOTES, "## Statistics: IDDQN against each row", ""]
     lines += [*_tests_table(statistics), ""] if statistics["tests"] else ["(no IDDQN row in this grid)", ""]
     lines += [

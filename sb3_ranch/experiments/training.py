@@ -255,7 +255,13 @@ def execute_run(spec: RunSpec, out: Path, options: TrainOptions = TrainOptions()
     :param out: the grid's output folder (the run's model, checkpoints and TensorBoard logs go below it).
     :param options: progress bar, verbosity, TensorBoard folder, device.
     """
-    from sb3_ranch.experiments.evaluation import evaluate, heuristic_policy, model_policy, summarize
+    from sb3_ranch.experiments.evaluation import (
+        evaluate,
+        heuristic_policy,
+        model_policy,
+        summarize,
+        timesteps_to_success,
+    )
 
     row = get_algorithm(spec.algorithm)
     entry = _entry_of(spec)
@@ -277,7 +283,7 @@ def execute_run(spec: RunSpec, out: Path, options: TrainOptions = TrainOptions()
     return {
         "run_id": spec.run_id,
         "spec": spec.to_dict(),
-        "summary": summarize(episodes),
+        "summary": {**summarize(episodes), "timesteps_to_80": timesteps_to_success(curve, 0.8)},
         "episodes": [{**e.to_dict(), "trajectory": None, "herd": None} for e in episodes],
         "trajectories": [e.to_dict()["trajectory"] for e in episodes if e.trajectory is not None],
         "herds": [e.to_dict()["herd"] for e in episodes if e.herd is not None],

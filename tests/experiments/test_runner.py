@@ -54,7 +54,10 @@ def test_smoke_compare_writes_the_whole_report_and_resumes(tmp_path, monkeypatch
         assert _task_rows(text, task) == list(SMOKE.algorithms)
     assert "| 87.7 |" in text and "| 71.36 |" in text  # the paper's IDDQN SR (patrol) and TCT (herding)
     assert all(f"| {row} |" in text for row in PAPER["success_rate"])
-    assert text.count("| patrol | ") == (len(SMOKE.algorithms) - 1) * 5  # IDDQN vs 5 rows x 5 metrics
+    # IDDQN vs 5 rows x 7 metrics (SR, reward, TCT, PL, collisions, timesteps to 80 %, heading change)
+    assert text.count("| patrol | ") == (len(SMOKE.algorithms) - 1) * 7
+    assert "Timesteps to 80 % SR" in text and "Heading change (rad/m)" in text
+    assert "success_curves.png" in text
     for name in (
         "reward_curves",
         "success_rate",
