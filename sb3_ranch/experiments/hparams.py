@@ -283,6 +283,7 @@ def parse_entry(algo: str, env_id: str, mapping: Mapping[str, Any]) -> Hyperpara
             raise HyperparamError(f"noise_type: {algo} has no action noise (only td3 does)")
         _pick("noise_type", noise_type, _NOISE_TYPES)
     _check_action_mode(algo, env_id, env_kwargs)
+    _match_shaping_gamma(env_kwargs, kwargs.get("gamma", ctor.get("gamma")))
     return HyperparamEntry(
         algo=algo,
         env_id=env_id,
@@ -294,6 +295,20 @@ def parse_entry(algo: str, env_id: str, mapping: Mapping[str, Any]) -> Hyperpara
         noise_std=_SCALARS["noise_std"].check("noise_std", raw.get("noise_std", 0.1)),
         raw=raw,
     )
+
+
+def _match_shaping_gamma(env_kwargs: dict[str, Any], gamma: Any) -> None:
+    """Shaped rewards are potential-based (policy-invariant) only with the learner's own discount: fill in
+    ``shaping_gamma = gamma`` when the file leaves it out, refuse a different one."""
+    if env_kwargs.get("reward_mode") != "shaped" or not isinstance(gamma, int | float):
+        return
+    if "shaping_gamma" not in env_kwargs:
+        env_kwargs["shaping_gamma"] = float(gamma)
+    elif abs(env_kwargs["shaping_gamma"] - gamma) > 1e-12:
+        raise HyperparamError(
+            f"env_kwargs.shaping_gamma ({env_kwargs['shaping_gamma']}) must equal gamma ({gamma}): the "
+            "shaping gamma * Phi(s') - Phi(s) keeps the optimal policy only with the learner's discount"
+        )
 
 
 def _check_action_mode(algo: str, env_id: str, env_kwargs: Mapping[str, Any]) -> None:

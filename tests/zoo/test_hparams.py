@@ -230,3 +230,15 @@ def test_iddqn_ablation_override_switches_one_mechanism_off_and_keeps_the_rest()
     assert kwargs["replay_buffer_kwargs"]["use_refresh"] is False
     assert kwargs["replay_buffer_kwargs"]["admission_ratio"] == 0.7
     assert kwargs["replay_buffer_kwargs"]["use_ts_staging"] is True
+
+
+def test_shaped_rewards_take_the_learners_gamma():
+    shaped = {"env_kwargs": {"reward_mode": "shaped"}, "gamma": 0.95}
+    assert load_entry("ddqn", "RanchPatrol-v0", overrides=shaped).env_kwargs["shaping_gamma"] == 0.95
+    same = {"env_kwargs": {"reward_mode": "shaped", "shaping_gamma": 0.95}, "gamma": 0.95}
+    assert load_entry("ddqn", "RanchPatrol-v0", overrides=same).env_kwargs["shaping_gamma"] == 0.95
+    other = {"env_kwargs": {"reward_mode": "shaped", "shaping_gamma": 0.99}, "gamma": 0.95}
+    with pytest.raises(HyperparamError, match=r"shaping_gamma \(0.99\) must equal gamma \(0.95\)"):
+        load_entry("ddqn", "RanchPatrol-v0", overrides=other)
+    paper = load_entry("ddqn", "RanchPatrol-v0", overrides={"env_kwargs": {"reward_mode": "paper"}})
+    assert "shaping_gamma" not in paper.env_kwargs
