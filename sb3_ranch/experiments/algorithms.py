@@ -12,7 +12,13 @@ MATD3              SB3 ``TD3``            ``td3.yml``         TD3 with one share
 PER-DDQN           ``sb3_ranch.DDQN``     ``per_ddqn.yml``    Double DQN + proportional PER (reference)
 Heuristic          scripted controller    --                  ``sb3_ranch.envs.heuristics`` (reference)
 IDDQN-no-<part>    ``sb3_ranch.IDDQN``    ``iddqn.yml``       ablation: one improvement switched off
+IDDQN-paper        ``sb3_ranch.IDDQN``    ``iddqn.yml``       the paper's literal settings: its
+MADDQN-paper       ``sb3_ranch.DDQN``     ``ddqn.yml``        hyperparameters, rewards, one decision per
+                                                              0.2 s step, no extra observations
 =================  =====================  ==================  ==========================================
+
+The ``zoo_hparams`` files hold the settings tuned per task on MADDQN (docs/experiments.md, "Tuning");
+``PAPER_DQN_SETTINGS`` keeps the paper's literal choices selectable beside them.
 
 "Multi-agent" here means parameter sharing: one network acts for every robot from that robot's own
 observation (``sb3_ranch.envs.make_vec_env``). MATD3 is therefore *not* the MATD3 of Ackermann et al.
@@ -72,6 +78,45 @@ class AlgorithmSpec:
         return algorithm_class(self.hparams_key)
 
 
+#: the paper's hyperparameters (gamma 0.9, batch 128, lr 0.006, tau 0.01, TN interval 2, 32 x 32, buffer
+#: 1e5; learning_starts, train_freq and the exploration schedule are not in the paper) and its literal
+#: env: eq. (8)-(10) rewards, one decision per 0.2 s control step, no robot index or role observation.
+PAPER_DQN_SETTINGS: Mapping[str, Any] = MappingProxyType(
+    {
+        "n_envs": 1,
+        "learning_rate": 0.006,
+        "buffer_size": 100_000,
+        "learning_starts": 1000,
+        "batch_size": 128,
+        "tau": 0.01,
+        "gamma": 0.9,
+        "train_freq": 1,
+        "gradient_steps": 1,
+        "target_update_interval": 2,
+        "exploration_fraction": 0.2,
+        "exploration_initial_eps": 1.0,
+        "exploration_final_eps": 0.05,
+        "policy_kwargs": {"net_arch": [32, 32]},
+        "env_kwargs": {
+            "decision_interval": 1,
+            "obs_agent_id": False,
+            "obs_role_target": False,
+            "reward_mode": "paper",
+        },
+    }
+)
+
+
+def _paper(name: str, model_class: str, hparams_key: str) -> AlgorithmSpec:
+    return AlgorithmSpec(
+        name=f"{name}-paper",
+        model_class=model_class,
+        hparams_key=hparams_key,
+        overrides=PAPER_DQN_SETTINGS,
+        description=f"{name} with the paper's literal hyperparameters and rewards",
+    )
+
+
 def _ablation(switch: str, *, buffer_switch: bool = True, what: str) -> AlgorithmSpec:
     overrides = {"replay_buffer_kwargs": {switch: False}} if buffer_switch else {switch: False}
     short = switch.removeprefix("use_").removesuffix("_update").replace("_", "-")
@@ -106,6 +151,8 @@ ALGORITHMS: Mapping[str, AlgorithmSpec] = MappingProxyType(
             _ablation("use_balanced_sampling", what="balanced sampling (eq. 6)"),
             _ablation("use_refresh", what="TD-error refresh"),
             _ablation("adaptive_target_update", buffer_switch=False, what="adaptive target update"),
+            _paper("IDDQN", "IDDQN", "iddqn"),
+            _paper("MADDQN", "DDQN", "ddqn"),
         )
     }
 )
