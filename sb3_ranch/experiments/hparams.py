@@ -298,16 +298,19 @@ def parse_entry(algo: str, env_id: str, mapping: Mapping[str, Any]) -> Hyperpara
 
 
 def _match_shaping_gamma(env_kwargs: dict[str, Any], gamma: Any) -> None:
-    """Shaped rewards are potential-based (policy-invariant) only with the learner's own discount: fill in
-    ``shaping_gamma = gamma`` when the file leaves it out, refuse a different one."""
+    """Shaped rewards are potential-based with the learner's own discount (``shaping_gamma = gamma``,
+    filled in when the file leaves it out) or undiscounted (``shaping_gamma = 1``: the progress form
+    ``Phi(s') - Phi(s)``, potential-based for the episode's undiscounted return; docs/environments.md says
+    why it is the tuned default). Any other value is a mistake and refused."""
     if env_kwargs.get("reward_mode") != "shaped" or not isinstance(gamma, int | float):
         return
     if "shaping_gamma" not in env_kwargs:
         env_kwargs["shaping_gamma"] = float(gamma)
-    elif abs(env_kwargs["shaping_gamma"] - gamma) > 1e-12:
+    elif min(abs(env_kwargs["shaping_gamma"] - gamma), abs(env_kwargs["shaping_gamma"] - 1.0)) > 1e-12:
         raise HyperparamError(
-            f"env_kwargs.shaping_gamma ({env_kwargs['shaping_gamma']}) must equal gamma ({gamma}): the "
-            "shaping gamma * Phi(s') - Phi(s) keeps the optimal policy only with the learner's discount"
+            f"env_kwargs.shaping_gamma ({env_kwargs['shaping_gamma']}) must equal gamma ({gamma}) or 1.0: "
+            "the shaping gamma * Phi(s') - Phi(s) is potential-based only with the learner's discount or "
+            "(for the undiscounted episode return) with 1"
         )
 
 

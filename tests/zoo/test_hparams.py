@@ -238,7 +238,9 @@ def test_shaped_rewards_take_the_learners_gamma():
     same = {"env_kwargs": {"reward_mode": "shaped", "shaping_gamma": 0.95}, "gamma": 0.95}
     assert load_entry("ddqn", "RanchPatrol-v0", overrides=same).env_kwargs["shaping_gamma"] == 0.95
     other = {"env_kwargs": {"reward_mode": "shaped", "shaping_gamma": 0.99}, "gamma": 0.95}
-    with pytest.raises(HyperparamError, match=r"shaping_gamma \(0.99\) must equal gamma \(0.95\)"):
+    undiscounted = {"env_kwargs": {"reward_mode": "shaped", "shaping_gamma": 1.0}, "gamma": 0.95}
+    assert load_entry("ddqn", "RanchPatrol-v0", overrides=undiscounted).env_kwargs["shaping_gamma"] == 1.0
+    with pytest.raises(HyperparamError, match=r"shaping_gamma \(0.99\) must equal gamma \(0.95\) or 1.0"):
         load_entry("ddqn", "RanchPatrol-v0", overrides=other)
     paper = load_entry("ddqn", "RanchPatrol-v0", overrides={"env_kwargs": {"reward_mode": "paper"}})
     assert "shaping_gamma" not in paper.env_kwargs
