@@ -36,6 +36,31 @@ predators detected, U the metres moved that did not bring the robot closer to it
 (unvisited waypoint or undetected predator; the herd's guard ring once none is left).
 `infos[agent]["reward_terms"]` has the five terms.
 
+### Shaped reward (reward_mode='shaped')
+Per robot i and decision (``decision_interval`` control steps):
+`r_i = TARGET_BONUS * (waypoints robot i newly reaches + predators it newly detects) + SUCCESS_BONUS *
+success - FAILURE_PENALTY * failure + gamma * Phi_i(s') - Phi_i(s)` (Ng et al. 1999, gamma =
+``shaping_gamma``, Phi = 0 at success or failure, not at the time limit). The target bonus is the robot's
+own event (eq. (8)'s coverage and detection terms are per robot too); success and failure are team events.
+`Phi_i = SHAPING_SCALE * (1 - d_i / size)` with d_i the distance of robot i to its role target: eq. (8)'s
+distance to the nearest open target (the quantity behind `U`), made per robot by the role assignment so
+that robots split up. Phi_i >= 0, so an idle robot's shaping `(gamma - 1) Phi_i` is <= 0 unless its
+target comes toward it (a predator walking in). Why the bonus is large and individual: at convergence
+`Q_shaped(s, a) = Q(s, a) - Phi(s)`, so the shaping leaves the action gaps of the event rewards alone;
+with a team bonus of 1 those were ~0.05 and DQN learned no direction at all (tuning notes).
+
+Role target (also the ``obs_role_target`` features), from positions the robots observe: active undetected
+predators first, each to one robot, pairs taken in increasing robot-predator distance (the heuristic
+chases predators first: they end the episode); the other robots take distinct unvisited waypoints, pairs
+in increasing distance; a robot left over (no predator, no waypoint for it) goes to the nearest point of
+the herd's guard ring (radius `GUARD_RADIUS` = 15 m around the herd centre). The assignment is made at
+reset and redone only when the set of open targets changes (a waypoint visited, a predator appearing or
+detected); in between each robot keeps its target (a predator target follows the predator). Redoing it
+at every step made targets flip as robots moved: under random play the shaping's standard deviation per
+decision was ~1 against a 0.2 difference between heading toward and away from the target. Following the
+role target at full speed succeeds in 20/20 episodes (seeds 1000-1019, ``decision_interval=5``), like the
+heuristic.
+
 ### Observation (per robot, all in [-1, 1])
 `[own position (2), own velocity (2), time left (1), other robots' relative positions (2 * (n-1)) and
 relative velocities (2 * (n-1)), herd centre relative (2), herd mean velocity (2), herd spread (1),
@@ -52,6 +77,8 @@ velocity command in units of top speed (norm clipped to 1).
 ``` python
 patrol_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actions=False,
                        render_mode=None, k_nearest=5, world=None, herd=None, predators=None,
+                       decision_interval=1, obs_agent_id=False, obs_role_target=False,
+                       reward_mode="paper", shaping_gamma=0.99,
                        n_waypoints=6, n_predators=2, waypoint_radius=3.0, reward=None)
 ```
 
@@ -76,6 +103,11 @@ patrol_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actio
 `waypoint_radius`: a waypoint is visited when a robot is this close (m).
 
 `reward`: a `PatrolRewardConfig` with the eq. (8) coefficients.
+
+`decision_interval`, `obs_agent_id`, `obs_role_target`, `reward_mode`, `shaping_gamma`: the learning options
+of every ranch env (`base.py`): an action is held for `decision_interval` control steps; a one-hot robot
+index and the role target (relative position / size, distance / size) are appended to the observation;
+`reward_mode="shaped"` is the reward above with `shaping_gamma` = the learner's gamma per decision.
 """
 
 from __future__ import annotations
@@ -88,12 +120,12 @@ from sb3_ranch.envs import rewards
 from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import PatrolRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length, unit
-from sb3_ranch.envs.roles import claimed_targets
+from sb3_ranch.envs.roles import greedy_assignment
 
 GUARD_RADIUS = 15.0  # once every target is done, "closer to the target" means toward this ring (m)
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards")
-SHAPING_SCALE = 1.0  # Phi_i = SHAPING_SCALE * (1 - d_i / size), d_i: distance to the robot's claimed target
-TARGET_BONUS = 1.0  # paid to every robot per waypoint reached or predator detected (team reward)
+SHAPING_SCALE = 10.0  # Phi_i = SHAPING_SCALE * (1 - d_i / size), d_i: distance to the robot's role target
+TARGET_BONUS = 10.0  # paid to the robot that reaches a waypoint or detects a predator (its own event)
 SUCCESS_BONUS = 5.0  # paid to every robot when the episode succeeds
 FAILURE_PENALTY = 5.0  # charged to every robot when a predator reaches the herd
 
@@ -184,6 +216,7 @@ class PatrolEnv(RanchParallelEnv):
         self.detected_by = np.zeros(self.n_robots)
         self._open = self._open_targets()
         self._target_dist = self._open_target_distance(self._target_distances(), self._open)
+        self._role_key: bytes | None = None  # role assignment cache (_role_targets)
 
     def _target_distances(self) -> np.ndarray:
         """``(n_robots, n_waypoints + n_predators)`` distances from the robots to waypoints and predators."""
@@ -234,15 +267,32 @@ class PatrolEnv(RanchParallelEnv):
         }
 
     def _role_targets(self) -> np.ndarray:
-        """Each robot's claimed target: the nearest open target (unvisited waypoint or active undetected
-        predator) among those it is the closest robot to, else its nearest open target; with no target
-        open, the point of the herd's guard ring nearest to it."""
+        """Each robot's role target (module docs, "Shaped reward"). The assignment is redone only when the
+        set of open targets changes (a waypoint visited, a predator appearing or detected) and kept in
+        between, so that a robot's target does not flip while robots move; the target points follow the
+        predators. Active undetected predators come first, each to one robot, pairs in increasing distance
+        (``greedy_assignment``, as the heuristic chases them); the other robots take distinct unvisited
+        waypoints in increasing distance; a robot left over guards the nearest point of the herd's guard
+        ring."""
         p = self.pasture
-        targets = np.concatenate([self.waypoints, p.predator_pos])[self._open]
-        if not len(targets):
-            return self.herd_centre + GUARD_RADIUS * unit(p.robot_pos - self.herd_centre)
-        dist = length(p.robot_pos[:, None, :] - targets[None, :, :])
-        return targets[claimed_targets(dist)]
+        pos, w = p.robot_pos, self.n_waypoints
+        key = self._open.tobytes()
+        if key != self._role_key:
+            self._role_key = key
+            self._role_index = np.full(self.n_robots, -1)  # into waypoints + predators; -1 = guard ring
+            free = np.arange(self.n_robots)
+            targets = np.concatenate([self.waypoints, p.predator_pos])
+            for group in (np.flatnonzero(self.predators.active) + w, np.flatnonzero(~self.visited)):
+                if not len(free) or not len(group):
+                    continue
+                pairs = greedy_assignment(length(pos[free][:, None, :] - targets[group][None, :, :]))
+                rows = np.array([r for r, _ in pairs])
+                self._role_index[free[rows]] = group[[c for _, c in pairs]]
+                free = np.delete(free, rows)
+        out = self.herd_centre + GUARD_RADIUS * unit(pos - self.herd_centre)
+        has = self._role_index >= 0
+        out[has] = np.concatenate([self.waypoints, p.predator_pos])[self._role_index[has]]
+        return out
 
     def _potential(self) -> np.ndarray:
         d = length(self._role_targets() - self.pasture.robot_pos)
@@ -250,9 +300,8 @@ class PatrolEnv(RanchParallelEnv):
 
     def _event_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
         m = self.n_robots
-        done_now = float(self.new_waypoints.sum() + self.new_detections.sum())
         return {
-            "targets": np.full(m, TARGET_BONUS * done_now),
+            "targets": TARGET_BONUS * (self.new_waypoints + self.new_detections),
             "success": np.full(m, SUCCESS_BONUS * self.succeeded),
             "failure": np.full(m, -FAILURE_PENALTY * self.failed),
         }
