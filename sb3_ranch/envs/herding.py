@@ -38,16 +38,53 @@ delta_speed the std of its speed over the last 10 steps; the time bonus is paid 
 The shared part (see `patrol`), then: pen centre relative (2), herd centre to pen centre (2), fraction of
 the herd inside the pen (1).
 
+### Shaped reward (reward_mode='shaped')
+Per robot i and decision: task events + `F = shaping_gamma * Phi_i(s') - Phi_i(s)` (Ng et al. 1999),
+`Phi_i = 0` at the terminal (success) state.
+
+- **Drive points** (the role targets): a line across the pen-to-herd axis, `DRIVE_BEHIND` (4.5 m) behind
+  the herd's rear edge (its farthest animal from the pen, measured along that axis), `DRIVE_SPACING` (5 m)
+  apart; the heuristic's driving arc. Point j (left to right looking from the herd to the pen) goes to
+  robot j (`ROLE_ORDER = "index"`, the default; use it with `obs_agent_id`), or the points go to the
+  robots greedily by distance (`"greedy"`). Index order keeps each robot's target (and its `Phi`) from
+  jumping when two robots swap ranks: MADDQN 90 % vs 45-50 % with greedy points (same settings).
+- **Potential** `Phi_i = HERD_SHAPING * (1 - D / size) + ROLE_SHAPING * max(0, 1 - d_i / ROLE_RANGE)`,
+  with `D` the herd-to-pen distance of eq. (10) (`d_cent_to_target`) taken per animal: the mean distance to
+  the pen square of the `ceil(pen_fraction * n_cattle)` animals nearest the pen, 0 exactly when the success
+  rule holds, so stragglers count; and `d_i` robot i's distance to its drive point. `0 <= Phi_i <=
+  HERD_SHAPING + ROLE_SHAPING`, so an idle robot's shaping `(gamma - 1) Phi_i` is never positive.
+- **Events** (sparse, the same for every robot): `progress`: `PROGRESS_BONUS` each time `D` reaches a
+  multiple of `PROGRESS_RING` (5 m) it has not reached before in the episode (each ring pays once, so
+  pushing the herd back and forth earns nothing); `success`: `SUCCESS_BONUS`, larger than the largest
+  `Phi`, so the success step (where `Phi` drops to 0) always pays.
+- Why events and not the potential alone: a learned value cancels a potential exactly (`Q_shaped = Q -
+  Phi`), so with the success bonus alone ~30-60 decisions away the learner's action gaps vanish
+  (measured in the herding tuning notes: 0 % success, Q(follow) - Q(stay) = -0.0002).
+- Tuned use (`zoo_hparams`): `decision_interval=10`, `shaping_gamma=0.97` (= the learner's gamma per
+  decision), `obs_agent_id=True`, `obs_role_target=True`.
+
 ### Arguments
 
 ``` python
 herding_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actions=False,
                         render_mode=None, k_nearest=5, world=None, herd=None, predators=None,
-                        pen_size=20.0, pen_fraction=0.9, reward=None)
+                        decision_interval=1, obs_agent_id=False, obs_role_target=False,
+                        reward_mode="paper", shaping_gamma=0.99, pen_size=20.0, pen_fraction=0.9,
+                        reward=None)
 ```
 
 `n_robots`, `n_cattle`, `max_cycles`, `continuous_actions`, `render_mode`, `k_nearest`, `world`, `herd`:
 as in `patrol`. `predators` is accepted for a uniform signature; this scenario has no predators.
+
+`decision_interval`: control steps of 0.2 s one action is held for (rewards summed over them).
+
+`obs_agent_id`: append a one-hot robot index to the observation.
+
+`obs_role_target`: append the robot's drive point (see below): relative position / size (2), distance /
+size (1).
+
+`reward_mode`: `"paper"` (eq. (10) above) or `"shaped"` (below). `shaping_gamma`: the gamma of the
+shaping term; it must equal the learner's gamma per decision.
 
 `pen_size`: side of the square pen (m), 5-50.
 
@@ -68,13 +105,16 @@ from sb3_ranch.envs.config import HerdingRewardConfig, check_range
 from sb3_ranch.envs.herd import length, unit
 from sb3_ranch.envs.roles import greedy_assignment
 
-
-# reward_mode="shaped" (docs/environments.md, "Shaped rewards")
+# reward_mode="shaped" (docs/environments.md, "Shaped rewards"; module docs, "Shaped reward")
 DRIVE_SPACING = 5.0  # lateral distance between the drive points behind the herd (m)
 DRIVE_BEHIND = 4.5  # drive points lie this far behind the herd's rear edge (m)
-HERD_SHAPING = 5.0  # Phi_i = HERD_SHAPING * (1 - d_herd_pen / size) + ROLE_SHAPING * (1 - d_i / size)
-ROLE_SHAPING = 1.0
-SUCCESS_BONUS = 5.0
+ROLE_ORDER = "index"  # drive point j goes to robot j ("index") or by greedy distance ("greedy")
+HERD_SHAPING = 2.0  # weight of the team part of Phi (eq. (10)'s herd-to-pen distance, per animal)
+ROLE_SHAPING = 2.5  # weight of the robot's own part of Phi (distance to its drive point)
+ROLE_RANGE = 50.0  # the robot part is linear in the drive-point distance up to this distance (m), then 0
+SUCCESS_BONUS = 50.0  # > HERD_SHAPING + ROLE_SHAPING = max Phi: the success step always pays
+PROGRESS_RING = 5.0  # herd-progress event: the herd-to-pen distance reaches a new multiple of this (m) ...
+PROGRESS_BONUS = 2.0  # ... for the first time in the episode: this much per ring, to every robot
 
 
 class HerdingEnv(RanchParallelEnv):
@@ -143,6 +183,8 @@ class HerdingEnv(RanchParallelEnv):
 
     def _reset_task(self) -> None:
         self._update_task()
+        if self.reward_mode == "shaped":
+            self._best_ring = int(np.ceil(self.herd_pen_distance() / PROGRESS_RING))
 
     def in_pen(self) -> np.ndarray:
         """``(n_cattle,)`` bool: animal centre inside the pen square."""
@@ -181,8 +223,10 @@ class HerdingEnv(RanchParallelEnv):
         }
 
     def _role_targets(self) -> np.ndarray:
-        """Drive points: a line across the herd's pen-to-herd axis, ``DRIVE_BEHIND`` behind its rear edge,
-        ``DRIVE_SPACING`` apart, assigned to the robots greedily by distance."""
+        """Drive points (module docs, "Shaped reward"): a line across the herd's pen-to-herd axis,
+        ``DRIVE_BEHIND`` behind its rear edge, ``DRIVE_SPACING`` apart; point ``j`` (left to right seen
+        from the herd toward the pen) belongs to robot ``j`` (``ROLE_ORDER="index"``) or the points go to
+        the robots greedily by distance (``"greedy"``)."""
         p, m = self.pasture, self.n_robots
         centre = self.herd_centre
         to_pen = unit(self.pen_centre - centre)
@@ -191,19 +235,45 @@ class HerdingEnv(RanchParallelEnv):
         offsets = (np.arange(m) - (m - 1) / 2.0) * DRIVE_SPACING
         slots = centre - (rear + DRIVE_BEHIND) * to_pen + offsets[:, None] * side
         slots = np.clip(slots, 1.0, self.world.size - 1.0)
+        if ROLE_ORDER == "index":
+            return slots
         targets = np.empty((m, 2))
         for r, j in greedy_assignment(length(p.robot_pos[:, None, :] - slots[None, :, :])):
             targets[r] = slots[j]
         return targets
 
+    def pen_distances(self) -> np.ndarray:
+        """``(n_cattle,)`` distance (m) of every animal centre to the pen square (0 inside)."""
+        pos = self.pasture.cattle_pos
+        return length(np.maximum(np.maximum(self.pen_low - pos, pos - self.pen_high), 0.0))
+
+    def herd_pen_distance(self) -> float:
+        """Mean pen distance of the ``ceil(pen_fraction * n_cattle)`` animals nearest to the pen: 0 exactly
+        when the success rule holds (eq. (10)'s herd-to-pen distance, taken per animal so that the
+        stragglers the success rule counts are in it)."""
+        need = int(np.ceil(self.pen_fraction * self.n_cattle - 1e-9))
+        return float(np.sort(self.pen_distances())[:need].mean())
+
     def _potential(self) -> np.ndarray:
+        """``Phi_i = HERD_SHAPING (1 - D / size) + ROLE_SHAPING max(0, 1 - d_i / ROLE_RANGE)`` with ``D`` the
+        herd-to-pen distance (eq. (10)'s ``d_cent_to_target``, per animal: :meth:`herd_pen_distance`) and
+        ``d_i`` robot ``i``'s distance to its drive point; ``0 <= Phi_i <= HERD_SHAPING + ROLE_SHAPING``."""
         size = self.world.size
-        herd = HERD_SHAPING * (1.0 - min(float(length(self.herd_centre - self.pen_centre)), size) / size)
-        d = np.minimum(length(self._role_targets() - self.pasture.robot_pos), size)
-        return herd + ROLE_SHAPING * (1.0 - d / size)
+        herd = HERD_SHAPING * (1.0 - min(self.herd_pen_distance(), size) / size)
+        d = length(self._role_targets() - self.pasture.robot_pos)
+        return herd + ROLE_SHAPING * np.maximum(0.0, 1.0 - d / ROLE_RANGE)
 
     def _event_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
-        return {"success": np.full(self.n_robots, SUCCESS_BONUS * self.succeeded)}
+        """Success, and herd progress: the herd-to-pen distance first reaching ``k * PROGRESS_RING`` for a
+        ring ``k`` it has not reached before in this episode (each ring pays once; 0 while the herd stays)."""
+        ring = int(np.ceil(self.herd_pen_distance() / PROGRESS_RING))
+        new_rings = max(0, self._best_ring - ring)
+        self._best_ring = min(self._best_ring, ring)
+        m = self.n_robots
+        return {
+            "progress": np.full(m, PROGRESS_BONUS * new_rings),
+            "success": np.full(m, SUCCESS_BONUS * self.succeeded),
+        }
 
     def _task_observation(self, out: np.ndarray) -> None:
         size = self.world.size
