@@ -46,8 +46,10 @@ own event (eq. (8)'s coverage and detection terms are per robot too); success an
 distance to the nearest open target (the quantity behind `U`), made per robot by the role assignment so
 that robots split up. Phi_i >= 0, so an idle robot's shaping `(gamma - 1) Phi_i` is <= 0 unless its
 target comes toward it (a predator walking in). Why the bonus is large and individual: at convergence
-`Q_shaped(s, a) = Q(s, a) - Phi(s)`, so the shaping leaves the action gaps of the event rewards alone;
-with a team bonus of 1 those were ~0.05 and DQN learned no direction at all (tuning notes).
+`Q_shaped(s, a) = Q(s, a) - Phi(s)`, so the shaping leaves the action gaps of the event rewards alone.
+With a bonus of 1 paid to every robot, MADDQN's greedy heading matched the role target's at chance level
+after 200k timesteps (0 % success); with 10 paid to the robot that earns it: 25 % at 200k, 65 % at 350k
+(MADDQN, seed 0, decision_interval 5, gamma 0.95 per decision; patrol tuning notes).
 
 Role target (also the ``obs_role_target`` features), from positions the robots observe: active undetected
 predators first, each to one robot, pairs taken in increasing robot-predator distance (the heuristic
