@@ -37,6 +37,41 @@ a 12 m guard ring around the herd), WX the seconds a runaway had been loose when
 (the term is paid on that step only), a the velocity commands in units of top speed, o_ij the distance
 from robot i to animal j. `infos[agent]["reward_terms"]` has the six terms.
 
+### Shaped reward (reward_mode='shaped')
+Per robot i and decision (``decision_interval`` control steps):
+`r_i = sum_l credit_il * TURN_BONUS * TURN_TIME / (WX_l + TURN_TIME) + GUARD_BONUS * arrived_i
++ SUCCESS_BONUS * success - FAILURE_PENALTY * failure + gamma * Phi_i(s') - Phi_i(s)`
+(Ng et al. 1999, gamma = ``shaping_gamma``, Phi = 0 at success or failure, not at the time limit).
+
+- credit_il = 1 on the step robot i turns runaway l back (it stands inside l's flight zone in front of
+  its shoulder), WX_l = the seconds l had been loose: eq. (9)'s interception term `KJ / (WX + CS)` as a
+  sparse event of the robot that did it, worth more the sooner (TURN_BONUS 5, TURN_TIME 10 s).
+- arrived_i = 1 on the step a free robot first comes within `GUARD_REACH` = 2 m of its ring slot, once per
+  role assignment; not paid when it already stands there when the slot is assigned (GUARD_BONUS 1).
+- success and failure (an animal left the area) are team events (2 each).
+- `Phi_i = SHAPING_SCALE * (1 - min(d_i, SHAPING_RANGE) / SHAPING_RANGE)` (2 and 60 m) with d_i the
+  distance of robot i to its role target: eq. (9)'s distance d_ijl to the interception point, made per
+  robot by the role assignment. Phi_i >= 0, so an idle robot's shaping `(gamma - 1) Phi_i` is <= 0 unless
+  its target comes toward it (a runaway walking in).
+
+With potential-based shaping the optimal Q is the unshaped one minus Phi(s), so the gap between heading to
+the target and away from it is the gap of the events alone: with the first design (one team turn bonus of
+1, gamma 0.95) DQN learned Q ~ -Phi with 0.04 between its best and worst action. The per-robot, decaying
+turn bonus gives a chaser a gap of ~1.2 per wasted decision (Monte Carlo, ``decision_interval=5``); small
+team events keep the guards' returns from being dominated by the team's outcome.
+
+Role target (also the ``obs_role_target`` features), from positions the robots observe: each loose
+runaway's interception point (`LEAD` = 6 m ahead of it on its escape line) goes to one robot, pairs taken
+in increasing robot-to-point distance; the other robots take evenly spaced points on a ring of radius
+`ROLE_GUARD_RADIUS` = 16 m around the herd centre (first at angle pi / n_free), pairs in increasing
+distance. The assignment is made at reset and redone only when the set of loose runaways changes (a
+break-away, a turn); in between each robot keeps its runaway or ring slot (the point follows the animal or
+the herd centre). Redoing it every step moved a robot's target by > 3 m on 14 % of decisions under random
+play. Going straight to the role target at full speed succeeds in 40/40 episodes (seeds 1000-1039,
+``decision_interval`` 1 to 5): a robot that comes from behind drives the runaway on at flight speed
+(1.6 m/s < 2 m/s) but overtakes it and is in front of its shoulder before it escapes, so the target does not
+have to route around the animal.
+
 ### Observation (per robot, all in [-1, 1])
 The shared part (see `patrol`), then: area centre relative (2), own distance from the area centre in
 units of `area_radius` (1), per runaway slot: relative position (2), escape direction (2), loose flag (1).
@@ -46,6 +81,8 @@ units of `area_radius` (1), per runaway slot: relative position (2), escape dire
 ``` python
 interception_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actions=False,
                              render_mode=None, k_nearest=5, world=None, herd=None, predators=None,
+                             decision_interval=1, obs_agent_id=False, obs_role_target=False,
+                             reward_mode="paper", shaping_gamma=0.99,
                              n_runaways=3, area_radius=30.0, breakaway_window=(6.0, 24.0), reward=None)
 ```
 
@@ -59,6 +96,11 @@ as in `patrol`. `predators` is accepted for a uniform signature; this scenario h
 `breakaway_window`: (earliest, latest) break-away time (s).
 
 `reward`: an `InterceptionRewardConfig` with the eq. (9) coefficients.
+
+`decision_interval`, `obs_agent_id`, `obs_role_target`, `reward_mode`, `shaping_gamma`: the learning options
+of every ranch env (`base.py`): an action is held for `decision_interval` control steps; a one-hot robot
+index and the role target (relative position / size, distance / size) are appended to the observation;
+`reward_mode="shaped"` is the reward above with `shaping_gamma` = the learner's gamma per decision.
 """
 
 from __future__ import annotations
@@ -78,11 +120,14 @@ ROBOT_START_DISTANCE = 14.0  # the robots start side by side this far from the h
 GUARD_RADIUS = 12.0  # with no runaway loose, robots are drawn to this ring around the herd (m)
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards")
 ROLE_GUARD_RADIUS = 16.0  # free robots guard evenly spaced points on this ring around the herd (m)
-SHAPING_SCALE = 1.0  # Phi_i = SHAPING_SCALE * (1 - min(d_i, SHAPING_RANGE) / SHAPING_RANGE)
+SHAPING_SCALE = 2.0  # Phi_i = SHAPING_SCALE * (1 - min(d_i, SHAPING_RANGE) / SHAPING_RANGE)
 SHAPING_RANGE = 60.0  # m
-TURN_BONUS = 1.0  # paid to every robot per runaway turned back (team reward)
-SUCCESS_BONUS = 5.0
-FAILURE_PENALTY = 5.0  # an animal escaped
+TURN_BONUS = 5.0  # paid to the robot that turns a runaway back (it stands in front of the shoulder) ...
+TURN_TIME = 10.0  # ... times TURN_TIME / (seconds loose + TURN_TIME)
+GUARD_BONUS = 1.0  # paid once per role assignment to a free robot that reaches its ring slot ...
+GUARD_REACH = 2.0  # ... i.e. comes this close to it (m)
+SUCCESS_BONUS = 2.0
+FAILURE_PENALTY = 2.0  # an animal escaped
 
 
 class InterceptionEnv(RanchParallelEnv):
@@ -173,6 +218,8 @@ class InterceptionEnv(RanchParallelEnv):
         self._no_credit = np.zeros((self.n_robots, r), dtype=bool)
         self._next_break = 0
         self._update_runaway_mask()
+        self._role_cache_key: tuple | None = None
+        self._role_loose: np.ndarray | None = None  # loose set of the last role assignment
 
     def _start_breakaways(self) -> None:
         """Runaways whose time has come pick the animal at the herd's edge toward their escape direction."""
@@ -247,23 +294,58 @@ class InterceptionEnv(RanchParallelEnv):
 
     def _role_targets(self) -> np.ndarray:
         """Loose runaways' interception points go to the robots nearest to them (greedy, one robot each);
-        the other robots take evenly spaced guard points on a ring around the herd (greedy)."""
+        the other robots take evenly spaced guard points on a ring around the herd (greedy). Cached per
+        control step: the shaping and the observation read it up to three times per decision."""
+        key = (self.steps, id(self.pasture))
+        if self._role_cache_key != key:
+            self._role_cache = self._compute_role_targets()
+            self._role_cache_key = key
+        return self._role_cache
+
+    def _compute_role_targets(self) -> np.ndarray:
+        fresh = self._role_loose is None or not np.array_equal(self._role_loose, self.loose)
+        if fresh:
+            self._assign_roles()
+        targets = np.empty((self.n_robots, 2))
+        chasing = self._role_runaway >= 0
+        if chasing.any():
+            targets[chasing] = self.interception_points()[self._role_runaway[chasing]]
+        guards = ~chasing
+        if guards.any():
+            n_free = int(guards.sum())
+            ring = ring_points(self.herd_centre, ROLE_GUARD_RADIUS, n_free, np.pi / n_free)
+            targets[guards] = ring[self._role_guard[guards]]
+        if fresh:  # a robot that already stands on its new slot has earned nothing
+            self._guard_reached = length(targets - self.pasture.robot_pos) <= GUARD_REACH
+        return targets
+
+    def _assign_roles(self) -> None:
+        """Greedy assignment, redone only when the set of loose runaways changes (a break-away, a turn)."""
         p, m = self.pasture, self.n_robots
-        targets = np.empty((m, 2))
-        free = np.arange(m)
-        if self.loose.any():
-            points = self.interception_points()[self.loose]
+        self._role_runaway = np.full(m, -1, dtype=np.int64)
+        self._role_guard = np.zeros(m, dtype=np.int64)
+        free = list(range(m))
+        loose = np.flatnonzero(self.loose)
+        if len(loose):
+            points = self.interception_points()[loose]
             cost = length(p.robot_pos[:, None, :] - points[None, :, :])
             pairs = greedy_assignment(cost)
             for r, k in pairs:
-                targets[r] = points[k]
-            free = np.setdiff1d(free, [r for r, _ in pairs])
-        if len(free):
+                self._role_runaway[r] = loose[k]
+            taken = {r for r, _ in pairs}
+            free = [r for r in free if r not in taken]
+        if free:
             guards = ring_points(self.herd_centre, ROLE_GUARD_RADIUS, len(free), np.pi / len(free))
             cost = length(p.robot_pos[free][:, None, :] - guards[None, :, :])
             for r, g in greedy_assignment(cost):
-                targets[free[r]] = guards[g]
-        return targets
+                self._role_guard[free[r]] = g
+        self._role_loose = self.loose.copy()
+
+    def set_positions(
+        self, robot_pos: np.ndarray | None = None, cattle_pos: np.ndarray | None = None
+    ) -> None:
+        super().set_positions(robot_pos, cattle_pos)
+        self._role_cache_key = self._role_loose = None  # a teleport redoes the role assignment
 
     def _potential(self) -> np.ndarray:
         d = np.minimum(length(self._role_targets() - self.pasture.robot_pos), SHAPING_RANGE)
@@ -271,8 +353,14 @@ class InterceptionEnv(RanchParallelEnv):
 
     def _event_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
         m = self.n_robots
+        targets = self._role_targets()  # also redoes the assignment when the loose set changed
+        near = length(targets - self.pasture.robot_pos) <= GUARD_REACH
+        arrived = near & (self._role_runaway < 0) & ~self._guard_reached
+        self._guard_reached |= arrived
         return {
-            "turned": np.full(m, TURN_BONUS * float(self.credit.any(axis=0).sum())),
+            "guard": GUARD_BONUS * arrived.astype(np.float64),
+            # eq. (9)'s KJ / (WX + CS) in shaped form: the robot(s) in front of the shoulder, more the sooner
+            "turned": self.credit @ (TURN_BONUS * TURN_TIME / (self.loose_time + TURN_TIME)),
             "success": np.full(m, SUCCESS_BONUS * self.succeeded),
             "failure": np.full(m, -FAILURE_PENALTY * self.failed),
         }
