@@ -57,8 +57,10 @@ Per robot i and decision (``decision_interval`` control steps):
 With potential-based shaping the optimal Q is the unshaped one minus Phi(s), so the gap between heading to
 the target and away from it is the gap of the events alone: with the first design (one team turn bonus of
 1, gamma 0.95) DQN learned Q ~ -Phi with 0.04 between its best and worst action. The per-robot, decaying
-turn bonus gives a chaser a gap of ~1.2 per wasted decision (Monte Carlo, ``decision_interval=5``); small
-team events keep the guards' returns from being dominated by the team's outcome.
+turn bonus gives a chaser a gap of ~1.2 per wasted decision (Monte Carlo, ``decision_interval=5``, a small
+sample: 4 chase states in 2 episodes); small team events keep the guards' returns from being dominated by the
+team's outcome. With these values MADDQN (``zoo_hparams`` tuning, ``decision_interval=5``, gamma 0.95)
+reached 95 % greedy success in 300k timesteps (seed 0); the first design reached 30 %.
 
 Role target (also the ``obs_role_target`` features), from positions the robots observe: each loose
 runaway's interception point (`LEAD` = 6 m ahead of it on its escape line) goes to one robot, pairs taken
