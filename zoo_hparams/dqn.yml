@@ -3,32 +3,87 @@
 # sb3_ranch/experiments/hparams.py with yaml.safe_load: no Python expressions anywhere,
 # policy_kwargs is a mapping, unknown keys are errors.
 #
-# Paper values (shared by all compared algorithms): gamma 0.9, batch 128, learning rate 0.006,
-# "TN learning rate" 0.01 -> tau, "TN update interval" 2 -> target_update_interval, hidden layers
-# 32 x 32, buffer 1e5, 3 robots. Not given by the paper: learning_starts, train_freq, exploration
-# schedule (SB3-style choices below). n_timesteps is a small default; presets and -n override it.
-# One vec-env step of a ranch env is n_envs x n_robots SB3 timesteps.
-RanchPatrol-v0: &dqn
-  n_timesteps: 30000
-  n_envs: 1
+# Tuned per task on MADDQN (the DDQN baseline, never on IDDQN) and shared by every DQN-family row
+# (IDDQN, MADDQN, MADQN, PER-DDQN): docs/experiments.md, "Learnable defaults", records every run tried.
+# The env kwargs switch on the learnable env settings (docs/environments.md, "Learnable settings"):
+# an action held for decision_interval control steps of 0.2 s (gamma is per decision), the robot's
+# one-hot index and role target in its observation, and the shaped reward (task events + potential
+# shaping with the learner's gamma). The paper's literal values (gamma 0.9, batch 128, lr 0.006,
+# tau 0.01, TN interval 2, 32x32, buffer 1e5, one decision per 0.2 s, eqs. (8)-(10) rewards) are the
+# rows IDDQN-paper / MADDQN-paper and the `paper` preset (sb3_ranch/experiments/algorithms.py).
+# One vec-env step of a ranch env is n_envs x n_robots SB3 timesteps (robot decisions).
+RanchPatrol-v0:
+  n_timesteps: 350000
+  n_envs: 4
   policy: MlpPolicy
-  learning_rate: 0.006
-  buffer_size: 100000
-  learning_starts: 1000
+  learning_rate: 0.0005
+  buffer_size: 200000
+  learning_starts: 5000
   batch_size: 128
   tau: 0.01
-  gamma: 0.9
-  train_freq: 1
-  gradient_steps: 1
+  gamma: 0.95
+  train_freq: 4
+  gradient_steps: 8
   target_update_interval: 2
+  exploration_fraction: 0.3
+  exploration_initial_eps: 1.0
+  exploration_final_eps: 0.05
+  policy_kwargs:
+    net_arch: [64, 64]
+  env_kwargs:
+    n_robots: 3
+    decision_interval: 5
+    obs_agent_id: true
+    obs_role_target: true
+    reward_mode: shaped
+    shaping_gamma: 0.95
+RanchInterception-v0:
+  n_timesteps: 300000
+  n_envs: 4
+  policy: MlpPolicy
+  learning_rate: 0.001
+  buffer_size: 200000
+  learning_starts: 2000
+  batch_size: 128
+  tau: 1.0
+  gamma: 0.95
+  train_freq: 4
+  gradient_steps: 8
+  target_update_interval: 1000
   exploration_fraction: 0.2
   exploration_initial_eps: 1.0
   exploration_final_eps: 0.05
   policy_kwargs:
-    net_arch: [32, 32]
+    net_arch: [64, 64]
   env_kwargs:
     n_robots: 3
-RanchInterception-v0:
-  <<: *dqn
+    decision_interval: 5
+    obs_agent_id: true
+    obs_role_target: true
+    reward_mode: shaped
+    shaping_gamma: 0.95
 RanchHerding-v0:
-  <<: *dqn
+  n_timesteps: 300000
+  n_envs: 4
+  policy: MlpPolicy
+  learning_rate: 0.001
+  buffer_size: 200000
+  learning_starts: 5000
+  batch_size: 128
+  tau: 0.01
+  gamma: 0.97
+  train_freq: 4
+  gradient_steps: 2
+  target_update_interval: 2
+  exploration_fraction: 0.15
+  exploration_initial_eps: 1.0
+  exploration_final_eps: 0.05
+  policy_kwargs:
+    net_arch: [64, 64]
+  env_kwargs:
+    n_robots: 3
+    decision_interval: 10
+    obs_agent_id: true
+    obs_role_target: true
+    reward_mode: shaped
+    shaping_gamma: 0.97

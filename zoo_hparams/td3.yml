@@ -3,34 +3,90 @@
 # RL-Zoo format, keyed by gymnasium ids (sb3_ranch/registration.py). Read by
 # sb3_ranch/experiments/hparams.py with yaml.safe_load: no Python expressions anywhere.
 #
-# Paper values: gamma 0.9, batch 128, learning rate 0.006, tau 0.01 ("TN learning rate"), hidden
-# layers 32 x 32, buffer 1e5, 3 robots. "TN update interval 2" -> policy_delay 2 (TD3 updates actor
-# and targets every policy_delay critic steps). The paper's "noise variance of the target action 0.01"
-# -> target_policy_noise = sqrt(0.01) = 0.1 (SB3 takes a standard deviation) and its "initial
-# exploration variance 0.4" -> noise_std = sqrt(0.4) = 0.632 (constant: SB3 has no noise decay).
-RanchPatrol-v0: &td3
-  n_timesteps: 30000
-  n_envs: 1
+# NOT tuned for TD3 itself (yet): it takes each task's shared values and env kwargs tuned on MADDQN
+# (n_envs, lr, buffer, learning_starts, batch, gamma, train_freq, gradient_steps, net, decision interval,
+# observation extras, shaped reward) and keeps tau 0.01 (TD3 has no hard target interval). Its own values
+# are the paper's: "TN update interval 2" -> policy_delay 2, "noise variance of the target action 0.01"
+# -> target_policy_noise = sqrt(0.01) = 0.1, "initial exploration variance 0.4" -> noise_std = 0.632.
+# docs/experiments.md says what this means for the comparison. The paper's literal values: `paper` preset.
+RanchPatrol-v0:
+  n_timesteps: 350000
+  n_envs: 4
   policy: MlpPolicy
-  learning_rate: 0.006
-  buffer_size: 100000
-  learning_starts: 1000
+  learning_rate: 0.0005
+  buffer_size: 200000
+  learning_starts: 5000
   batch_size: 128
   tau: 0.01
-  gamma: 0.9
-  train_freq: 1
-  gradient_steps: 1
+  gamma: 0.95
+  train_freq: 4
+  gradient_steps: 8
   policy_delay: 2
   target_policy_noise: 0.1
   target_noise_clip: 0.5
   noise_type: normal
   noise_std: 0.632
   policy_kwargs:
-    net_arch: [32, 32]
+    net_arch: [64, 64]
   env_kwargs:
     n_robots: 3
+    decision_interval: 5
+    obs_agent_id: true
+    obs_role_target: true
+    reward_mode: shaped
+    shaping_gamma: 0.95
     continuous_actions: true
 RanchInterception-v0:
-  <<: *td3
+  n_timesteps: 300000
+  n_envs: 4
+  policy: MlpPolicy
+  learning_rate: 0.001
+  buffer_size: 200000
+  learning_starts: 2000
+  batch_size: 128
+  tau: 0.01
+  gamma: 0.95
+  train_freq: 4
+  gradient_steps: 8
+  policy_delay: 2
+  target_policy_noise: 0.1
+  target_noise_clip: 0.5
+  noise_type: normal
+  noise_std: 0.632
+  policy_kwargs:
+    net_arch: [64, 64]
+  env_kwargs:
+    n_robots: 3
+    decision_interval: 5
+    obs_agent_id: true
+    obs_role_target: true
+    reward_mode: shaped
+    shaping_gamma: 0.95
+    continuous_actions: true
 RanchHerding-v0:
-  <<: *td3
+  n_timesteps: 300000
+  n_envs: 4
+  policy: MlpPolicy
+  learning_rate: 0.001
+  buffer_size: 200000
+  learning_starts: 5000
+  batch_size: 128
+  tau: 0.01
+  gamma: 0.97
+  train_freq: 4
+  gradient_steps: 2
+  policy_delay: 2
+  target_policy_noise: 0.1
+  target_noise_clip: 0.5
+  noise_type: normal
+  noise_std: 0.632
+  policy_kwargs:
+    net_arch: [64, 64]
+  env_kwargs:
+    n_robots: 3
+    decision_interval: 10
+    obs_agent_id: true
+    obs_role_target: true
+    reward_mode: shaped
+    shaping_gamma: 0.97
+    continuous_actions: true

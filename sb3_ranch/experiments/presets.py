@@ -42,7 +42,7 @@ from sb3_ranch.experiments.algorithms import get_algorithm
 from sb3_ranch.experiments.hparams import HPARAMS_DIR
 
 PRESET_DIR = HPARAMS_DIR / "presets"
-PRESET_NAMES = ("smoke", "standard", "paper", "ablations")
+PRESET_NAMES = ("smoke", "quick", "standard", "paper", "ablations")
 TASK_NAMES = ("patrol", "interception", "herding")
 
 

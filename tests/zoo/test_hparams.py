@@ -35,6 +35,10 @@ def _base(**extra) -> dict:
     return {"n_timesteps": 1000, "policy": "MlpPolicy", **extra}
 
 
+SHARED = ("n_envs", "learning_rate", "batch_size", "gamma", "train_freq", "gradient_steps", "tau")
+DQN_FAMILY = ("iddqn", "ddqn", "dqn", "per_ddqn")
+
+
 @pytest.mark.parametrize("algo", ALGO_NAMES)
 def test_every_shipped_file_loads_for_every_id_and_builds_the_model(algo):
     from sb3_ranch.envs import make_vec_env
@@ -43,23 +47,54 @@ def test_every_shipped_file_loads_for_every_id_and_builds_the_model(algo):
     for env_id, task in ENV_IDS.items():
         entry = load_entry(algo, env_id)
         kwargs = entry.constructor_kwargs()
-        for key, value in PAPER.items():
-            assert kwargs[key] == value, (algo, env_id, key)
-        assert kwargs["policy_kwargs"]["net_arch"] == [32, 32]
         assert entry.env_kwargs["n_robots"] == 3
         env_kwargs = dict(entry.env_kwargs)
         continuous = env_kwargs.pop("continuous_actions", False)
         env = make_vec_env(task, n_envs=1, seed=0, continuous_actions=continuous, **env_kwargs)
         model = algorithm_class(algo)(env=env, seed=0, **kwargs)
-        assert model.gamma == 0.9 and model.batch_size == 128
+        assert model.gamma == kwargs["gamma"] and model.batch_size == kwargs["batch_size"]
         if "replay_buffer_class" in kwargs:
             assert isinstance(model.replay_buffer, kwargs["replay_buffer_class"])
         env.close()
 
 
-def test_dqn_family_target_interval_and_td3_policy_delay_follow_the_paper():
-    for algo in ("iddqn", "ddqn", "dqn", "per_ddqn"):
-        assert load_hparams(algo, "RanchHerding-v0")["target_update_interval"] == 2
+@pytest.mark.parametrize("env_id", list(ENV_IDS))
+def test_dqn_family_shares_the_values_tuned_on_maddqn(env_id):
+    """Fair protocol: every DQN-family row uses MADDQN's tuned shared values and env kwargs."""
+    reference = load_entry("ddqn", env_id)
+    for algo in DQN_FAMILY:
+        entry = load_entry(algo, env_id)
+        assert entry.n_envs == reference.n_envs and entry.env_kwargs == reference.env_kwargs
+        for key in SHARED[1:]:
+            assert entry.model_kwargs[key] == reference.model_kwargs[key], (algo, key)
+        assert entry.model_kwargs["policy_kwargs"] == reference.model_kwargs["policy_kwargs"]
+    assert reference.env_kwargs["reward_mode"] == "shaped"
+    assert reference.env_kwargs["shaping_gamma"] == reference.model_kwargs["gamma"]
+
+
+def test_paper_rows_and_preset_keep_the_papers_literal_values():
+    from sb3_ranch.experiments.presets import load_preset
+    from sb3_ranch.experiments.runner import grid_inputs, grid_specs
+    from sb3_ranch.experiments.training import RunSpec, hyperparameter_entry
+
+    for row in ("IDDQN-paper", "MADDQN-paper"):
+        entry = hyperparameter_entry(RunSpec(row, "herding", 0, 1000, 1))
+        kwargs = entry.constructor_kwargs()
+        for key, value in PAPER.items():
+            assert kwargs[key] == value, (row, key)
+        assert kwargs["policy_kwargs"]["net_arch"] == [32, 32] and kwargs["target_update_interval"] == 2
+        assert entry.n_envs == 1 and entry.env_kwargs["reward_mode"] == "paper"
+        assert entry.env_kwargs["decision_interval"] == 1 and not entry.env_kwargs["obs_agent_id"]
+    specs = [s for s in grid_specs(load_preset("paper")) if s.algorithm != "Heuristic"]
+    for spec, inputs in zip(specs, grid_inputs(specs).values(), strict=True):
+        hyper = inputs["hyperparameters"]
+        assert {k: hyper[k] for k in PAPER} == PAPER, spec.run_id
+        assert inputs["env_kwargs"]["reward_mode"] == "paper" and hyper["n_envs"] == 1
+        if spec.algorithm != "MATD3":
+            assert hyper["target_update_interval"] == 2
+
+
+def test_td3_keeps_the_papers_noise_settings():
     td3 = load_hparams("td3", "RanchHerding-v0")
     assert td3["policy_delay"] == 2
     assert isinstance(td3["action_noise"], NormalActionNoise)
@@ -176,7 +211,8 @@ def test_conversions_to_constructor_objects():
 def test_overrides_merge_nested_mappings_key_by_key():
     overrides = {"env_kwargs": {"n_robots": 2}, "learning_rate": 1e-3}
     entry = load_entry("td3", "RanchHerding-v0", overrides=overrides)
-    assert entry.env_kwargs == {"n_robots": 2, "continuous_actions": True}
+    shipped = load_entry("td3", "RanchHerding-v0").env_kwargs
+    assert entry.env_kwargs == {**shipped, "n_robots": 2} and entry.env_kwargs["continuous_actions"]
     assert entry.model_kwargs["learning_rate"] == 1e-3
     first, second = entry.constructor_kwargs(n_actions=2), entry.constructor_kwargs(n_actions=2)
     assert first["action_noise"] is not second["action_noise"]  # no noise state shared between models
@@ -233,14 +269,12 @@ def test_iddqn_ablation_override_switches_one_mechanism_off_and_keeps_the_rest()
 
 
 def test_shaped_rewards_take_the_learners_gamma():
-    shaped = {"env_kwargs": {"reward_mode": "shaped"}, "gamma": 0.95}
-    assert load_entry("ddqn", "RanchPatrol-v0", overrides=shaped).env_kwargs["shaping_gamma"] == 0.95
-    same = {"env_kwargs": {"reward_mode": "shaped", "shaping_gamma": 0.95}, "gamma": 0.95}
-    assert load_entry("ddqn", "RanchPatrol-v0", overrides=same).env_kwargs["shaping_gamma"] == 0.95
-    other = {"env_kwargs": {"reward_mode": "shaped", "shaping_gamma": 0.99}, "gamma": 0.95}
-    undiscounted = {"env_kwargs": {"reward_mode": "shaped", "shaping_gamma": 1.0}, "gamma": 0.95}
-    assert load_entry("ddqn", "RanchPatrol-v0", overrides=undiscounted).env_kwargs["shaping_gamma"] == 1.0
+    def env_kwargs(gamma, **env):
+        return parse_entry("ddqn", "RanchPatrol-v0", _base(gamma=gamma, env_kwargs=env)).env_kwargs
+
+    assert env_kwargs(0.95, reward_mode="shaped")["shaping_gamma"] == 0.95  # filled in
+    assert env_kwargs(0.95, reward_mode="shaped", shaping_gamma=0.95)["shaping_gamma"] == 0.95
+    assert env_kwargs(0.95, reward_mode="shaped", shaping_gamma=1.0)["shaping_gamma"] == 1.0
     with pytest.raises(HyperparamError, match=r"shaping_gamma \(0.99\) must equal gamma \(0.95\) or 1.0"):
-        load_entry("ddqn", "RanchPatrol-v0", overrides=other)
-    paper = load_entry("ddqn", "RanchPatrol-v0", overrides={"env_kwargs": {"reward_mode": "paper"}})
-    assert "shaping_gamma" not in paper.env_kwargs
+        env_kwargs(0.95, reward_mode="shaped", shaping_gamma=0.99)
+    assert "shaping_gamma" not in env_kwargs(0.95, reward_mode="paper")

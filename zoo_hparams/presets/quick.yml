@@ -1,0 +1,14 @@
+# Quick preset: the README's main job. IDDQN and its baseline MADDQN on the three tasks, 2 seeds, with the
+# tuned hyperparameter files of zoo_hparams/ at a short budget, plus the scripted heuristic as the ceiling;
+# about 10 minutes on a 2-core CPU with --jobs 2 (`sb3-ranch compare --preset quick --out results/quick
+# --jobs 2`). Short runs: their success is well above random actions' (0 %) but below the full budget's
+# (docs/experiments.md, "Learnable defaults").
+name: quick
+description: IDDQN and MADDQN on the three tasks, 2 seeds, 150k timesteps per run (tuned hyperparameters)
+algorithms: [IDDQN, MADDQN, Heuristic]
+tasks: [patrol, interception, herding]
+seeds: 2
+n_timesteps: 150000
+eval_episodes: 10
+eval_freq: 50000
+curve_episodes: 3
