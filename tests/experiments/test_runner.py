@@ -231,9 +231,11 @@ def test_shipped_presets():
     standard, paper = load_preset("standard"), load_preset("paper")
     assert len(standard.seeds) >= 5 and set(standard.algorithms) == set(SMOKE.algorithms)
     assert paper.n_timesteps == 10**4 * 500 * 3 and paper.env_kwargs["max_cycles"] == 500
-    ablations = load_preset("ablations")
+    ablations, quick = load_preset("ablations"), load_preset("quick")
     assert len(ablations.algorithms) == 7 and all(row.startswith("IDDQN") for row in ablations.algorithms)
-    for preset in (SMOKE, standard, paper, ablations):  # every run's hyperparameters load and validate
+    assert ablations.n_timesteps == standard.n_timesteps  # the ablations run at the comparison's budget
+    assert {"IDDQN", "MADDQN"} <= set(quick.algorithms) and quick.tasks == SMOKE.tasks
+    for preset in (SMOKE, quick, standard, paper, ablations):  # every run's hyperparameters load and validate
         for spec in grid_specs(preset)[: len(preset.algorithms) * len(preset.tasks)]:
             if spec.algorithm != "Heuristic":
                 assert hyperparameter_entry(spec).n_envs >= 1
