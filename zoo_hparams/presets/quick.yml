@@ -4,11 +4,11 @@
 # --jobs 2`). Short runs: their success is well above random actions' (0 %) but below the full budget's
 # (docs/experiments.md, "Learnable defaults").
 name: quick
-description: IDDQN and MADDQN on the three tasks, 2 seeds, 150k timesteps per run (tuned hyperparameters)
+description: IDDQN and MADDQN on the three tasks, 2 seeds, 100k timesteps per run (tuned hyperparameters)
 algorithms: [IDDQN, MADDQN, Heuristic]
 tasks: [patrol, interception, herding]
 seeds: 2
-n_timesteps: 150000
+n_timesteps: 100000
 eval_episodes: 10
 eval_freq: 50000
 curve_episodes: 3
