@@ -47,4 +47,7 @@ def test_installed_wheel_loads_presets_and_hyperparameters(wheel, tmp_path):
     )
     directory, loaded = done.stdout.splitlines()
     assert Path(directory) == tmp_path / "site" / "sb3_ranch" / "zoo_hparams"
-    assert loaded == "smoke 0.9"
+    from sb3_ranch.experiments.hparams import HPARAMS_DIR, read_file
+
+    shipped = read_file(HPARAMS_DIR / "iddqn.yml")["RanchHerding-v0"]["gamma"]
+    assert loaded == f"smoke {shipped}"

@@ -201,8 +201,10 @@ def test_ctrl_c_during_train_leaves_a_usable_checkpoint(tmp_path):
     model.load_replay_buffer(run_dir / "interrupted_replay_buffer.pkl")  # training can go on from here
     assert model.replay_buffer.size() * model.n_envs >= 300 - model.n_envs
     from sb3_ranch.envs import make_vec_env
+    from sb3_ranch.experiments.hparams import load_entry
 
-    actions, _ = model.predict(make_vec_env("patrol", seed=0, max_cycles=50).reset(), deterministic=True)
+    env_kwargs = {**load_entry("dqn", "RanchPatrol-v0").env_kwargs, "max_cycles": 50}
+    actions, _ = model.predict(make_vec_env("patrol", seed=0, **env_kwargs).reset(), deterministic=True)
     assert actions.shape == (3,) and model.action_space.contains(int(actions[0]))
     assert not (run_dir / "result.json").exists()  # an interrupted run has no result
 
@@ -287,7 +289,7 @@ def test_edited_hyperparameter_file_makes_finished_runs_stale(tmp_path, monkeypa
     )  # fmt: skip
     (first,) = run_grid([spec], tmp_path / "out", progress=False)
     assert runner.load_finished(tmp_path / "out", spec, run_inputs(spec)) == first
-    edited = (files / "dqn.yml").read_text().replace("learning_rate: 0.006", "learning_rate: 0.0001")
+    edited = (files / "dqn.yml").read_text().replace("learning_rate: 0.0005", "learning_rate: 0.0001")
     assert edited != (files / "dqn.yml").read_text()
     (files / "dqn.yml").write_text(edited)
     assert runner.load_finished(tmp_path / "out", spec, run_inputs(spec)) is None  # stale: rerun

@@ -9,7 +9,7 @@ import optuna
 import pytest
 import yaml
 
-from sb3_ranch.experiments.hparams import algorithm_class
+from sb3_ranch.experiments.hparams import algorithm_class, load_entry
 from sb3_ranch.experiments.zoo import NET_ARCHS, main
 from sb3_ranch.experiments.zoo_enjoy import enjoy_ranch
 
@@ -32,8 +32,8 @@ def _run_dir(folder, algo: str, env_id: str):
     [("iddqn", "RanchPatrol-v0", 3000, "TSValueReplayBuffer"),
      ("iddqn", "RanchInterception-v0", 3000, "TSValueReplayBuffer"),
      ("iddqn", "RanchHerding-v0", 3000, "TSValueReplayBuffer"),
-     ("per_ddqn", "RanchPatrol-v0", 1500, "PrioritizedReplayBuffer"),
-     ("td3", "RanchHerding-v0", 1500, "ReplayBuffer")],
+     ("per_ddqn", "RanchPatrol-v0", 1440, "PrioritizedReplayBuffer"),
+     ("td3", "RanchHerding-v0", 1440, "ReplayBuffer")],
 )  # fmt: skip
 def test_zoo_train_with_our_yaml_on_each_task(tmp_path, algo, env_id, n_timesteps, buffer):
     # dqn.yml goes through rl_zoo3 in tests/zoo/test_zoo_logging.py, ddqn.yml in the tests below
@@ -42,12 +42,14 @@ def test_zoo_train_with_our_yaml_on_each_task(tmp_path, algo, env_id, n_timestep
     run = _run_dir(tmp_path, algo, env_id)
     model = algorithm_class(algo).load(run / f"{env_id}.zip")
     assert model.num_timesteps >= n_timesteps
-    assert model.gamma == 0.9 and model.batch_size == 128 and model.lr_schedule(1.0) == 0.006
-    assert model.n_envs == 3  # one game, three robots sharing the policy
+    entry = load_entry(algo, env_id)  # the shipped file's values reach the model
+    kwargs = entry.constructor_kwargs()
+    assert model.gamma == kwargs["gamma"] and model.batch_size == kwargs["batch_size"]
+    assert model.lr_schedule(1.0) == kwargs["learning_rate"]
+    assert model.n_envs == 3 * entry.n_envs  # n_envs games, three robots each sharing the policy
     assert type(model.replay_buffer).__name__ == buffer
     saved = yaml.safe_load((run / env_id / "config.yml").read_text())  # plain data, safe to read
-    continuous = {"continuous_actions": True} if algo == "td3" else {}
-    assert saved["env_kwargs"] == {"n_robots": 3, "max_cycles": 40, **continuous}
+    assert saved["env_kwargs"] == {**entry.env_kwargs, "max_cycles": 40}
     assert np.load(run / "evaluations.npz")["timesteps"].tolist() == [half, n_timesteps]
 
 

@@ -29,6 +29,7 @@ def dqn_run(tmp_path_factory):
     folder = tmp_path_factory.mktemp("zoo_logging")
     argv = ["train", "--algo", "dqn", "--env", ENV_ID, "-f", str(folder), "-tb", str(folder / "tb")]
     argv += ["-n", str(N_TIMESTEPS), "--eval-freq", "-1", "--seed", "0", "--verbose", "0"]
+    argv += ["-params", "n_envs:1", "learning_starts:100"]  # the file's values outlast this short run
     assert main([*argv, "--env-kwargs", "max_cycles:40", "--log-interval", "3"]) == 0
     return folder
 

@@ -7,7 +7,7 @@ import numpy as np
 import optuna
 import pytest
 
-from sb3_ranch.experiments.hparams import ALGO_NAMES, algorithm_class
+from sb3_ranch.experiments.hparams import ALGO_NAMES, algorithm_class, load_entry
 from sb3_ranch.experiments.zoo import main, register_algorithms
 from sb3_ranch.zoo.samplers import NET_ARCHS, SEARCH_SPACES
 
@@ -52,5 +52,5 @@ def test_td3_trial_on_sqlite_then_train_from_it(tmp_path):
     assert model.policy_delay == trial.params["policy_delay"]
     assert model.target_policy_noise == pytest.approx(trial.params["target_policy_noise"])
     assert model.gamma == pytest.approx(1 - trial.params["one_minus_gamma"])
-    noises = model.action_noise.noises  # SB3 vectorises the noise over the 3 robots
-    assert len(noises) == 3 and all(np.allclose(n._sigma, trial.params["noise_std"]) for n in noises)
+    noises = model.action_noise.noises  # SB3 vectorises the noise over the robots of all game copies
+    assert len(noises) == model.n_envs == 3 * load_entry("td3", "RanchHerding-v0").n_envs and all(np.allclose(n._sigma, trial.params["noise_std"]) for n in noises)

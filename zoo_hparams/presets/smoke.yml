@@ -15,4 +15,7 @@ env_kwargs:
   max_cycles: 50
 hyperparameters:
   "*":
+    n_envs: 1             # one game of 3 robots, one gradient step per env step: tiny and exact budgets
+    train_freq: 1
+    gradient_steps: 1
     learning_starts: 150
