@@ -53,4 +53,5 @@ def test_td3_trial_on_sqlite_then_train_from_it(tmp_path):
     assert model.target_policy_noise == pytest.approx(trial.params["target_policy_noise"])
     assert model.gamma == pytest.approx(1 - trial.params["one_minus_gamma"])
     noises = model.action_noise.noises  # SB3 vectorises the noise over the robots of all game copies
-    assert len(noises) == model.n_envs == 3 * load_entry("td3", "RanchHerding-v0").n_envs and all(np.allclose(n._sigma, trial.params["noise_std"]) for n in noises)
+    assert len(noises) == model.n_envs == 3 * load_entry("td3", "RanchHerding-v0").n_envs
+    assert all(np.allclose(n._sigma, trial.params["noise_std"]) for n in noises)
