@@ -1,6 +1,6 @@
 # Quick preset: the README's main job. IDDQN and its baseline MADDQN on the three tasks, 2 seeds, with the
 # tuned hyperparameter files of zoo_hparams/ at a short budget, plus the scripted heuristic as the ceiling;
-# 7 minutes on a 2-core CPU with --jobs 2 (measured at 9cd9d0d: 18 runs in 420 s, ~70 CPU-s per learner run;
+# 7 minutes on a 2-core CPU with --jobs 2 (measured at 52569b6: 18 runs in 420 s, ~70 CPU-s per learner run;
 # `sb3-ranch compare --preset quick --out results/quick --jobs 2`). Short runs: herding and interception
 # succeed well above random actions (0-3 %), patrol does not yet at this budget; the full budget's numbers
 # are in docs/experiments.md, "Learnable defaults".
