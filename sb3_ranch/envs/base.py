@@ -167,6 +167,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         self.speed_history = np.zeros((SPEED_HISTORY, m))  # ring buffer of robot speeds, row = step % len
         self.trails: deque[np.ndarray] = deque(maxlen=300)
         self.succeeded = self.failed = False
+        self._potential_now: np.ndarray | None = None  # Phi of the current state, kept between decisions
         self._reset_task()
         if self.render_mode is not None:
             self.trails.append(self.pasture.robot_pos.copy())
@@ -178,7 +179,9 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
             raise RuntimeError("step() called on a finished episode: call reset() first")
         command = self._decode_actions(actions)
         shaped = self.reward_mode == "shaped"
-        potential_before = self._potential() if shaped else None
+        if shaped and self._potential_now is None:
+            self._potential_now = self._potential()
+        potential_before = self._potential_now
         sums: dict[str, np.ndarray] = {}
         for _ in range(self.decision_interval):  # the action is held for decision_interval control steps
             step_length = self._advance(command)
@@ -196,7 +199,8 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         done = self.succeeded or self.failed
         if shaped:
             # Ng et al. (1999): F = gamma * Phi(s') - Phi(s), Phi = 0 at a terminal state
-            potential_after = 0.0 if done else self._potential()
+            self._potential_now = None if done else self._potential()  # the next decision's Phi(s)
+            potential_after = 0.0 if done else self._potential_now
             sums["shaping"] = self.shaping_gamma * potential_after - potential_before
         terms_lists = {name: value.tolist() for name, value in sums.items()}
         total = [sum(column) for column in zip(*terms_lists.values(), strict=True)]
@@ -281,6 +285,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         """Teleport robots and/or animals after ``reset()`` (tests and scripted scenes)."""
         self.pasture.set_positions(robot_pos, cattle_pos)
         self._centre_step = -1
+        self._potential_now = None
 
     # ------------------------------------------------------------------ shared pieces
     @property
