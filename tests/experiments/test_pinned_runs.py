@@ -1,0 +1,131 @@
+"""Seeded runs give the results pinned in ``pinned_runs.json``: a refactor of the experiment tooling that
+changes no behaviour leaves every number of ``result.json`` as it was.
+
+The pinned runs: one smoke-preset run of every row (each task, both seeds among them) and one IDDQN run
+on the tuned hyperparameters of ``pinned_iddqn.yml`` (a copy of ``zoo_hparams/iddqn.yml`` at the time
+of pinning, so that retuning the shipped file does not move the pin) with a small ``n_timesteps``.
+Everything of the result record is compared except the wall-clock ``timing`` and the ``versions``.
+
+A deliberate behaviour change (new defaults of an env, an algorithm or a buffer) moves the pin: rerun
+``python tests/experiments/test_pinned_runs.py`` (it rewrites ``pinned_runs.json``) and say why in the
+commit message.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from sb3_ranch.experiments.presets import load_preset
+from sb3_ranch.experiments.training import RunSpec, execute_run
+
+HERE = Path(__file__).resolve().parent
+PINNED = HERE / "pinned_runs.json"
+#: (row, task, seed) of the smoke grid's runs that are pinned: every row once, every task twice
+SMOKE_RUNS = (
+    ("IDDQN", "patrol", 0),
+    ("MADDQN", "interception", 1),
+    ("MATD3", "herding", 0),
+    ("MADQN", "patrol", 1),
+    ("PER-DDQN", "herding", 1),
+    ("Heuristic", "interception", 0),
+)
+
+
+def pinned_specs() -> dict[str, RunSpec]:
+    """The pinned runs by name."""
+    smoke = load_preset("smoke")
+    specs = {
+        f"smoke/{task}/{row}/seed_{seed}": RunSpec(
+            algorithm=row,
+            task=task,
+            seed=seed,
+            n_timesteps=smoke.n_timesteps,
+            eval_episodes=smoke.eval_episodes,
+            eval_freq=smoke.eval_freq,
+            curve_episodes=smoke.curve_episodes,
+            env_kwargs=dict(smoke.env_kwargs),
+            hyperparameters=smoke.overrides_for(row),
+        )
+        for row, task, seed in SMOKE_RUNS
+    }
+    # learning_starts is 5000 there: 6000 timesteps (500 steps of 4 games x 3 robots) train for 1000
+    specs["tuned/herding/IDDQN/seed_0"] = RunSpec(
+        algorithm="IDDQN",
+        task="herding",
+        seed=0,
+        n_timesteps=6000,
+        eval_episodes=2,
+        eval_freq=3000,
+        curve_episodes=1,
+        env_kwargs={"max_cycles": 60},
+        hparams_path=str(HERE / "pinned_iddqn.yml"),
+    )
+    return specs
+
+
+def comparable(result: dict[str, Any]) -> dict[str, Any]:
+    """The result record without what legitimately differs between runs (wall clock, versions, and the
+    absolute path of the hyperparameter file, which depends on the checkout's location)."""
+    kept = {key: value for key, value in result.items() if key not in ("timing", "versions")}
+    kept["spec"] = {**kept["spec"], "hparams_path": None}
+    return json.loads(json.dumps(kept, allow_nan=True))
+
+
+def _same(actual: Any, expected: Any, where: str) -> None:
+    """Recursive equality; floats to 1e-12 relative (NaN equals NaN), naming the first difference."""
+    if isinstance(expected, dict):
+        assert isinstance(actual, dict) and actual.keys() == expected.keys(), where
+        for key in expected:
+            _same(actual[key], expected[key], f"{where}.{key}")
+    elif isinstance(expected, list):
+        assert isinstance(actual, list) and len(actual) == len(expected), where
+        for index, (a, e) in enumerate(zip(actual, expected, strict=True)):
+            _same(a, e, f"{where}[{index}]")
+    elif isinstance(expected, float) and not isinstance(actual, bool):
+        assert isinstance(actual, int | float), where
+        both_nan = math.isnan(actual) and math.isnan(expected)
+        assert both_nan or math.isclose(actual, expected, rel_tol=1e-12), f"{where}: {actual!r}, {expected!r}"
+    else:
+        assert actual == expected, f"{where}: {actual!r} != pinned {expected!r}"
+
+
+@pytest.fixture(scope="module")
+def pinned() -> dict[str, Any]:
+    return json.loads(PINNED.read_text(encoding="utf-8"))
+
+
+@pytest.mark.parametrize("name", list(pinned_specs()))
+def test_seeded_run_gives_the_pinned_result(name, pinned, tmp_path):
+    result = execute_run(pinned_specs()[name], tmp_path)
+    _same(comparable(result), pinned[name], name)
+
+
+def test_pinned_runs_train_and_differ():
+    """The pin is not vacuous: the learners trained (a learning curve of several points) and the runs'
+    numbers differ from each other."""
+    pinned = json.loads(PINNED.read_text(encoding="utf-8"))
+    assert set(pinned) == set(pinned_specs())
+    returns = {name: result["summary"]["team_return"] for name, result in pinned.items()}
+    assert len(set(returns.values())) == len(returns)
+    assert all(len(r["curve"]) >= 2 for name, r in pinned.items() if "Heuristic" not in name)
+
+
+def _write_pin() -> None:
+    from sb3_ranch.experiments.training import use_one_torch_thread
+
+    use_one_torch_thread()
+    with tempfile.TemporaryDirectory() as out:
+        results = {name: comparable(execute_run(spec, Path(out))) for name, spec in pinned_specs().items()}
+    PINNED.write_text(json.dumps(results, indent=1, allow_nan=True) + "\n", encoding="utf-8")
+    print(f"wrote {PINNED} ({len(results)} runs)")
+
+
+if __name__ == "__main__":
+    sys.exit(_write_pin())
