@@ -1,7 +1,7 @@
 """Gymnasium ids for the ranch tasks.
 
-Importing this module registers three ids (idempotent, cheap: no environment code is imported until
-``gym.make`` is called):
+Importing this module (or :mod:`sb3_ranch.tasks`, or :mod:`sb3_ranch.envs`) registers three ids
+(idempotent):
 
 ==========================  ============  ==================================
 gymnasium id                task          PettingZoo module
@@ -21,8 +21,11 @@ parameter sharing, which is a *vector* env (one SB3 env per robot), not a ``gymn
 exposed through the gymnasium single-agent API (useful for gymnasium tooling, env checkers and
 single-robot experiments). Asking it for more robots raises ``ValueError``. Multi-robot training goes
 through ``sb3_ranch.envs.make_vec_env(task, n_envs, seed, continuous_actions, **env_kwargs)``, which the
-RL Zoo bridge (``sb3_ranch.experiments.zoo``) calls for these ids; rl_zoo3 only needs the ids to exist
-in the gymnasium registry.
+RL Zoo bridge (:mod:`sb3_ranch.zoo.bridge`) calls for these ids; rl_zoo3 only needs the ids to exist in
+the gymnasium registry.
+
+The ids themselves (:data:`ENV_IDS`) and their registration live in :mod:`sb3_ranch.tasks`, which imports
+nothing of the envs; this module is the env class the ids point to, above :mod:`sb3_ranch.envs`.
 """
 
 from __future__ import annotations
@@ -31,21 +34,10 @@ from typing import Any
 
 import gymnasium as gym
 
-#: gymnasium id -> task name of ``sb3_ranch.envs``.
-ENV_IDS: dict[str, str] = {
-    "RanchPatrol-v0": "patrol",
-    "RanchInterception-v0": "interception",
-    "RanchHerding-v0": "herding",
-}
+from sb3_ranch.envs import make_parallel_env
+from sb3_ranch.tasks import ENV_IDS, register_envs, task_of
 
-
-def task_of(env_id: str) -> str | None:
-    """The ranch task behind a gymnasium id, or ``None`` for any other id.
-
-    :param env_id: a gymnasium id such as ``"RanchHerding-v0"``
-    :return: ``"patrol"``, ``"interception"``, ``"herding"`` or ``None``
-    """
-    return ENV_IDS.get(env_id)
+__all__ = ["ENV_IDS", "SingleRobotEnv", "register_envs", "task_of"]
 
 
 class SingleRobotEnv(gym.Env):
@@ -65,8 +57,6 @@ class SingleRobotEnv(gym.Env):
                 f"n_robots must be 1 for gym.make (a single-agent gymnasium.Env), got {n_robots}; "
                 "for 1-10 robots with parameter sharing use sb3_ranch.envs.make_vec_env(task, ...)"
             )
-        from sb3_ranch.envs import make_parallel_env
-
         self._env = make_parallel_env(task, n_robots=1, render_mode=render_mode, **env_kwargs)
         self._agent = self._env.possible_agents[0]
         self.observation_space = self._env.observation_space(self._agent)
@@ -99,13 +89,3 @@ class SingleRobotEnv(gym.Env):
 
     def close(self) -> None:
         self._env.close()
-
-
-def register_envs() -> None:
-    """Register the ids of :data:`ENV_IDS` with gymnasium (no-op for ids already registered)."""
-    for env_id, task in ENV_IDS.items():
-        if env_id not in gym.registry:
-            gym.register(env_id, entry_point="sb3_ranch.registration:SingleRobotEnv", kwargs={"task": task})
-
-
-register_envs()

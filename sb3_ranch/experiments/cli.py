@@ -228,15 +228,12 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _command_name(argv: Sequence[str]) -> str:
-    return next((a for a in argv if not a.startswith("-")), "")
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sb3-ranch`` console script; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["zoo"]:
-        from sb3_ranch.experiments.zoo import main as zoo_main
+        # lazy: rl_zoo3 and optuna are the optional `zoo` extra, which the other commands do not need
+        from sb3_ranch.zoo.cli import main as zoo_main
 
         return zoo_main(argv[1:]) or 0
     args = build_parser().parse_args(argv)

@@ -12,7 +12,7 @@ from typing import NoReturn
 
 class ZooUsageError(Exception):
     """A bad command line option of ``sb3-ranch zoo`` (wrong algorithm, missing folder, bad storage URL);
-    :func:`sb3_ranch.experiments.zoo.main` prints it as one line and returns 2."""
+    :func:`sb3_ranch.zoo.cli.main` prints it as one line and returns 2."""
 
 
 def first_line(error: BaseException) -> str:

@@ -1,5 +1,5 @@
 """optuna search spaces of ``sb3-ranch zoo optimize``, registered in rl_zoo3's ``HYPERPARAMS_SAMPLER`` /
-``HYPERPARAMS_CONVERTER`` by :func:`sb3_ranch.experiments.zoo.register_algorithms`.
+``HYPERPARAMS_CONVERTER`` by :func:`sb3_ranch.zoo.bridge.register_algorithms`.
 
 Every space contains the paper's values (gamma 0.9, lr 0.006, batch 128, tau 0.01, target interval or
 policy delay 2, 32 x 32 hidden units); rl_zoo3's own ``dqn``/``td3`` spaces do not (gamma >= 0.97,

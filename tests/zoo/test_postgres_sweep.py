@@ -92,7 +92,7 @@ def postgres_url() -> Iterator[str]:
 
 def _worker(url: str, study: str, seed: int, log_folder: Path) -> subprocess.Popen:
     argv = [
-        sys.executable, "-m", "sb3_ranch.experiments.zoo", "optimize",
+        sys.executable, "-m", "sb3_ranch.zoo", "optimize",
         "--algo", "ddqn", "--env", "RanchPatrol-v0",
         "-n", "1200", "--n-trials", "1", "--n-evaluations", "1", "--eval-episodes", "2",
         "--storage", url, "--study-name", study, "--sampler", "random", "--seed", str(seed),

@@ -10,8 +10,9 @@ import pytest
 import yaml
 
 from sb3_ranch.experiments.hparams import algorithm_class, load_entry
-from sb3_ranch.experiments.zoo import NET_ARCHS, main
-from sb3_ranch.experiments.zoo_enjoy import enjoy_ranch
+from sb3_ranch.zoo.cli import main
+from sb3_ranch.zoo.enjoy import enjoy_ranch
+from sb3_ranch.zoo.samplers import NET_ARCHS
 
 # short episodes keep the evaluation episodes cheap; everything else comes from zoo_hparams/*.yml
 SHORT = ["--env-kwargs", "max_cycles:40"]

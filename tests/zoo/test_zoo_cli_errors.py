@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from sb3_ranch.experiments.zoo import main
+from sb3_ranch.zoo.cli import main
 
 
 def _zoo(*argv: str) -> subprocess.CompletedProcess:

@@ -10,7 +10,7 @@ from stable_baselines3.common.monitor import load_results
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from sb3_ranch.experiments.hparams import algorithm_class
-from sb3_ranch.experiments.zoo import main
+from sb3_ranch.zoo.cli import main
 
 ENV_ID = "RanchInterception-v0"
 N_TIMESTEPS = 1500  # 500 vec-env steps of one game of 3 robots: 12 finished 40-step games at most

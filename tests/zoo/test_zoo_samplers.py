@@ -8,7 +8,8 @@ import optuna
 import pytest
 
 from sb3_ranch.experiments.hparams import ALGO_NAMES, algorithm_class, load_entry
-from sb3_ranch.experiments.zoo import main, register_algorithms
+from sb3_ranch.zoo.bridge import register_algorithms
+from sb3_ranch.zoo.cli import main
 from sb3_ranch.zoo.samplers import NET_ARCHS, SEARCH_SPACES
 
 #: the paper's values as trial parameters (gamma 0.9, lr 0.006, batch 2**7, 32 x 32, tau 0.01, ...)

@@ -5,11 +5,15 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
+import numpy as np
+import torch
 import yaml
+from huggingface_sb3 import EnvironmentName
+from rl_zoo3.utils import ALGOS, get_model_path
 
 from sb3_ranch.experiments.hparams import ALGO_NAMES
-from sb3_ranch.experiments.zoo import SafeStoreDict, make_ranch_vec_env
-from sb3_ranch.registration import task_of
+from sb3_ranch.tasks import task_of
+from sb3_ranch.zoo.bridge import SafeStoreDict, make_ranch_vec_env
 from sb3_ranch.zoo.errors import ZooUsageError, first_line
 
 
@@ -47,16 +51,10 @@ def enjoy_ranch(argv: Sequence[str]) -> dict[str, float]:
     :param argv: ``enjoy`` options (see ``--help``)
     :return: ``{"episodes", "mean_reward", "success_rate"}`` (also printed)
     """
-    import numpy as np
-    from huggingface_sb3 import EnvironmentName
-    from rl_zoo3.utils import ALGOS, get_model_path
-
     args = _enjoy_parser().parse_args(argv)
     if args.deterministic and args.stochastic:
         raise ZooUsageError("--deterministic and --stochastic exclude each other")
     if args.num_threads > 0:
-        import torch
-
         torch.set_num_threads(args.num_threads)
     env_name = EnvironmentName(args.env)
     try:  # rl_zoo3 asserts on a missing folder or model
