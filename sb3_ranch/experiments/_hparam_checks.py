@@ -12,6 +12,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+import torch
+from torch import nn
+
 
 class HyperparamError(ValueError):
     """A hyperparameter file or override is invalid (unknown key, wrong type, out of range)."""
@@ -104,15 +107,11 @@ def _as_mapping(name: str, value: Any) -> dict[str, Any]:
 
 # ----- whitelists: names in YAML -> Python objects ------------------------------------------------------
 def _activation(name: str) -> type:
-    from torch import nn
-
     table = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU, "leaky_relu": nn.LeakyReLU, "silu": nn.SiLU}
     return _pick("policy_kwargs.activation_fn", name, table)
 
 
 def _optimizer(name: str) -> type:
-    import torch
-
     table = {"adam": torch.optim.Adam, "adamw": torch.optim.AdamW, "rmsprop": torch.optim.RMSprop}
     return _pick("policy_kwargs.optimizer_class", name, table)
 

@@ -34,8 +34,6 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
-from stable_baselines3.common.base_class import BaseAlgorithm
-
 
 @dataclass(frozen=True)
 class AlgorithmSpec:
@@ -43,7 +41,8 @@ class AlgorithmSpec:
 
     :param name: row label in tables and figures (also the run folder name).
     :param model_class: name of the SB3 class (a label: the class itself is resolved from ``hparams_key`` by
-        :func:`sb3_ranch.experiments.hparams.algorithm_class`), ``None`` for the scripted heuristic.
+        :func:`sb3_ranch.experiments.hparams.algorithm_class`, once per run in
+        :func:`sb3_ranch.experiments.spec.resolve_run`), ``None`` for the scripted heuristic.
     :param hparams_key: file stem in ``zoo_hparams/`` (``iddqn`` -> ``iddqn.yml``), ``None`` for the
         heuristic; the file's ``env_kwargs`` also pick the action mode (``continuous_actions: true`` for TD3).
     :param overrides: hyperparameters set on top of the YAML's (merged by
@@ -68,14 +67,6 @@ class AlgorithmSpec:
     def is_heuristic(self) -> bool:
         """True for the scripted controller (nothing to train)."""
         return self.model_class is None
-
-    def load_class(self) -> type[BaseAlgorithm]:
-        """Import and return the SB3 algorithm class of this row."""
-        if self.model_class is None:
-            raise ValueError(f"{self.name} is the scripted heuristic: it has no model class")
-        from sb3_ranch.experiments.hparams import algorithm_class
-
-        return algorithm_class(self.hparams_key)
 
 
 #: the paper's hyperparameters (gamma 0.9, batch 128, lr 0.006, tau 0.01, TN interval 2, 32 x 32, buffer
@@ -166,6 +157,7 @@ REFERENCE_ROW = "IDDQN"
 def get_algorithm(name: str) -> AlgorithmSpec:
     """The comparison row called ``name`` (case-insensitive).
 
+    :param name: a row name such as ``"IDDQN"`` or ``"maddqn"``
     :raises ValueError: naming the allowed rows.
     """
     for key, spec in ALGORITHMS.items():

@@ -14,10 +14,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import torch
 import yaml
 
+from sb3_ranch.experiments import commands
 from sb3_ranch.experiments.algorithms import ALGORITHMS
-from sb3_ranch.experiments.presets import PRESET_NAMES, TASK_NAMES
+from sb3_ranch.experiments.presets import PRESET_NAMES
+from sb3_ranch.tasks import TASKS
 
 EPILOG = "Docs: docs/experiments.md. TensorBoard: tensorboard --logdir OUT/tensorboard"
 
@@ -55,8 +58,6 @@ def _device(text: str) -> str:
     """A torch device string (``auto`` is SB3's: CUDA if present, else CPU)."""
     if text == "auto":
         return text
-    import torch
-
     try:
         torch.device(text)
     except RuntimeError:
@@ -92,7 +93,7 @@ def _add_policy_source(parser: argparse.ArgumentParser) -> None:
         metavar="ALGO",
         help="row the model was trained as (picks the class that loads it); required with --model",
     )
-    parser.add_argument("--task", choices=TASK_NAMES, required=True, help="task: %(choices)s")
+    parser.add_argument("--task", choices=TASKS, required=True, help="task: %(choices)s")
     parser.add_argument(
         "--seed",
         type=_non_negative_int,
@@ -122,7 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
         "`sb3-ranch report OUT`). Hyperparameters: zoo_hparams/<algo>.yml (or --hparams).",
     )
     train.add_argument("--algo", choices=learners, required=True, metavar="ALGO", help="one of: %(choices)s")
-    train.add_argument("--task", choices=TASK_NAMES, required=True, help="task: %(choices)s")
+    train.add_argument("--task", choices=TASKS, required=True, help="task: %(choices)s")
     train.add_argument(
         "--preset",
         default=None,
@@ -237,8 +238,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         return zoo_main(argv[1:]) or 0
     args = build_parser().parse_args(argv)
-    from sb3_ranch.experiments import commands
-
     try:
         return getattr(commands, args.command)(args) or 0
     except KeyboardInterrupt:

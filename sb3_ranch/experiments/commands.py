@@ -4,12 +4,24 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 from typing import Any
 
+import imageio.v2 as imageio
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from sb3_ranch.envs import make_parallel_env
+from sb3_ranch.experiments import evaluation, plots
 from sb3_ranch.experiments.algorithms import get_algorithm
-from sb3_ranch.experiments.presets import load_preset
-from sb3_ranch.experiments.training import RunSpec, TrainOptions, use_one_torch_thread
+from sb3_ranch.experiments.evaluation import Policy, heuristic_policy, model_policy
+from sb3_ranch.experiments.hparams import algorithm_class, check_env_kwargs, load_entry
+from sb3_ranch.experiments.presets import grid_specs, load_preset
+from sb3_ranch.experiments.report import write_report
+from sb3_ranch.experiments.results import result_beside, result_path, write_json_atomic
+from sb3_ranch.experiments.runner import resolve_grid, run_grid
+from sb3_ranch.experiments.spec import RunSpec, resolve_run
+from sb3_ranch.experiments.training import TrainOptions, execute_run, use_one_torch_thread
+from sb3_ranch.tasks import env_id_of
 
 DEFAULT_EVAL_EPISODES = 10
 
@@ -23,35 +35,24 @@ def _env_kwargs(args: argparse.Namespace) -> dict[str, Any]:
     return dict(args.env_kwarg)
 
 
-def _run_near(model_path: Path) -> dict[str, Any]:
-    """The ``result.json`` beside a model (a run of ``train`` / ``compare``), or ``{}``."""
-    result_file = model_path.parent / "result.json"
-    if result_file.is_file():
-        return json.loads(result_file.read_text(encoding="utf-8"))
-    return {}
-
-
 def _first_seed(args: argparse.Namespace) -> int:
     """``--seed``, else the first evaluation seed of the run beside the model (so ``evaluate`` repeats the
     report's episodes), else 0."""
     if args.seed is not None:
         return args.seed
-    spec = _run_near(args.model).get("spec") if args.model is not None else None
+    spec = result_beside(args.model).get("spec") if args.model is not None else None
     return RunSpec(**spec).eval_seed if spec else 0
 
 
 def _train_spec(args: argparse.Namespace) -> RunSpec:
     """The run of ``sb3-ranch train``: budgets from the flags, else the preset, else the YAML / defaults."""
     preset = load_preset(args.preset) if args.preset else None
+    row = get_algorithm(args.algo)
     if args.timesteps is not None:
         timesteps = args.timesteps
     elif preset is not None:
         timesteps = preset.n_timesteps
-    else:
-        from sb3_ranch.experiments.hparams import load_entry
-        from sb3_ranch.experiments.training import env_id_of
-
-        row = get_algorithm(args.algo)
+    else:  # the file's budget (the run itself is resolved by execute_run's caller)
         timesteps = load_entry(row.hparams_key, env_id_of(args.task), path=args.hparams).n_timesteps
 
     def pick(flag: Any, preset_field: str, default: Any) -> Any:
@@ -60,7 +61,7 @@ def _train_spec(args: argparse.Namespace) -> RunSpec:
         return getattr(preset, preset_field) if preset is not None else default
 
     return RunSpec(
-        algorithm=get_algorithm(args.algo).name,
+        algorithm=row.name,
         task=args.task,
         seed=args.seed,
         n_timesteps=timesteps,
@@ -76,10 +77,8 @@ def _train_spec(args: argparse.Namespace) -> RunSpec:
 
 def train(args: argparse.Namespace) -> int:
     """``sb3-ranch train``: one run, its model, its result and TensorBoard logs."""
-    from sb3_ranch.experiments.runner import result_path, write_json_atomic
-    from sb3_ranch.experiments.training import execute_run
-
     spec = _train_spec(args)
+    run = resolve_run(spec)  # bad overrides or env kwargs fail here, before any path is printed
     use_one_torch_thread()
     run_dir = args.out / "runs" / spec.run_id
     print(f"training {spec.algorithm} on {spec.task} (seed {spec.seed}) for {spec.n_timesteps:,} timesteps")
@@ -87,7 +86,7 @@ def train(args: argparse.Namespace) -> int:
     print(f"model and checkpoints: {run_dir}; TensorBoard: tensorboard --logdir {tensorboard}")
     try:
         options = TrainOptions(not args.no_progress_bar, args.verbose, args.tensorboard_log, args.device)
-        result = execute_run(spec, args.out, options)
+        result = execute_run(run, args.out, options)
     except KeyboardInterrupt:
         print(f"interrupted: model saved to {run_dir / 'interrupted.zip'} (replay buffer beside it)")
         raise
@@ -96,14 +95,10 @@ def train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _policy_and_env(args: argparse.Namespace, render_mode: str | None = None) -> tuple[Any, Any, str]:
+def _policy_and_env(
+    args: argparse.Namespace, render_mode: str | None = None
+) -> tuple[Policy, ParallelEnv, str]:
     """The policy (model or heuristic), a matching ``ParallelEnv`` and a label for ``evaluate``/``record``."""
-    from gymnasium import spaces
-
-    from sb3_ranch.envs import make_parallel_env
-    from sb3_ranch.experiments.evaluation import heuristic_policy, model_policy
-    from sb3_ranch.experiments.hparams import check_env_kwargs
-
     use_one_torch_thread()
     if args.heuristic:
         env_kwargs = check_env_kwargs(args.task, _env_kwargs(args))
@@ -113,7 +108,7 @@ def _policy_and_env(args: argparse.Namespace, render_mode: str | None = None) ->
         raise ValueError("--algo is required with --model (it picks the class that loads the model)")
     if not args.model.is_file():
         raise FileNotFoundError(f"model file not found: {args.model}")
-    row, run = get_algorithm(args.algo), _run_near(args.model)
+    row, run = get_algorithm(args.algo), result_beside(args.model)
     trained = run.get("spec", {})
     if trained.get("algorithm", row.name) != row.name:
         raise ValueError(
@@ -124,7 +119,7 @@ def _policy_and_env(args: argparse.Namespace, render_mode: str | None = None) ->
             f"--task {args.task}: {args.model} was trained on {trained['task']} (its result.json)"
         )
     try:
-        model = row.load_class().load(args.model, device="cpu")
+        model = algorithm_class(row.hparams_key).load(args.model, device="cpu")
     except Exception as error:  # a zip of another algorithm family, or not an SB3 model at all
         raise ValueError(f"cannot load {args.model} as {row.name}: {type(error).__name__}: {error}") from None
     env_kwargs = {**(run.get("env_kwargs") or {}), **_env_kwargs(args)}
@@ -135,8 +130,6 @@ def _policy_and_env(args: argparse.Namespace, render_mode: str | None = None) ->
 
 def evaluate(args: argparse.Namespace) -> int:
     """``sb3-ranch evaluate``: greedy metrics over N episodes."""
-    from sb3_ranch.experiments import evaluation
-
     policy, env, label = _policy_and_env(args)
     episodes = evaluation.evaluate(env, policy, args.episodes, _first_seed(args))
     env.close()
@@ -150,26 +143,19 @@ def evaluate(args: argparse.Namespace) -> int:
 
 def compare(args: argparse.Namespace) -> int:
     """``sb3-ranch compare``: the preset's grid (resuming), then the report."""
-    from sb3_ranch.experiments.report import write_report
-    from sb3_ranch.experiments.runner import grid_inputs, grid_specs, run_grid, write_json_atomic
-
     preset = load_preset(args.preset)
     if args.address is not None and args.backend != "ray":
         raise ValueError("--address needs --backend ray")
-    specs = grid_specs(preset)
-    inputs = grid_inputs(specs)  # a bad preset fails here, before preset.json is replaced
-    print(
-        f"preset {preset.name}: {len(specs)} runs, {args.jobs} job(s), {args.backend} backend -> {args.out}"
-    )
+    runs = resolve_grid(grid_specs(preset))  # a bad preset fails here, before preset.json is replaced
+    print(f"preset {preset.name}: {len(runs)} runs, {args.jobs} job(s), {args.backend} backend -> {args.out}")
     write_json_atomic(args.out / "preset.json", preset.to_dict())
     run_grid(
-        specs,
+        runs,
         args.out,
         jobs=args.jobs,
         backend=args.backend,
         address=args.address,
         progress=not args.no_progress,
-        inputs=inputs,
     )
     if not args.no_report:
         print(f"report: {write_report(args.out)}")
@@ -178,8 +164,6 @@ def compare(args: argparse.Namespace) -> int:
 
 def report(args: argparse.Namespace) -> int:
     """``sb3-ranch report``: tables and figures from saved results."""
-    from sb3_ranch.experiments.report import write_report
-
     if not args.dir.is_dir():
         raise FileNotFoundError(f"no such folder: {args.dir}")
     print(f"report: {write_report(args.dir)}")
@@ -188,17 +172,12 @@ def report(args: argparse.Namespace) -> int:
 
 def record(args: argparse.Namespace) -> int:
     """``sb3-ranch record``: one greedy episode as GIF/MP4 plus its trajectory plot."""
-    import imageio.v2 as imageio
-
-    from sb3_ranch.experiments import plots
-    from sb3_ranch.experiments.evaluation import run_episode
-
     if args.out.suffix.lower() not in (".gif", ".mp4"):
         raise ValueError(f"--out must end in .gif or .mp4, got {args.out.name!r}")
     policy, env, label = _policy_and_env(args, render_mode="rgb_array")
     frames: list[Any] = []
     seed = _first_seed(args)
-    episode = run_episode(
+    episode = evaluation.run_episode(
         env, policy, seed, record_trajectory=True, on_step=lambda e: frames.append(e.render())
     )
     size = float(env.unwrapped.world.size)

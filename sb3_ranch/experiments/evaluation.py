@@ -26,6 +26,10 @@ from typing import Any
 
 import numpy as np
 from pettingzoo import ParallelEnv
+from stable_baselines3.common.base_class import BaseAlgorithm
+
+from sb3_ranch.envs import make_parallel_env
+from sb3_ranch.envs.heuristics import make_heuristic
 
 Policy = Callable[[ParallelEnv, dict[str, np.ndarray]], dict[str, Any]]
 
@@ -67,8 +71,11 @@ class EpisodeResult:
         return data
 
 
-def model_policy(model: Any) -> Policy:
-    """A :data:`Policy` acting greedily with an SB3 model for every robot in one batched ``predict``."""
+def model_policy(model: BaseAlgorithm) -> Policy:
+    """A :data:`Policy` acting greedily with an SB3 model for every robot in one batched ``predict``.
+
+    :param model: a trained SB3 model of the env's action mode
+    """
 
     def act(env: ParallelEnv, observations: dict[str, np.ndarray]) -> dict[str, Any]:
         agents = list(observations)
@@ -79,9 +86,10 @@ def model_policy(model: Any) -> Policy:
 
 
 def heuristic_policy(task: str) -> Policy:
-    """The scripted controller of ``task`` as a :data:`Policy`."""
-    from sb3_ranch.envs.heuristics import make_heuristic
+    """The scripted controller of ``task`` as a :data:`Policy`.
 
+    :param task: one of :data:`sb3_ranch.tasks.TASKS`
+    """
     return make_heuristic(task).act
 
 
@@ -100,9 +108,11 @@ def scene_at_reset(task: str, env_kwargs: Mapping[str, Any], seed: int) -> list[
 
     Rebuilt from the seed rather than stored: a reset is deterministic, so this also serves result files
     written before scenes existed.
-    """
-    from sb3_ranch.envs import make_parallel_env
 
+    :param task: one of :data:`sb3_ranch.tasks.TASKS`
+    :param env_kwargs: the run's env kwargs
+    :param seed: seed of the episode's reset
+    """
     env = make_parallel_env(task, **dict(env_kwargs))
     env.reset(seed=seed)
     scene = env.unwrapped.scene()

@@ -34,8 +34,17 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import stable_baselines3
 import yaml
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 
+from sb3_ranch.algos.ddqn import DDQN
+from sb3_ranch.algos.iddqn import IDDQN
+from sb3_ranch.algos.target_update import AdaptiveTargetUpdateConfig
+from sb3_ranch.buffers import PrioritizedReplayBuffer, TSValueReplayBuffer
+from sb3_ranch.buffers.config import TSValueConfig
+from sb3_ranch.envs import make_parallel_env
 from sb3_ranch.experiments._hparam_checks import (
     _NOISE_TYPES,
     _SCALARS,
@@ -50,7 +59,7 @@ from sb3_ranch.experiments._hparam_checks import (
     _reject_unknown,
     _train_freq,
 )
-from sb3_ranch.registration import task_of
+from sb3_ranch.tasks import env_id_of, task_of
 
 ALGO_NAMES: tuple[str, ...] = ("iddqn", "ddqn", "dqn", "td3", "per_ddqn")
 
@@ -85,11 +94,7 @@ _BUFFER_RESERVED = frozenset(
 
 
 def replay_buffer_classes() -> dict[str, type]:
-    """The whitelist of ``replay_buffer_class`` names (imports ``sb3_ranch.buffers`` lazily)."""
-    from stable_baselines3.common.buffers import ReplayBuffer
-
-    from sb3_ranch.buffers import PrioritizedReplayBuffer, TSValueReplayBuffer
-
+    """The whitelist of ``replay_buffer_class`` names."""
     classes = (ReplayBuffer, PrioritizedReplayBuffer, TSValueReplayBuffer)
     return {cls.__name__: cls for cls in classes}
 
@@ -98,39 +103,31 @@ def algorithm_class(algo: str) -> type:
     """The algorithm class behind a file name: ``iddqn`` -> ``IDDQN``, ``per_ddqn`` -> ``DDQN``, ...
 
     :param algo: one of :data:`ALGO_NAMES`
-    :return: the class (imported lazily, so this module loads before the algorithms exist)
+    :return: the class
     """
     if algo in ("dqn", "td3"):
-        import stable_baselines3
-
         return getattr(stable_baselines3, algo.upper())
     if algo in ("iddqn", "ddqn", "per_ddqn"):
-        import sb3_ranch
-
-        return getattr(sb3_ranch, "IDDQN" if algo == "iddqn" else "DDQN")
+        return IDDQN if algo == "iddqn" else DDQN
     raise HyperparamError(f"algo must be one of {', '.join(ALGO_NAMES)}, got {algo!r}")
 
 
 def _buffer_kwargs(value: Any, buffer_cls: type) -> dict[str, Any]:
     """Checked ``replay_buffer_kwargs``; the TS buffer takes its config's fields (validated right away)."""
     options = {k: v for k, v in _constructor_defaults(buffer_cls).items() if k not in _BUFFER_RESERVED}
-    config_cls = None
-    if buffer_cls.__name__ == "TSValueReplayBuffer":
-        from sb3_ranch.buffers.config import TSValueConfig as config_cls
-
-        options.update(_dataclass_defaults(config_cls))
+    is_ts_buffer = issubclass(buffer_cls, TSValueReplayBuffer)
+    if is_ts_buffer:
+        options.update(_dataclass_defaults(TSValueConfig))
     kwargs = _checked_options("replay_buffer_kwargs", value, options)
-    if config_cls is not None:
+    if is_ts_buffer:
         try:
-            config_cls(**{k: v for k, v in kwargs.items() if k in config_cls.__dataclass_fields__})
+            TSValueConfig(**{k: v for k, v in kwargs.items() if k in TSValueConfig.__dataclass_fields__})
         except ValueError as error:
             raise HyperparamError(f"replay_buffer_kwargs: {error}") from error
     return kwargs
 
 
 def _target_update_options() -> dict[str, Any]:
-    from sb3_ranch.algos.target_update import AdaptiveTargetUpdateConfig
-
     return _dataclass_defaults(AdaptiveTargetUpdateConfig)
 
 
@@ -145,8 +142,6 @@ def env_options(task: str) -> dict[str, Any]:
 
     :param task: ``"patrol"``, ``"interception"`` or ``"herding"`` (builds one default env, ~1 ms)
     """
-    from sb3_ranch.envs import make_parallel_env
-
     env = make_parallel_env(task)
     options = _constructor_defaults(type(env))
     env.close()
@@ -156,13 +151,12 @@ def env_options(task: str) -> dict[str, Any]:
 
 def check_env_kwargs(task: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
     """Validate env kwargs of ``task`` as a hyperparameter file's ``env_kwargs`` are (names, types, ranges):
-    for runs with no file, the heuristic's and ``evaluate``/``record``'s ``--env-kwarg``."""
-    from sb3_ranch.registration import ENV_IDS
+    for runs with no file, the heuristic's and ``evaluate``/``record``'s ``--env-kwarg``.
 
-    env_id = next((i for i, t in ENV_IDS.items() if t == task), None)
-    if env_id is None:
-        raise HyperparamError(f"task must be one of {sorted(ENV_IDS.values())}, got {task!r}")
-    return _env_kwargs(dict(env_kwargs), env_id)
+    :param task: one of :data:`sb3_ranch.tasks.TASKS`
+    :param env_kwargs: keyword arguments of the task's env
+    """
+    return _env_kwargs(dict(env_kwargs), env_id_of(task))
 
 
 def _env_kwargs(value: Any, env_id: str) -> dict[str, Any]:
@@ -208,8 +202,6 @@ class HyperparamEntry:
         """
         kwargs = {k: dict(v) if isinstance(v, dict) else v for k, v in self.model_kwargs.items()}
         if self.noise_type is not None:
-            from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
-
             noise_cls = NormalActionNoise if self.noise_type == "normal" else OrnsteinUhlenbeckActionNoise
             kwargs["action_noise"] = noise_cls(np.zeros(n_actions), self.noise_std * np.ones(n_actions))
         return kwargs

@@ -1,9 +1,9 @@
 """The paper's reported numbers (text of its "Results and discussion"; figures 1-3 are not machine-read).
 
-Order of every tuple: (patrol, interception, herding); ``None`` where the paper gives no number. The
-paper reports one figure per algorithm and task, without seeds, spread or episode counts; its PL has no
-unit (we report metres) and its rewards come from its own reward functions, not ours, so only the
-ranking and the rough size of the gaps are comparable.
+Order of every tuple: :data:`sb3_ranch.tasks.TASKS` (patrol, interception, herding); ``None`` where the
+paper gives no number. The paper reports one figure per algorithm and task, without seeds, spread or
+episode counts; its PL has no unit (we report metres) and its rewards come from its own reward functions,
+not ours, so only the ranking and the rough size of the gaps are comparable.
 """
 
 from __future__ import annotations
@@ -11,9 +11,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 from types import MappingProxyType
 
+from sb3_ranch.tasks import TASKS
+
 PaperRow = tuple[float | None, float | None, float | None]
 
-PAPER_TASKS = ("patrol", "interception", "herding")
 
 #: metric -> row -> (patrol, interception, herding)
 PAPER: Mapping[str, Mapping[str, PaperRow]] = MappingProxyType(
@@ -49,9 +50,9 @@ PAPER: Mapping[str, Mapping[str, PaperRow]] = MappingProxyType(
 def paper_value(metric: str, row: str, task: str) -> float | None:
     """The paper's number for one cell, or ``None`` (not reported, or a row/task the paper lacks)."""
     per_row = PAPER.get(metric, {}).get(row)
-    if per_row is None or task not in PAPER_TASKS:
+    if per_row is None or task not in TASKS:
         return None
-    return per_row[PAPER_TASKS.index(task)]
+    return per_row[TASKS.index(task)]
 
 
 def paper_series(metric: str, tasks: tuple[str, ...] | list[str]) -> dict[str, list[float | None]]:

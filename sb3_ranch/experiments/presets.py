@@ -1,4 +1,5 @@
-"""Comparison presets: the grid (rows x tasks x seeds) and its budget, from ``zoo_hparams/presets/*.yml``.
+"""Comparison presets: the grid (rows x tasks x seeds) and its budget, from ``zoo_hparams/presets/*.yml``;
+:func:`grid_specs` turns a preset into its runs.
 
 A preset says *what* to run; the hyperparameters of each algorithm come from ``zoo_hparams/<algo>.yml``
 (:mod:`sb3_ranch.experiments.hparams`), optionally overridden per row by the preset's ``hyperparameters``.
@@ -30,6 +31,7 @@ Keys of a preset file (unknown keys are rejected, naming them):
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -40,10 +42,11 @@ import yaml
 
 from sb3_ranch.experiments.algorithms import get_algorithm
 from sb3_ranch.experiments.hparams import HPARAMS_DIR
+from sb3_ranch.experiments.spec import RunSpec
+from sb3_ranch.tasks import TASKS
 
 PRESET_DIR = HPARAMS_DIR / "presets"
 PRESET_NAMES = ("smoke", "quick", "standard", "paper", "ablations")
-TASK_NAMES = ("patrol", "interception", "herding")
 
 
 def _frozen(mapping: Mapping[str, Any] | None) -> Mapping[str, Any]:
@@ -72,11 +75,9 @@ class Preset:
             raise ValueError("algorithms: at least one row is needed")
         canonical = tuple(get_algorithm(name).name for name in self.algorithms)
         object.__setattr__(self, "algorithms", canonical)
-        unknown_tasks = sorted(set(self.tasks) - set(TASK_NAMES))
+        unknown_tasks = sorted(set(self.tasks) - set(TASKS))
         if not self.tasks or unknown_tasks:
-            raise ValueError(
-                f"tasks: must be a non-empty subset of {list(TASK_NAMES)}, got {list(self.tasks)}"
-            )
+            raise ValueError(f"tasks: must be a non-empty subset of {list(TASKS)}, got {list(self.tasks)}")
         if not self.seeds or any(seed < 0 for seed in self.seeds) or len(set(self.seeds)) != len(self.seeds):
             raise ValueError(f"seeds: must be distinct integers >= 0, got {list(self.seeds)}")
         for name, minimum in (
@@ -144,7 +145,7 @@ def preset_from_dict(data: Mapping[str, Any], source: str = "preset") -> Preset:
     values = dict(data)
     values["seeds"] = _seeds(values.get("seeds", 1), source)
     values["algorithms"] = tuple(values.get("algorithms", ()))
-    values["tasks"] = tuple(values.get("tasks", TASK_NAMES))
+    values["tasks"] = tuple(values.get("tasks", TASKS))
     for name in ("n_timesteps", "eval_freq"):  # YAML reads 1.5e7 as a float
         if isinstance(values.get(name), float) and float(values[name]).is_integer():
             values[name] = int(values[name])
@@ -170,5 +171,33 @@ def load_preset(name_or_path: str | Path) -> Preset:
         raise ValueError(f"preset file not found: {path}")
     with path.open(encoding="utf-8") as stream:
         data = yaml.safe_load(stream)
-    preset = preset_from_dict(data, source=str(path))
-    return preset
+    return preset_from_dict(data, source=str(path))
+
+
+def _plain(mapping: Mapping[str, Any]) -> dict[str, Any]:
+    """A deep plain-``dict`` copy (picklable, JSON-equal to what a result file stores)."""
+    return json.loads(json.dumps(mapping, default=dict))
+
+
+def grid_specs(preset: Preset) -> list[RunSpec]:
+    """The preset's runs, seed by seed (an interrupted grid leaves whole seeds finished first).
+
+    :param preset: the grid
+    """
+    return [
+        RunSpec(
+            algorithm=algorithm,
+            task=task,
+            seed=seed,
+            n_timesteps=preset.n_timesteps,
+            eval_episodes=preset.eval_episodes,
+            eval_freq=preset.eval_freq,
+            curve_episodes=preset.curve_episodes,
+            env_kwargs=_plain(preset.env_kwargs),
+            hyperparameters=_plain(preset.overrides_for(algorithm)),
+            checkpoint_freq=preset.checkpoint_freq,
+        )
+        for seed in preset.seeds
+        for task in preset.tasks
+        for algorithm in preset.algorithms
+    ]

@@ -30,8 +30,11 @@ import numpy as np
 from sb3_ranch.experiments import plots
 from sb3_ranch.experiments import stats as st
 from sb3_ranch.experiments.algorithms import ALGORITHMS, REFERENCE_ROW
+from sb3_ranch.experiments.evaluation import scene_at_reset
 from sb3_ranch.experiments.paper import paper_series, paper_value
 from sb3_ranch.experiments.results import load_results, read_preset, write_raw
+from sb3_ranch.experiments.spec import RunSpec
+from sb3_ranch.tasks import TASKS
 
 
 @dataclass(frozen=True)
@@ -58,7 +61,6 @@ EXTRA_METRICS = (
     # path smoothness (the paper's Figs. 4-6 argue smoother paths): heading change per metre travelled
     Metric("task/heading_change_per_m", "Heading change (rad/m)", 1.0, higher_is_better=False, digits=3),
 )
-TASK_ORDER = ("patrol", "interception", "herding")
 
 
 def _order(values: Sequence[str], preferred: Sequence[str]) -> list[str]:
@@ -213,9 +215,6 @@ def _scaled(curves: dict, scale: float) -> dict:
 def _first_trajectories(results: Sequence[Mapping[str, Any]], rows: Sequence[str], task: str) -> tuple:
     """Per row, the first recorded evaluation trajectory (robots, herd, landmarks) of its lowest seed on
     ``task``."""
-    from sb3_ranch.experiments.evaluation import scene_at_reset
-    from sb3_ranch.experiments.training import RunSpec
-
     first, herds, scenes = {}, {}, {}
     for row in rows:
         runs = [r for r in results if r["spec"]["algorithm"] == row and r["spec"]["task"] == task]
@@ -389,7 +388,7 @@ def write_report(out: str | Path) -> Path:
         raise ValueError(f"no run results under {out / 'runs'}: run `sb3-ranch compare` first")
     records = write_raw(results, out)
     rows = _order([r["algorithm"] for r in records], [*read_preset(out).get("algorithms", []), *ALGORITHMS])
-    tasks = _order([r["task"] for r in records], list(TASK_ORDER))
+    tasks = _order([r["task"] for r in records], list(TASKS))
     statistics = compute_statistics(records, rows, tasks)
     figures = _figures(results, statistics, rows, tasks, out)
     lines = ["# sb3-ranch comparison", "", *_setup_lines(results, out, rows, tasks)]

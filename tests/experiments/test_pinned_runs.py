@@ -22,8 +22,9 @@ from typing import Any
 
 import pytest
 
-from sb3_ranch.experiments.presets import load_preset
-from sb3_ranch.experiments.training import RunSpec, execute_run
+from sb3_ranch.experiments.presets import grid_specs, load_preset
+from sb3_ranch.experiments.spec import RunSpec, resolve_run
+from sb3_ranch.experiments.training import execute_run
 
 HERE = Path(__file__).resolve().parent
 PINNED = HERE / "pinned_runs.json"
@@ -40,21 +41,8 @@ SMOKE_RUNS = (
 
 def pinned_specs() -> dict[str, RunSpec]:
     """The pinned runs by name."""
-    smoke = load_preset("smoke")
-    specs = {
-        f"smoke/{task}/{row}/seed_{seed}": RunSpec(
-            algorithm=row,
-            task=task,
-            seed=seed,
-            n_timesteps=smoke.n_timesteps,
-            eval_episodes=smoke.eval_episodes,
-            eval_freq=smoke.eval_freq,
-            curve_episodes=smoke.curve_episodes,
-            env_kwargs=dict(smoke.env_kwargs),
-            hyperparameters=smoke.overrides_for(row),
-        )
-        for row, task, seed in SMOKE_RUNS
-    }
+    smoke = {(spec.algorithm, spec.task, spec.seed): spec for spec in grid_specs(load_preset("smoke"))}
+    specs = {f"smoke/{task}/{row}/seed_{seed}": smoke[row, task, seed] for row, task, seed in SMOKE_RUNS}
     # learning_starts is 5000 there: 6000 timesteps (500 steps of 4 games x 3 robots) train for 1000
     specs["tuned/herding/IDDQN/seed_0"] = RunSpec(
         algorithm="IDDQN",
@@ -103,7 +91,7 @@ def pinned() -> dict[str, Any]:
 
 @pytest.mark.parametrize("name", list(pinned_specs()))
 def test_seeded_run_gives_the_pinned_result(name, pinned, tmp_path):
-    result = execute_run(pinned_specs()[name], tmp_path)
+    result = execute_run(resolve_run(pinned_specs()[name]), tmp_path)
     _same(comparable(result), pinned[name], name)
 
 
@@ -122,7 +110,8 @@ def _write_pin() -> None:
 
     use_one_torch_thread()
     with tempfile.TemporaryDirectory() as out:
-        results = {name: comparable(execute_run(spec, Path(out))) for name, spec in pinned_specs().items()}
+        specs = pinned_specs().items()
+        results = {name: comparable(execute_run(resolve_run(spec), Path(out))) for name, spec in specs}
     PINNED.write_text(json.dumps(results, indent=1, allow_nan=True) + "\n", encoding="utf-8")
     print(f"wrote {PINNED} ({len(results)} runs)")
 

@@ -13,8 +13,9 @@ import pytest
 from PIL import Image
 
 from sb3_ranch.experiments.report import write_report
-from sb3_ranch.experiments.runner import result_path, write_json_atomic
-from sb3_ranch.experiments.training import RunSpec, execute_run
+from sb3_ranch.experiments.results import result_path, write_json_atomic
+from sb3_ranch.experiments.spec import RunSpec, resolve_run
+from sb3_ranch.experiments.training import execute_run
 
 # success rate and team return per seed (3 seeds): IDDQN separated from both others.
 SCORES = {
@@ -27,7 +28,7 @@ SCORES = {
 @pytest.fixture(scope="module")
 def template(tmp_path_factory):
     spec = RunSpec("Heuristic", "patrol", 0, n_timesteps=1, eval_episodes=1, env_kwargs={"max_cycles": 30})
-    return execute_run(spec, tmp_path_factory.mktemp("template"))
+    return execute_run(resolve_run(spec), tmp_path_factory.mktemp("template"))
 
 
 @pytest.fixture(scope="module")

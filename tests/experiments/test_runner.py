@@ -15,9 +15,10 @@ from stable_baselines3 import DQN
 from sb3_ranch.experiments import runner
 from sb3_ranch.experiments.cli import main
 from sb3_ranch.experiments.paper import PAPER
-from sb3_ranch.experiments.presets import load_preset
-from sb3_ranch.experiments.runner import grid_specs, result_path, run_grid
-from sb3_ranch.experiments.training import RunSpec, hyperparameter_entry
+from sb3_ranch.experiments.presets import grid_specs, load_preset
+from sb3_ranch.experiments.results import load_finished, result_path
+from sb3_ranch.experiments.runner import resolve_grid, run_grid
+from sb3_ranch.experiments.spec import RunSpec, resolve_run
 
 SMOKE = load_preset("smoke")
 CLI = [sys.executable, "-m", "sb3_ranch.experiments.cli"]
@@ -73,22 +74,23 @@ def test_smoke_compare_writes_the_whole_report_and_resumes(tmp_path, monkeypatch
 
 def _check_rerun_skips_finished_runs_and_redoes_missing_ones(smoke_dir, monkeypatch):
     specs = grid_specs(SMOKE)
+    runs = resolve_grid(specs)
     calls = []
     real_execute = runner.execute_run
     monkeypatch.setattr(
-        runner, "execute_run", lambda spec, out: calls.append(spec) or real_execute(spec, out)
+        runner, "execute_run", lambda run, out: calls.append(run.spec) or real_execute(run, out)
     )
-    assert run_grid(specs, smoke_dir, progress=False)[0] == json.loads(
+    assert run_grid(runs, smoke_dir, progress=False)[0] == json.loads(
         result_path(smoke_dir, specs[0]).read_text()
     )
     assert calls == []
     missing = next(spec for spec in specs if spec.algorithm == "Heuristic")
     result_path(smoke_dir, missing).unlink()
-    run_grid(specs, smoke_dir, progress=False)
+    run_grid(runs, smoke_dir, progress=False)
     assert calls == [missing] and result_path(smoke_dir, missing).is_file()
     # A changed spec (here more evaluation episodes) is not a finished run.
     changed = RunSpec(**{**missing.to_dict(), "eval_episodes": 3})
-    assert runner.load_finished(smoke_dir, changed) is None
+    assert load_finished(smoke_dir, resolve_run(changed)) is None
 
 
 def _mini_specs():
@@ -114,13 +116,12 @@ def _summaries(results):
 
 
 def test_jobs_2_and_ray_give_the_serial_results(tmp_path):
-    serial = run_grid(_mini_specs(), tmp_path / "serial", jobs=1, progress=False)
-    parallel = run_grid(_mini_specs(), tmp_path / "jobs2", jobs=2, progress=False)
+    runs = resolve_grid(_mini_specs())
+    serial = run_grid(runs, tmp_path / "serial", jobs=1, progress=False)
+    parallel = run_grid(runs, tmp_path / "jobs2", jobs=2, progress=False)
     assert _summaries(parallel) == _summaries(serial)
     pytest.importorskip("ray", reason="the ray extra is not installed (pip install -e '.[ray]')")
-    on_ray = run_grid(
-        _mini_specs(), tmp_path / "ray", jobs=2, backend="ray", progress=False
-    )  # local instance
+    on_ray = run_grid(runs, tmp_path / "ray", jobs=2, backend="ray", progress=False)  # local instance
     assert _summaries(on_ray) == _summaries(serial)
 
 
@@ -240,7 +241,7 @@ def test_shipped_presets():
     for preset in (SMOKE, quick, standard, paper, ablations):  # every run's hyperparameters load and validate
         for spec in grid_specs(preset)[: len(preset.algorithms) * len(preset.tasks)]:
             if spec.algorithm != "Heuristic":
-                assert hyperparameter_entry(spec).n_envs >= 1
+                assert resolve_run(spec).entry.n_envs >= 1
 
 
 def test_preset_errors_name_the_problem(tmp_path):
@@ -260,9 +261,7 @@ def test_preset_errors_name_the_problem(tmp_path):
 
 def test_ablation_rows_switch_exactly_one_mechanism_off():
     def switches(row):
-        kwargs = hyperparameter_entry(
-            RunSpec(row, "herding", 0, n_timesteps=10, eval_episodes=1)
-        ).model_kwargs
+        kwargs = resolve_run(RunSpec(row, "herding", 0, n_timesteps=10, eval_episodes=1)).entry.model_kwargs
         buffer = {k: v for k, v in kwargs["replay_buffer_kwargs"].items() if k.startswith("use_")}
         return {**buffer, "adaptive_target_update": kwargs.get("adaptive_target_update", True)}
 
@@ -279,7 +278,6 @@ def test_edited_hyperparameter_file_makes_finished_runs_stale(tmp_path, monkeypa
     import shutil
 
     from sb3_ranch.experiments import hparams
-    from sb3_ranch.experiments.training import run_inputs
 
     files = tmp_path / "hparams"
     shutil.copytree(hparams.HPARAMS_DIR, files)
@@ -287,13 +285,13 @@ def test_edited_hyperparameter_file_makes_finished_runs_stale(tmp_path, monkeypa
         "MADQN", "patrol", 0, n_timesteps=150, eval_episodes=1, env_kwargs={"max_cycles": 30},
         hyperparameters={"learning_starts": 30}, hparams_path=str(files / "dqn.yml"),
     )  # fmt: skip
-    (first,) = run_grid([spec], tmp_path / "out", progress=False)
-    assert runner.load_finished(tmp_path / "out", spec, run_inputs(spec)) == first
+    (first,) = run_grid([resolve_run(spec)], tmp_path / "out", progress=False)
+    assert load_finished(tmp_path / "out", resolve_run(spec)) == first
     edited = (files / "dqn.yml").read_text().replace("learning_rate: 0.0005", "learning_rate: 0.0001")
     assert edited != (files / "dqn.yml").read_text()
     (files / "dqn.yml").write_text(edited)
-    assert runner.load_finished(tmp_path / "out", spec, run_inputs(spec)) is None  # stale: rerun
-    (second,) = run_grid([spec], tmp_path / "out", progress=False)
+    assert load_finished(tmp_path / "out", resolve_run(spec)) is None  # stale: rerun
+    (second,) = run_grid([resolve_run(spec)], tmp_path / "out", progress=False)
     assert second["hyperparameters"]["learning_rate"] == 0.0001 != first["hyperparameters"]["learning_rate"]
 
 
@@ -303,11 +301,11 @@ def test_grid_checks_every_run_before_starting_one(tmp_path):
         RunSpec("MADQN", "patrol", 0, n_timesteps=90, eval_episodes=1, hyperparameters={"lerning_rate": 1}),
     ]
     with pytest.raises(ValueError, match="lerning_rate"):
-        run_grid(specs, tmp_path, progress=False)
+        run_grid(resolve_grid(specs), tmp_path, progress=False)
     assert not (tmp_path / "runs").exists()  # the heuristic run before it did not start either
     heuristic = RunSpec("Heuristic", "herding", 0, n_timesteps=1, eval_episodes=1, env_kwargs={"pen_sise": 9})
     with pytest.raises(ValueError, match="pen_sise"):
-        run_grid([heuristic], tmp_path, progress=False)
+        resolve_run(heuristic)
 
 
 @pytest.mark.parametrize("seeds", ['"3"', "2.0", "[-1]", "[]", "0", "true"])

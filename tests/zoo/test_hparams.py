@@ -74,12 +74,12 @@ def test_dqn_family_shares_the_values_tuned_on_maddqn(env_id):
 
 
 def test_paper_rows_and_preset_keep_the_papers_literal_values():
-    from sb3_ranch.experiments.presets import load_preset
-    from sb3_ranch.experiments.runner import grid_inputs, grid_specs
-    from sb3_ranch.experiments.training import RunSpec, hyperparameter_entry
+    from sb3_ranch.experiments.presets import grid_specs, load_preset
+    from sb3_ranch.experiments.runner import resolve_grid
+    from sb3_ranch.experiments.spec import RunSpec, resolve_run
 
     for row in ("IDDQN-paper", "MADDQN-paper"):
-        entry = hyperparameter_entry(RunSpec(row, "herding", 0, 1000, 1))
+        entry = resolve_run(RunSpec(row, "herding", 0, 1000, 1)).entry
         kwargs = entry.constructor_kwargs()
         for key, value in PAPER.items():
             assert kwargs[key] == value, (row, key)
@@ -87,7 +87,8 @@ def test_paper_rows_and_preset_keep_the_papers_literal_values():
         assert entry.n_envs == 1 and entry.env_kwargs["reward_mode"] == "paper"
         assert entry.env_kwargs["decision_interval"] == 1 and not entry.env_kwargs["obs_agent_id"]
     specs = [s for s in grid_specs(load_preset("paper")) if s.algorithm != "Heuristic"]
-    for spec, inputs in zip(specs, grid_inputs(specs).values(), strict=True):
+    for spec, run in zip(specs, resolve_grid(specs), strict=True):
+        inputs = run.inputs()
         hyper = inputs["hyperparameters"]
         assert {k: hyper[k] for k in PAPER} == PAPER, spec.run_id
         assert inputs["env_kwargs"]["reward_mode"] == "paper" and hyper["n_envs"] == 1
