@@ -15,6 +15,8 @@ from typing import Any
 import torch
 from torch import nn
 
+from sb3_ranch._validation import is_bool, is_integer, is_number
+
 
 class HyperparamError(ValueError):
     """A hyperparameter file or override is invalid (unknown key, wrong type, out of range)."""
@@ -42,7 +44,7 @@ class _Range:
         too_low = self.low is not None and (value <= self.low if self.low_open else value < self.low)
         if too_low or (self.high is not None and value > self.high):
             raise HyperparamError(f"{name} must be {self.describe()}, got {value!r}")
-        return float(value) if self.kind is float else value
+        return self.kind(value)  # numpy scalars -> plain Python values (YAML and JSON data)
 
 
 _UNIT = _Range(float, 0.0, 1.0)
@@ -69,21 +71,19 @@ _SCALARS: dict[str, _Range] = {
     "noise_std": _Range(float, 0.0),
     "optimize_memory_usage": _Range(bool),
     "env_complexity": _Range(float, 0.0, 1.0),  # IDDQN's adaptive target update
-    # env_kwargs of the ranch tasks (docs/development.md)
-    "n_robots": _Range(int, 1, 10),
-    "n_cattle": _Range(int, 1),
-    "max_cycles": _Range(int, 1),
-    "continuous_actions": _Range(bool),
 }
 _NOISE_TYPES = {"normal": "normal", "ornstein-uhlenbeck": "ornstein-uhlenbeck"}
 _TRAIN_FREQ_UNITS = {"step": "step", "episode": "episode"}
 
 
+#: the kinds of value a hyperparameter can have, by the package's one rule (:mod:`sb3_ranch._validation`):
+#: ints count as floats, bools never count as numbers, numpy scalars count like Python's
+_KINDS: dict[type, Callable[[Any], bool]] = {bool: is_bool, int: is_integer, float: is_number}
+
+
 def _check_type(name: str, value: Any, kind: type) -> None:
-    """Raise unless ``value`` is a ``kind`` (ints count as floats, bools never count as numbers)."""
-    ok = isinstance(value, kind) and not (kind is not bool and isinstance(value, bool))
-    if kind is float and isinstance(value, int) and not isinstance(value, bool):
-        ok = True
+    """Raise unless ``value`` is a ``kind`` (:data:`_KINDS`; ``str`` by ``isinstance``)."""
+    ok = _KINDS[kind](value) if kind in _KINDS else isinstance(value, kind)
     if not ok:
         hint = ""
         if isinstance(value, str) and kind in (int, float):

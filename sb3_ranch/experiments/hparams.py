@@ -160,12 +160,16 @@ def check_env_kwargs(task: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]
 
 
 def _env_kwargs(value: Any, env_id: str) -> dict[str, Any]:
-    """Keys must be constructor arguments of the task's env; types follow their defaults."""
+    """Keys must be constructor arguments of the task's env; types follow their defaults; the ranges are
+    the env's own (an env is built with them, ~1 ms, and its ``ValueError`` reported), never copied here."""
     task = task_of(env_id)
     if task is None:  # a foreign id: its env validates its own kwargs
         return _as_mapping("env_kwargs", value)
     checked = _checked_options("env_kwargs", value, env_options(task))
-    checked.update({k: _SCALARS[k].check(f"env_kwargs.{k}", v) for k, v in checked.items() if k in _SCALARS})
+    try:
+        make_parallel_env(task, **checked).close()
+    except ValueError as error:
+        raise HyperparamError(f"env_kwargs: {error}") from error
     return checked
 
 

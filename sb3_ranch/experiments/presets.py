@@ -40,6 +40,7 @@ from typing import Any
 
 import yaml
 
+from sb3_ranch._validation import is_integer
 from sb3_ranch.experiments.algorithms import get_algorithm
 from sb3_ranch.experiments.hparams import HPARAMS_DIR
 from sb3_ranch.experiments.spec import RunSpec
@@ -87,9 +88,9 @@ class Preset:
             ("curve_episodes", 1),
         ):
             value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
+            if not is_integer(value) or value < minimum:
                 raise ValueError(f"{name}: must be an integer >= {minimum}, got {value!r}")
-        if not isinstance(self.checkpoint_freq, int) or self.checkpoint_freq < 0:
+        if not is_integer(self.checkpoint_freq) or self.checkpoint_freq < 0:
             raise ValueError(f"checkpoint_freq: must be an integer >= 0, got {self.checkpoint_freq!r}")
         for row in self.hyperparameters:
             if row != "*":
@@ -121,7 +122,7 @@ def _seeds(value: Any, source: str) -> tuple[int, ...]:
     """``seeds: 5`` (seeds 0-4) or ``seeds: [3, 7]``; anything else (``"3"``, ``2.0``, ``[-1]``) fails."""
 
     def is_seed(s: Any) -> bool:
-        return isinstance(s, int) and not isinstance(s, bool) and s >= 0
+        return is_integer(s) and s >= 0
 
     if is_seed(value) and value >= 1:
         return tuple(range(value))

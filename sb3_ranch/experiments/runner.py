@@ -24,6 +24,7 @@ from pathlib import Path
 
 from tqdm.auto import tqdm
 
+from sb3_ranch._validation import is_integer
 from sb3_ranch.experiments.results import Result, load_finished, result_path, write_json_atomic
 from sb3_ranch.experiments.spec import ResolvedRun, RunSpec, resolve_run
 from sb3_ranch.experiments.training import execute_run, use_one_torch_thread
@@ -126,7 +127,7 @@ def run_grid(
     """
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {list(BACKENDS)}, got {backend!r}")
-    if not isinstance(jobs, int) or jobs < 1:
+    if not is_integer(jobs) or jobs < 1:
         raise ValueError(f"jobs must be an integer >= 1, got {jobs!r}")
     if address is not None and backend != "ray":
         raise ValueError("address is only used with backend 'ray'")

@@ -166,7 +166,7 @@ def test_unknown_nested_keys_are_named(tmp_path, entry, name):
         (_base(train_freq=[4, "stepz"]), r"train_freq\[1\]"),
         (_base(train_freq=0), "train_freq"),
         (_base(policy_kwargs={"net_arch": [32, -1]}), "net_arch"),
-        (_base(env_kwargs={"n_robots": 11}), r"n_robots must be int in \[1, 10\]"),
+        (_base(env_kwargs={"n_robots": 11}), r"env_kwargs: n_robots must be an integer in \[1, 10\], got 11"),
         (_base(env_kwargs={"continuous_actions": True}), "continuous_actions must be false"),
         (_base(seed=3), "seed: pass the seed on the command line"),
         (_base(action_noise=0.1), "use noise_type and noise_std"),
