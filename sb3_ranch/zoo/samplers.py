@@ -13,13 +13,17 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+from optuna import Trial
+from stable_baselines3.common.noise import NormalActionNoise
+
 #: optuna net architectures (the paper's 32 x 32 first)
 NET_ARCHS = {"tiny": [32, 32], "small": [64, 64], "medium": [256, 256]}
 #: sampled helper parameters that are not constructor arguments
 _HELPERS = ("one_minus_gamma", "batch_size_pow", "net_arch")
 
 
-def _suggest_common(trial: Any) -> None:
+def _suggest_common(trial: Trial) -> None:
     """gamma, learning rate, batch size, train frequency and net, shared by all our spaces."""
     trial.suggest_float("one_minus_gamma", 0.005, 0.2, log=True)
     trial.suggest_float("learning_rate", 1e-4, 1e-2, log=True)
@@ -45,7 +49,7 @@ def convert_ddqn_params(params: dict[str, Any]) -> dict[str, Any]:
     return _convert_common(params)
 
 
-def sample_ddqn_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
+def sample_ddqn_params(trial: Trial, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
     """DQN-family space around the paper's values (``HYPERPARAMS_SAMPLER`` signature of rl_zoo3):
     gamma 1-0.2..1-0.005, lr 1e-4..1e-2, batch 32..256, tau 1e-3..1, target interval 1..1000.
 
@@ -76,7 +80,7 @@ def convert_iddqn_params(params: dict[str, Any]) -> dict[str, Any]:
     return kwargs
 
 
-def sample_iddqn_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
+def sample_iddqn_params(trial: Trial, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
     """:func:`sample_ddqn_params` plus TS admission ratio, balance weight z (eq. 6) and TS size K.
 
     :param trial: the optuna trial
@@ -100,7 +104,7 @@ def convert_td3_params(params: dict[str, Any]) -> dict[str, Any]:
     return {**_convert_common(params), "noise_type": "normal"}
 
 
-def sample_td3_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
+def sample_td3_params(trial: Trial, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
     """TD3 space around the paper's values: the common ones, tau 1e-3..0.1, policy delay 1..4 (paper 2),
     target policy noise std 0.05..0.5 (paper 0.1) and Gaussian exploration std 0.1..1 (paper 0.632).
 
@@ -109,9 +113,6 @@ def sample_td3_params(trial: Any, n_actions: int, n_envs: int, additional_args: 
     :param n_envs: unused
     :param additional_args: unused
     """
-    import numpy as np
-    from stable_baselines3.common.noise import NormalActionNoise
-
     _suggest_common(trial)
     trial.suggest_float("tau", 1e-3, 0.1, log=True)
     trial.suggest_int("policy_delay", 1, 4)
