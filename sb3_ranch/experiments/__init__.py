@@ -5,14 +5,17 @@ module                  content
 ======================  =====================================================================
 ``algorithms``          the rows of the comparison (IDDQN, MADDQN, MATD3, MADQN, PER-DDQN, Heuristic,
                         IDDQN ablations)
-``presets``             ``zoo_hparams/presets/*.yml``: grid and budgets
-``training``            one run: model from ``zoo_hparams/<algo>.yml``, train, evaluate, result record
+``hparams``             safe loader of ``zoo_hparams/<algo>.yml`` (validation primitives in
+                        ``_hparam_checks``)
+``spec``                ``RunSpec`` and ``resolve_run`` -> ``ResolvedRun``: a run worked out once
+``presets``             ``zoo_hparams/presets/*.yml``: grid and budgets; ``grid_specs``
 ``evaluation``          greedy episodes on a ``ParallelEnv`` and the paper's metrics
 ``callbacks``           TensorBoard task metrics, learning curves, checkpoints, save on Ctrl-C
-``runner``              the grid: resume, ``--jobs`` processes, Ray
+``training``            one resolved run: model, train, evaluate, result record
+``results``             result files: written, located, read; raw CSV/JSON
+``runner``              the grid: resolve every run first, resume, ``--jobs`` processes, Ray
 ``stats``               rank-sum, IQM, stratified bootstrap CIs, Holm, probability of improvement
-``report``, ``plots``   ``report.md``, CSV/JSON, PNG figures; ``paper`` holds the paper's numbers
-``cli``, ``commands``   the ``sb3-ranch`` console script
-``hparams``, ``zoo``    safe hyperparameter loader and the RL Zoo bridge
+``report``, ``plots``   ``report.md``, PNG figures; ``paper`` holds the paper's numbers
+``cli``, ``commands``   the ``sb3-ranch`` console script (``sb3-ranch zoo``: :mod:`sb3_ranch.zoo`)
 ======================  =====================================================================
 """
