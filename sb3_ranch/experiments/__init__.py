@@ -15,7 +15,8 @@ module                  content
 ``results``             result files: written, located, read; raw CSV/JSON
 ``runner``              the grid: resolve every run first, resume, ``--jobs`` processes, Ray
 ``stats``               rank-sum, IQM, stratified bootstrap CIs, Holm, probability of improvement
-``report``, ``plots``   ``report.md``, PNG figures; ``paper`` holds the paper's numbers
+``report``              ``report.md``; ``figures`` draws its PNGs with ``plots``; ``paper`` holds the
+                        paper's numbers
 ``cli``, ``commands``   the ``sb3-ranch`` console script (``sb3-ranch zoo``: :mod:`sb3_ranch.zoo`)
 ======================  =====================================================================
 """

@@ -9,7 +9,8 @@
   improvement), the aggregate over tasks, the figures, the timing and the notes on interpretation;
 - ``results.csv`` / ``results.json``: one record per run (row, task, seed, metrics; JSON adds episodes
   and the learning curve);
-- ``figures/*.png``: reward curves, SR bars, PL + TCT bars, trajectories per task.
+- ``figures/*.png``: reward curves, SR bars, PL + TCT bars, trajectories per task
+  (:mod:`sb3_ranch.experiments.figures`).
 
 The unit of the statistics is a run (seed): each run's metric is its mean over its evaluation episodes.
 Holm's correction is applied per task and metric over the comparisons of IDDQN with every other row.
@@ -27,13 +28,11 @@ from typing import Any
 
 import numpy as np
 
-from sb3_ranch.experiments import plots
 from sb3_ranch.experiments import stats as st
 from sb3_ranch.experiments.algorithms import ALGORITHMS, REFERENCE_ROW
-from sb3_ranch.experiments.evaluation import scene_at_reset
-from sb3_ranch.experiments.paper import paper_series, paper_value
+from sb3_ranch.experiments.figures import write_figures
+from sb3_ranch.experiments.paper import paper_value
 from sb3_ranch.experiments.results import load_results, read_preset, write_raw
-from sb3_ranch.experiments.spec import RunSpec
 from sb3_ranch.tasks import TASKS
 
 
@@ -186,124 +185,6 @@ def _tests_table(statistics: Mapping[str, Any]) -> list[str]:
     return lines
 
 
-def _curves(
-    results: Sequence[Mapping[str, Any]], rows: Sequence[str], tasks: Sequence[str], key: str = "team_return"
-) -> dict:
-    """Per learner and task: the evaluation timesteps and the per-seed values of ``key`` at them."""
-    curves: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {}
-    for row in rows:
-        for task in tasks:
-            runs = [
-                r["curve"] for r in results if r["spec"]["algorithm"] == row and r["spec"]["task"] == task
-            ]
-            runs = [curve for curve in runs if curve]
-            if runs:
-                n = min(len(curve) for curve in runs)
-                steps = np.array([point["timesteps"] for point in runs[0][:n]])
-                values = np.array([[point.get(key, np.nan) for point in curve[:n]] for curve in runs])
-                curves.setdefault(row, {})[task] = (steps, values)
-    return curves
-
-
-def _scaled(curves: dict, scale: float) -> dict:
-    return {
-        row: {task: (steps, scale * values) for task, (steps, values) in per_task.items()}
-        for row, per_task in curves.items()
-    }
-
-
-def _first_trajectories(results: Sequence[Mapping[str, Any]], rows: Sequence[str], task: str) -> tuple:
-    """Per row, the first recorded evaluation trajectory (robots, herd, landmarks) of its lowest seed on
-    ``task``."""
-    first, herds, scenes = {}, {}, {}
-    for row in rows:
-        runs = [r for r in results if r["spec"]["algorithm"] == row and r["spec"]["task"] == task]
-        runs = sorted((r for r in runs if r["trajectories"]), key=lambda r: r["spec"]["seed"])
-        if runs:
-            run = runs[0]
-            first[row] = np.array(run["trajectories"][0])
-            if run.get("herds"):
-                herds[row] = np.array(run["herds"][0])
-            eval_seed = RunSpec(**run["spec"]).eval_seed
-            scenes[row] = scene_at_reset(task, run.get("env_kwargs", {}), eval_seed)
-    return first, herds, scenes
-
-
-def _figures(
-    results: Sequence[Mapping[str, Any]],
-    statistics: Mapping[str, Any],
-    rows: Sequence[str],
-    tasks: Sequence[str],
-    out: Path,
-) -> dict[str, Path]:
-    figures, cells = out / "figures", statistics["cells"]
-
-    def bars(key: str, scale: float = 1.0) -> dict[str, dict[str, tuple[float, float, float]]]:
-        return {
-            row: {
-                t: tuple(
-                    scale * v
-                    for v in (
-                        cells[(t, row, key)]["ci"].estimate,
-                        cells[(t, row, key)]["ci"].low,
-                        cells[(t, row, key)]["ci"].high,
-                    )
-                )
-                for t in tasks
-            }
-            for row in rows
-        }
-
-    heuristic_lines = {
-        row: {t: cells[(t, row, "team_return")]["ci"].estimate for t in tasks}
-        for row in rows
-        if ALGORITHMS[row].is_heuristic
-    }
-    paths = {
-        "reward_curves": plots.learning_curves(
-            _curves(results, rows, tasks), tasks, figures / "reward_curves.png", heuristic_lines
-        ),
-        "success_curves": plots.learning_curves(
-            _scaled(_curves(results, rows, tasks, "success_rate"), 100.0),
-            tasks,
-            figures / "success_curves.png",
-            {
-                row: {t: 100.0 * cells[(t, row, "success_rate")]["ci"].estimate for t in tasks}
-                for row in heuristic_lines
-            },
-            ylabel="greedy success rate (%)",
-        ),
-        "success_rate": plots.bar_chart(
-            bars("success_rate", 100.0),
-            tasks,
-            figures / "success_rate.png",
-            "success rate (%)",
-            "Success rate, IQM over seeds",
-            paper_series("success_rate", tasks),
-        ),
-        "path_length_tct": plots.bar_panels(
-            [
-                ("path length (m)", bars("path_length"), paper_series("path_length", tasks)),
-                ("completion time (s)", bars("completion_time"), paper_series("completion_time", tasks)),
-            ],
-            tasks,
-            figures / "path_length_tct.png",
-            "Path length and task completion time, IQM over seeds",
-        ),
-    }
-    for task in tasks:
-        first, herds, scenes = _first_trajectories(results, rows, task)
-        if first:
-            paths[f"trajectories_{task}"] = plots.trajectories(
-                first,
-                figures / f"trajectories_{task}.png",
-                f"{task}: first evaluation episode, lowest seed",
-                herds_by_row=herds,
-                scenes_by_row=scenes,
-            )
-    return paths
-
-
 def _setup_lines(results: Sequence[Mapping[str, Any]], out: Path, rows, tasks) -> list[str]:
     preset = read_preset(out)
     seeds = sorted({r["spec"]["seed"] for r in results})
@@ -390,7 +271,7 @@ def write_report(out: str | Path) -> Path:
     rows = _order([r["algorithm"] for r in records], [*read_preset(out).get("algorithms", []), *ALGORITHMS])
     tasks = _order([r["task"] for r in records], list(TASKS))
     statistics = compute_statistics(records, rows, tasks)
-    figures = _figures(results, statistics, rows, tasks, out)
+    figures = write_figures(results, statistics, rows, tasks, out)
     lines = ["# sb3-ranch comparison", "", *_setup_lines(results, out, rows, tasks)]
     if ignored:
         lines.append(f"- {ignored} result file(s) under `runs/` are not in this preset's grid: left out")

@@ -239,9 +239,7 @@ def test_shipped_presets():
     assert ablations.n_timesteps == standard.n_timesteps  # the ablations run at the comparison's budget
     assert {"IDDQN", "MADDQN"} <= set(quick.algorithms) and quick.tasks == SMOKE.tasks
     for preset in (SMOKE, quick, standard, paper, ablations):  # every run's hyperparameters load and validate
-        for spec in grid_specs(preset)[: len(preset.algorithms) * len(preset.tasks)]:
-            if spec.algorithm != "Heuristic":
-                assert resolve_run(spec).entry.n_envs >= 1
+        resolve_grid(grid_specs(preset)[: len(preset.algorithms) * len(preset.tasks)])  # raises if one fails
 
 
 def test_preset_errors_name_the_problem(tmp_path):
@@ -327,13 +325,14 @@ def test_ablation_rows_run_through_compare_and_report(tmp_path):
 
 
 def test_ctrl_c_of_a_parallel_compare_stops_every_run_and_starts_none(tmp_path):
-    preset_file = _tiny_preset(tmp_path, seeds=4, n_timesteps=10**7)  # never finishes: all interrupted
+    # never finishes: all interrupted; a run's first checkpoint (~90 timesteps) shows it is inside learn()
+    preset_file = _tiny_preset(tmp_path, seeds=4, n_timesteps=10**7, checkpoint_freq=90)
     out = tmp_path / "out"
     args = ["compare", "--preset", str(preset_file), "--out", str(out), "--jobs", "2", "--no-progress"]
     proc = _start(args, tmp_path, own_process_group=True)  # as a terminal's foreground job
     started = lambda: sorted(out.glob("tensorboard/*"))  # noqa: E731
-    _wait_for(lambda: len(started()) == 2 or proc.poll() is not None)
-    time.sleep(2.0)  # both runs inside learn()
+    learning = lambda: len({p.parents[1] for p in out.glob("runs/*/*/*/checkpoints/model_*_steps.zip")})  # noqa: E731
+    _wait_for(lambda: learning() == 2 or proc.poll() is not None)
     os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C does: every process of the group gets SIGINT
     _, stderr = proc.communicate(timeout=180)
     assert proc.returncode == 130, stderr
