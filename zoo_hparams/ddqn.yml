@@ -1,6 +1,6 @@
 # sb3_ranch DDQN (Double DQN, eq. (7), uniform replay): the paper's MADDQN baseline under parameter
 # sharing (one Q-network shared by all robots). The values below were tuned on this row.
-# RL-Zoo format, keyed by gymnasium ids (sb3_ranch/registration.py). Read by
+# RL-Zoo format, keyed by gymnasium ids (sb3_ranch/tasks.py). Read by
 # sb3_ranch/experiments/hparams.py with yaml.safe_load: no Python expressions anywhere,
 # policy_kwargs is a mapping, unknown keys are errors.
 #

@@ -1,5 +1,5 @@
 # SB3 DQN: the paper's MADQN baseline under parameter sharing (one Q-network shared by all robots).
-# RL-Zoo format, keyed by gymnasium ids (sb3_ranch/registration.py). Read by
+# RL-Zoo format, keyed by gymnasium ids (sb3_ranch/tasks.py). Read by
 # sb3_ranch/experiments/hparams.py with yaml.safe_load: no Python expressions anywhere,
 # policy_kwargs is a mapping, unknown keys are errors.
 #

@@ -2,7 +2,7 @@
 # eq. (5), balanced sampling eq. (6), adaptive target update), under parameter sharing.
 # The TS buffer's constants (K, chi, beta, phi, eta, w, mu, z, epsilon: not given by the paper) keep the
 # buffer's documented defaults (not tuned). Ablations switch one use_* flag off (key-by-key overrides).
-# RL-Zoo format, keyed by gymnasium ids (sb3_ranch/registration.py). Read by
+# RL-Zoo format, keyed by gymnasium ids (sb3_ranch/tasks.py). Read by
 # sb3_ranch/experiments/hparams.py with yaml.safe_load: no Python expressions anywhere,
 # policy_kwargs is a mapping, unknown keys are errors.
 #

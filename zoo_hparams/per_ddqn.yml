@@ -1,6 +1,6 @@
 # sb3_ranch DDQN + PrioritizedReplayBuffer (PER-DDQN: proportional PER, Schaul et al. 2016), the
 # strongest peer the paper did not compare against; PER's own constants are Schaul et al.'s (not tuned).
-# RL-Zoo format, keyed by gymnasium ids (sb3_ranch/registration.py). Read by
+# RL-Zoo format, keyed by gymnasium ids (sb3_ranch/tasks.py). Read by
 # sb3_ranch/experiments/hparams.py with yaml.safe_load: no Python expressions anywhere,
 # policy_kwargs is a mapping, unknown keys are errors.
 #

@@ -1,6 +1,6 @@
 # SB3 TD3 on the continuous-action ranch envs (the paper's MATD3 baseline: one actor and twin critics
 # shared by all robots, i.e. parameter sharing, not MADDPG-style centralised critics).
-# RL-Zoo format, keyed by gymnasium ids (sb3_ranch/registration.py). Read by
+# RL-Zoo format, keyed by gymnasium ids (sb3_ranch/tasks.py). Read by
 # sb3_ranch/experiments/hparams.py with yaml.safe_load: no Python expressions anywhere.
 #
 # NOT tuned for TD3 itself (yet): it takes each task's shared values and env kwargs tuned on MADDQN

@@ -10,7 +10,8 @@ import pytest
 
 from sb3_ranch.envs.heuristics import RandomPolicy
 from sb3_ranch.experiments.evaluation import evaluate, model_policy
-from sb3_ranch.experiments.training import RunSpec, build_model, hyperparameter_entry, make_eval_env
+from sb3_ranch.experiments.spec import RunSpec, resolve_run
+from sb3_ranch.experiments.training import build_model
 
 pytestmark = pytest.mark.slow
 
@@ -20,10 +21,10 @@ EPISODES = 10
 
 def test_maddqn_learns_interception_far_above_random():
     spec = RunSpec("MADDQN", "interception", seed=0, n_timesteps=TIMESTEPS, eval_episodes=EPISODES)
-    entry = hyperparameter_entry(spec)
-    model = build_model(spec, entry)
+    run = resolve_run(spec)
+    model = build_model(run)
     model.learn(TIMESTEPS)
-    env = make_eval_env(spec, entry)
+    env = run.make_eval_env()
     learned = np.mean([e.success for e in evaluate(env, model_policy(model), EPISODES, spec.eval_seed)])
     random = RandomPolicy(seed=0)
     floor = np.mean([e.success for e in evaluate(env, random.act, EPISODES, spec.eval_seed)])
