@@ -14,7 +14,7 @@
 # rows IDDQN-paper / MADDQN-paper and the `paper` preset (sb3_ranch/experiments/algorithms.py).
 # One vec-env step of a ranch env is n_envs x n_robots SB3 timesteps (robot decisions).
 RanchPatrol-v0:
-  n_timesteps: 350000
+  n_timesteps: 200000
   n_envs: 4
   policy: MlpPolicy
   learning_rate: 0.0005
@@ -36,6 +36,7 @@ RanchPatrol-v0:
     decision_interval: 5
     obs_agent_id: true
     obs_role_target: true
+    obs_role_direction: true
     reward_mode: shaped
     shaping_gamma: 0.95
 RanchInterception-v0:

@@ -10,7 +10,7 @@
 # -> target_policy_noise = sqrt(0.01) = 0.1, "initial exploration variance 0.4" -> noise_std = 0.632.
 # docs/experiments.md says what this means for the comparison. The paper's literal values: `paper` preset.
 RanchPatrol-v0:
-  n_timesteps: 350000
+  n_timesteps: 200000
   n_envs: 4
   policy: MlpPolicy
   learning_rate: 0.0005
@@ -33,6 +33,7 @@ RanchPatrol-v0:
     decision_interval: 5
     obs_agent_id: true
     obs_role_target: true
+    obs_role_direction: true
     reward_mode: shaped
     shaping_gamma: 0.95
     continuous_actions: true

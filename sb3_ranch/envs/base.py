@@ -28,6 +28,7 @@ ACTION_HEADINGS = np.vstack([[0.0, 0.0], np.stack([np.cos(_ANGLES), np.sin(_ANGL
 RENDER_MODES = ("human", "rgb_array")
 REWARD_MODES = ("paper", "shaped")
 ROLE_OBS_DIM = 3  # assigned target: relative position (2) / world size, distance / world size
+ROLE_DIRECTION_DIM = 2  # unit vector toward the assigned target (obs_role_direction)
 SPEED_HISTORY = 64  # steps of robot speed kept for the speed-smoothness term
 HEADING_MIN_SPEED = 0.1  # m/s: slower robots have no heading (the smoothness metric skips them)
 
@@ -49,6 +50,8 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
     :param obs_agent_id: append a one-hot robot index to each observation (EPyMARL's ``obs_agent_id``)
     :param obs_role_target: append the robot's assigned target (relative position, distance) to each
         observation; the assignment is the scenario's ``_role_targets`` (see its module docs)
+    :param obs_role_direction: also append the unit vector toward that target (needs ``obs_role_target``):
+        near a target the relative position is a few hundredths of the input range, the unit vector is not
     :param reward_mode: ``"paper"`` (the literal eq. (8)-(10) terms) or ``"shaped"`` (the scenario's task
         events plus the potential-based shaping ``gamma * Phi(s') - Phi(s)``, Ng et al. 1999)
     :param shaping_gamma: the learner's discount per decision, used by the shaping of ``"shaped"``
@@ -76,6 +79,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         decision_interval: int = 1,
         obs_agent_id: bool = False,
         obs_role_target: bool = False,
+        obs_role_direction: bool = False,
         reward_mode: str = "paper",
         shaping_gamma: float = 0.99,
         **task_kwargs: Any,
@@ -83,13 +87,17 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         EzPickle.__init__(
             self, n_robots, n_cattle, max_cycles, continuous_actions, render_mode, k_nearest, world, herd,
             predators, decision_interval=decision_interval, obs_agent_id=obs_agent_id,
-            obs_role_target=obs_role_target, reward_mode=reward_mode, shaping_gamma=shaping_gamma,
+            obs_role_target=obs_role_target, obs_role_direction=obs_role_direction, reward_mode=reward_mode, shaping_gamma=shaping_gamma,
             **task_kwargs,
         )  # fmt: skip
         check_int("decision_interval", decision_interval, 1, 50)
-        for name, flag in (("obs_agent_id", obs_agent_id), ("obs_role_target", obs_role_target)):
+        flags = (("obs_agent_id", obs_agent_id), ("obs_role_target", obs_role_target),
+                 ("obs_role_direction", obs_role_direction))  # fmt: skip
+        for name, flag in flags:
             if not isinstance(flag, bool):
                 raise ValueError(f"{name} must be True or False, got {flag!r}")
+        if obs_role_direction and not obs_role_target:
+            raise ValueError("obs_role_direction=True needs obs_role_target=True (it extends those features)")
         if reward_mode not in REWARD_MODES:
             raise ValueError(f"reward_mode must be one of {REWARD_MODES}, got {reward_mode!r}")
         check_range("shaping_gamma", shaping_gamma, 0.0, 1.0)
@@ -99,6 +107,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
             float(shaping_gamma),
         )
         self.obs_agent_id, self.obs_role_target = obs_agent_id, obs_role_target
+        self.obs_role_direction = obs_role_direction
         check_int("n_robots", n_robots, 1, 10)
         check_int("n_cattle", n_cattle, 1, 200)
         check_int("max_cycles", max_cycles, 1, 100_000)
@@ -120,7 +129,8 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         self._agent_index = {agent: i for i, agent in enumerate(self.possible_agents)}
         self.agents: list[str] = []
         self._common_obs_dim = 5 + 4 * (n_robots - 1) + 5 + 4 * self.k_nearest
-        extra_dim = ROLE_OBS_DIM * obs_role_target + n_robots * obs_agent_id
+        role_dim = ROLE_OBS_DIM * obs_role_target + ROLE_DIRECTION_DIM * obs_role_direction
+        extra_dim = role_dim + n_robots * obs_agent_id
         dim = self._common_obs_dim + self.task_obs_dim + extra_dim
         self._obs_buffer = np.zeros((n_robots, dim))
         if obs_agent_id:
@@ -340,9 +350,13 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         if self.task_obs_dim:
             self._task_observation(out[:, self._common_obs_dim : task_end])
         if self.obs_role_target:
-            relative = (self._role_targets() - p.robot_pos) / self.world.size
+            offset = self._role_targets() - p.robot_pos
+            relative = offset / self.world.size
             out[:, task_end : task_end + 2] = relative
             out[:, task_end + 2] = np.sqrt((relative * relative).sum(axis=1))
+            if self.obs_role_direction:  # (0, 0) on the target itself
+                distance = np.sqrt((offset * offset).sum(axis=1))
+                out[:, task_end + 3 : task_end + 5] = offset / np.maximum(distance, 1e-6)[:, None]
         obs = np.empty(out.shape, np.float32)
         np.minimum(out, 1.0, out=out)
         np.maximum(out, -1.0, out=obs, casting="unsafe")

@@ -68,7 +68,7 @@ Per robot i and decision: task events + `F = shaping_gamma * Phi_i(s') - Phi_i(s
 ``` python
 herding_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actions=False,
                         render_mode=None, k_nearest=5, world=None, herd=None, predators=None,
-                        decision_interval=1, obs_agent_id=False, obs_role_target=False,
+                        decision_interval=1, obs_agent_id=False, obs_role_target=False, obs_role_direction=False,
                         reward_mode="paper", shaping_gamma=0.99, pen_size=20.0, pen_fraction=0.9,
                         reward=None)
 ```
@@ -81,7 +81,7 @@ as in `patrol`. `predators` is accepted for a uniform signature; this scenario h
 `obs_agent_id`: append a one-hot robot index to the observation.
 
 `obs_role_target`: append the robot's drive point (see below): relative position / size (2), distance /
-size (1).
+size (1). `obs_role_direction`: also the unit vector toward it (2).
 
 `reward_mode`: `"paper"` (eq. (10) above) or `"shaped"` (below). `shaping_gamma`: the gamma of the
 shaping term; it must equal the learner's gamma per decision.
@@ -134,6 +134,7 @@ class HerdingEnv(RanchParallelEnv):
         decision_interval: int = 1,
         obs_agent_id: bool = False,
         obs_role_target: bool = False,
+        obs_role_direction: bool = False,
         reward_mode: str = "paper",
         shaping_gamma: float = 0.99,
         pen_size: float = 20.0,
@@ -153,6 +154,7 @@ class HerdingEnv(RanchParallelEnv):
             decision_interval=decision_interval,
             obs_agent_id=obs_agent_id,
             obs_role_target=obs_role_target,
+            obs_role_direction=obs_role_direction,
             reward_mode=reward_mode,
             shaping_gamma=shaping_gamma,
             pen_size=pen_size,

@@ -92,6 +92,7 @@ PAPER_DQN_SETTINGS: Mapping[str, Any] = MappingProxyType(
             "decision_interval": 1,
             "obs_agent_id": False,
             "obs_role_target": False,
+            "obs_role_direction": False,
             "reward_mode": "paper",
         },
     }

@@ -21,6 +21,7 @@ env_kwargs:
   decision_interval: 1
   obs_agent_id: false
   obs_role_target: false
+  obs_role_direction: false
   reward_mode: paper
 hyperparameters:
   "*": &paper
