@@ -87,7 +87,8 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         EzPickle.__init__(
             self, n_robots, n_cattle, max_cycles, continuous_actions, render_mode, k_nearest, world, herd,
             predators, decision_interval=decision_interval, obs_agent_id=obs_agent_id,
-            obs_role_target=obs_role_target, obs_role_direction=obs_role_direction, reward_mode=reward_mode, shaping_gamma=shaping_gamma,
+            obs_role_target=obs_role_target, obs_role_direction=obs_role_direction, reward_mode=reward_mode,
+            shaping_gamma=shaping_gamma,
             **task_kwargs,
         )  # fmt: skip
         check_int("decision_interval", decision_interval, 1, 50)

@@ -68,9 +68,9 @@ Per robot i and decision: task events + `F = shaping_gamma * Phi_i(s') - Phi_i(s
 ``` python
 herding_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actions=False,
                         render_mode=None, k_nearest=5, world=None, herd=None, predators=None,
-                        decision_interval=1, obs_agent_id=False, obs_role_target=False, obs_role_direction=False,
-                        reward_mode="paper", shaping_gamma=0.99, pen_size=20.0, pen_fraction=0.9,
-                        reward=None)
+                        decision_interval=1, obs_agent_id=False, obs_role_target=False,
+                        obs_role_direction=False, reward_mode="paper", shaping_gamma=0.99, pen_size=20.0,
+                        pen_fraction=0.9, reward=None)
 ```
 
 `n_robots`, `n_cattle`, `max_cycles`, `continuous_actions`, `render_mode`, `k_nearest`, `world`, `herd`:

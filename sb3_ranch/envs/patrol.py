@@ -79,8 +79,8 @@ velocity command in units of top speed (norm clipped to 1).
 ``` python
 patrol_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actions=False,
                        render_mode=None, k_nearest=5, world=None, herd=None, predators=None,
-                       decision_interval=1, obs_agent_id=False, obs_role_target=False, obs_role_direction=False,
-                       reward_mode="paper", shaping_gamma=0.99,
+                       decision_interval=1, obs_agent_id=False, obs_role_target=False,
+                       obs_role_direction=False, reward_mode="paper", shaping_gamma=0.99,
                        n_waypoints=6, n_predators=2, waypoint_radius=3.0, reward=None)
 ```
 
@@ -106,9 +106,10 @@ patrol_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actio
 
 `reward`: a `PatrolRewardConfig` with the eq. (8) coefficients.
 
-`decision_interval`, `obs_agent_id`, `obs_role_target`, `obs_role_direction`, `reward_mode`, `shaping_gamma`: the learning options
-of every ranch env (`base.py`): an action is held for `decision_interval` control steps; a one-hot robot
-index and the role target (relative position / size, distance / size) are appended to the observation;
+`decision_interval`, `obs_agent_id`, `obs_role_target`, `obs_role_direction`, `reward_mode`,
+`shaping_gamma`: the learning options of every ranch env (`base.py`): an action is held for
+`decision_interval` control steps; a one-hot robot index and the role target (relative position / size,
+distance / size, and with `obs_role_direction` the unit vector toward it) are appended to the observation;
 `reward_mode="shaped"` is the reward above with `shaping_gamma` = the learner's gamma per decision.
 """
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from sb3_ranch.envs import TASKS, make_parallel_env
-from sb3_ranch.envs.base import ROLE_OBS_DIM
+from sb3_ranch.envs.base import ROLE_DIRECTION_DIM, ROLE_OBS_DIM
 
 
 def _actions(env, action):
@@ -69,6 +69,40 @@ def test_observation_extras(task):
         expected = (targets[i] - env.pasture.robot_pos[i]) / env.world.size
         np.testing.assert_allclose(role[:2], np.clip(expected, -1, 1), atol=1e-6)
         assert role[2] == pytest.approx(min(np.linalg.norm(expected), 1.0), abs=1e-6)
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_role_direction_is_the_unit_vector_to_the_role_target(task):
+    """obs_role_direction appends (target - robot) / |target - robot| after the three role features and
+    leaves every other feature as obs_role_target alone gives it, over a random-action rollout."""
+    base = make_parallel_env(task, obs_agent_id=True, obs_role_target=True, decision_interval=5)
+    env = make_parallel_env(task, obs_agent_id=True, obs_role_target=True, obs_role_direction=True,
+                            decision_interval=5)  # fmt: skip
+    n = env.n_robots
+    assert env.observation_space("robot_0").shape[0] == base.observation_space("robot_0").shape[0] + 2
+    obs, _ = env.reset(seed=3)
+    base_obs, _ = base.reset(seed=3)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        targets = env._role_targets()
+        for i, agent in enumerate(env.possible_agents):
+            direction = obs[agent][-n - ROLE_DIRECTION_DIM : -n]
+            offset = targets[i] - env.pasture.robot_pos[i]
+            np.testing.assert_allclose(direction, offset / np.linalg.norm(offset), atol=1e-6)
+            assert np.linalg.norm(direction) == pytest.approx(1.0, abs=1e-6)
+            np.testing.assert_array_equal(np.delete(obs[agent], np.s_[-n - 2 : -n]), base_obs[agent])
+        actions = {a: int(rng.integers(9)) for a in env.agents}
+        obs, *_ = env.step(actions)
+        base_obs, *_ = base.step(actions)
+        if not env.agents:
+            break
+
+
+def test_role_direction_needs_role_target():
+    with pytest.raises(ValueError, match="obs_role_direction=True needs obs_role_target=True"):
+        make_parallel_env("patrol", obs_role_direction=True)
+    with pytest.raises(ValueError, match="obs_role_direction"):
+        make_parallel_env("patrol", obs_role_target=True, obs_role_direction=1)
 
 
 @pytest.mark.parametrize("task", TASKS)
