@@ -1,0 +1,112 @@
+"""Reproducibility fingerprints: SHA-256 over seeded episodes of the ranch envs and of the vector path.
+
+A fingerprint hashes everything a learner can see: every observation (the float32 bytes), reward (float64
+bytes), termination, truncation and info (``json`` with sorted keys; floats as ``repr``, which is exact), of
+seeded episodes under seeded random and scripted (heuristic) actions. Two versions of the env code that give
+the same fingerprint produce bit-identical transitions. ``benchmarks/env_fingerprint.py`` prints them and
+compares them with the recorded ones (``benchmarks/env_fingerprint.json``), so a speed-up of the env step can
+prove that it changed no result.
+
+Settings (:data:`SETTINGS`): ``paper`` is the paper-literal env (defaults: one decision per 0.2 s control
+step, eqs. (8)-(10) rewards), ``paper-continuous`` the same with ``Box`` actions, ``tuned`` the learnable
+settings of ``zoo_hparams`` (shaped reward, decision interval 5 / 10, agent id and role target in the
+observation).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any
+
+import numpy as np
+
+from sb3_ranch.envs import TASKS, make_parallel_env
+from sb3_ranch.envs.heuristics import RandomPolicy, make_heuristic
+
+__all__ = ["SETTINGS", "episode_fingerprints", "vector_fingerprint"]
+
+_TUNED_COMMON = {"obs_agent_id": True, "obs_role_target": True, "reward_mode": "shaped"}
+# env kwargs of zoo_hparams/iddqn.yml (and ddqn.yml) per task
+TUNED = {
+    "patrol": {**_TUNED_COMMON, "decision_interval": 5, "shaping_gamma": 0.95},
+    "interception": {**_TUNED_COMMON, "decision_interval": 5, "shaping_gamma": 0.95},
+    "herding": {**_TUNED_COMMON, "decision_interval": 10, "shaping_gamma": 0.97},
+}
+SETTINGS: dict[str, dict[str, dict[str, Any]]] = {
+    "paper": {task: {} for task in TASKS},
+    "paper-continuous": {task: {"continuous_actions": True} for task in TASKS},
+    "tuned": TUNED,
+}
+
+
+def _canonical(value: Any) -> Any:
+    """JSON-ready copy of an info value: arrays as (dtype, shape, hex bytes), numpy scalars as Python."""
+    if isinstance(value, dict):
+        return {str(k): _canonical(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_canonical(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return [str(value.dtype), list(value.shape), value.tobytes().hex()]
+    if isinstance(value, np.generic):
+        return _canonical(value.item())
+    if isinstance(value, float):
+        return repr(value)  # exact: repr round-trips every float64
+    return value
+
+
+def _update(digest: Any, *parts: Any) -> None:
+    digest.update(json.dumps(_canonical(list(parts)), sort_keys=True).encode())
+
+
+def episode_fingerprints(
+    setting: str, policies: tuple[str, ...] = ("random", "heuristic"), seeds: tuple[int, ...] = (0, 1, 2)
+) -> dict[str, str]:
+    """SHA-256 of seeded ``ParallelEnv`` episodes, one per task and policy of ``setting``.
+
+    :param setting: a key of :data:`SETTINGS`
+    :param policies: ``"random"`` (``RandomPolicy(seed + 1000)``) and/or ``"heuristic"``
+    :param seeds: one full episode per seed, ``reset(seed=seed)``
+    :return: ``{"<task>/<policy>": hex digest}``
+    """
+    out = {}
+    for task, kwargs in SETTINGS[setting].items():
+        for policy_name in policies:
+            digest = hashlib.sha256()
+            env = make_parallel_env(task, **kwargs)
+            for seed in seeds:
+                policy = RandomPolicy(seed + 1000) if policy_name == "random" else make_heuristic(task)
+                observations, infos = env.reset(seed=seed)
+                _update(digest, observations, infos)
+                while env.agents:
+                    step = env.step(policy.act(env, observations))
+                    observations = step[0]
+                    _update(digest, *step)
+            env.close()
+            out[f"{task}/{policy_name}"] = digest.hexdigest()
+    return out
+
+
+def vector_fingerprint(setting: str, n_envs: int = 2, n_steps: int = 400, seed: int = 0) -> dict[str, str]:
+    """SHA-256 of ``make_vec_env(task, n_envs, seed)`` under seeded random actions, per task of ``setting``:
+    observations, rewards, dones and infos (incl. ``terminal_observation``) of every vector step.
+
+    :return: ``{"<task>/vector": hex digest}``
+    """
+    from sb3_ranch.envs.vector import make_vec_env
+
+    out = {}
+    for task, kwargs in SETTINGS[setting].items():
+        vec_env = make_vec_env(task, n_envs=n_envs, seed=seed, monitor=False, **kwargs)
+        rng, digest = np.random.default_rng(seed + 2000), hashlib.sha256()
+        _update(digest, vec_env.reset())
+        space = vec_env.action_space
+        for _ in range(n_steps):
+            if kwargs.get("continuous_actions"):
+                actions = rng.uniform(-1.0, 1.0, (vec_env.num_envs, *space.shape)).astype(np.float32)
+            else:
+                actions = rng.integers(space.n, size=vec_env.num_envs)
+            _update(digest, *vec_env.step(actions))
+        vec_env.close()
+        out[f"{task}/vector"] = digest.hexdigest()
+    return out
