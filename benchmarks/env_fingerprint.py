@@ -3,7 +3,7 @@
 Usage::
 
     python benchmarks/env_fingerprint.py            # compare with benchmarks/env_fingerprint.json
-    python benchmarks/env_fingerprint.py --write    # record the current code's fingerprints (a declared change)
+    python benchmarks/env_fingerprint.py --write    # record the current fingerprints (a declared change)
 
 Every setting of ``sb3_ranch.envs.fingerprint.SETTINGS`` (paper-literal discrete and continuous, tuned
 shaped), every task, random and heuristic actions, three seeded episodes each, plus the vector path
