@@ -2,17 +2,24 @@
 
 Usage::
 
-    python benchmarks/bench_envs.py [--steps 3000] [--repeats 3] [--n-envs 4] [--n-cattle 20]
+    python benchmarks/bench_envs.py [--steps 3000] [--repeats 3] [--n-envs 4] [--n-cattle 20] [--tuned]
+    python benchmarks/bench_envs.py --growth [--steps 1000] [--repeats 3]
 
 "Raw" is ``ParallelEnv.step`` with uniformly random actions for all robots (drawn before the timed loop),
 resets included when an episode ends; one env step moves every robot once. "Vector" is
 ``make_vec_env(task, n_envs)`` stepped with random action arrays, reported in env steps/s (vector steps x
 ``n_envs``) and SB3 timesteps/s (x ``n_robots``); "factory us/env step" is what the vector layers (SuperSuit
-and ours) add to one env step, ``1/vector - 1/raw``. The references, mpe2 ``simple_tag_v4`` (4 agents,
+and ours) add to one env step, ``1/vector - 1/raw``, and "vector overhead" the same as a share of the raw
+step, ``raw/vector - 1`` (target <= 10 %). The references, mpe2 ``simple_tag_v4`` (4 agents,
 2 obstacles) and ``simple_spread_v4`` (3 agents), run with the same ``max_cycles`` in the same process, in
-round robin with the ranch envs, so the ratios hold on any machine. Target: every ranch task >= 2x
-``simple_tag_v4`` raw steps/s with 20 cattle. Each figure is the median over ``--repeats`` timed runs, timed
-in CPU time of this process (``time.process_time``), so other jobs on a shared machine do not enter it.
+round robin with the ranch envs, so the ratios hold on any machine. Target: every ranch task >= 4x
+``simple_tag_v4`` raw steps/s with 20 cattle. ``--tuned`` runs the ranch tasks with the learnable settings
+of ``zoo_hparams`` (shaped reward, decision interval 5 / 10, agent id and role target; one env step is then
+one decision of 5 / 10 control steps, so the ratio to ``simple_tag`` is not the target's). ``--growth``
+prints the herding step (3 and 10 robots) for 20 / 50 / 100 / 200 cattle, in us per env step and relative
+to 20 cattle (target: 200 cattle <= ~3x 20), next to ``simple_tag_v4``. Each figure is the median over
+``--repeats`` timed runs, timed in CPU time of this process (``time.process_time``), so other jobs on a
+shared machine do not enter it.
 """
 
 from __future__ import annotations
@@ -32,9 +39,13 @@ from mpe2 import simple_spread_v4, simple_tag_v4
 from pettingzoo import ParallelEnv
 
 from sb3_ranch.envs import TASKS, make_parallel_env
+from sb3_ranch.envs.fingerprint import TUNED
 from sb3_ranch.envs.vector import make_vec_env
 
-TARGET_RATIO = 2.0
+TARGET_RATIO = 4.0
+TARGET_OVERHEAD = 0.10
+GROWTH_CATTLE = (20, 50, 100, 200)
+GROWTH_ROBOTS = (3, 10)
 
 
 def random_actions(space: spaces.Space, shape: tuple[int, ...], rng: np.random.Generator) -> np.ndarray:
@@ -97,7 +108,7 @@ class Bench:
         raw = statistics.median(self.raw)
         cells = [self.name, f"{raw:.0f}", f"{raw / reference:.2f}"]
         if self.vector is None:
-            return [*cells, "-", "-", "-", "-"]
+            return [*cells, "-", "-", "-", "-", "-"]
         vector, n_robots = statistics.median(self.vector), len(self.make(**self.kwargs).possible_agents)
         overhead_us = 1e6 / vector - 1e6 / raw
         return [
@@ -106,6 +117,7 @@ class Bench:
             f"{vector * n_robots:.0f}",
             f"{vector / raw:.2f}",
             f"{overhead_us:.0f}",
+            f"{raw / vector - 1.0:.0%}",
         ]
 
 
@@ -117,7 +129,31 @@ HEADER = [
     "vector SB3 timesteps/s",
     "vector/raw",
     "factory us/env step",
+    "vector overhead",
 ]
+
+
+def growth(args: argparse.Namespace) -> None:
+    """The herding step for ``GROWTH_CATTLE`` x ``GROWTH_ROBOTS``, round robin with ``simple_tag_v4``."""
+    reference = Bench("mpe2 simple_tag_v4", simple_tag_v4.parallel_env, {"max_cycles": args.max_cycles})
+    grid = {
+        (m, n): Bench(
+            f"{m}x{n}", functools.partial(make_parallel_env, "herding"), {"n_robots": m, "n_cattle": n}
+        )
+        for m in GROWTH_ROBOTS
+        for n in GROWTH_CATTLE
+    }
+    for seed in range(args.repeats):
+        for bench in (reference, *grid.values()):
+            bench.run_once(args, seed)
+    tag_us = 1e6 / statistics.median(reference.raw)
+    print(f"steps={args.steps} repeats={args.repeats}; simple_tag_v4 raw: {tag_us:.0f} us/step\n")
+    print("| robots | " + " | ".join(f"{n} cattle" for n in GROWTH_CATTLE) + f" | {GROWTH_CATTLE[-1]} / 20 |")
+    print("| --- " * (len(GROWTH_CATTLE) + 2) + "|")
+    for m in GROWTH_ROBOTS:
+        us = [1e6 / statistics.median(grid[m, n].raw) for n in GROWTH_CATTLE]
+        cells = [f"{u:.0f} us ({u / tag_us:.2f} tag)" for u in us]
+        print(f"| {m} | " + " | ".join(cells) + f" | {us[-1] / us[0]:.2f}x |")
 
 
 def main() -> None:
@@ -127,27 +163,47 @@ def main() -> None:
     parser.add_argument("--n-envs", type=int, default=4, help="env copies in the vector factory")
     parser.add_argument("--n-cattle", type=int, default=20, help="herd size of the ranch tasks")
     parser.add_argument("--max-cycles", type=int, default=500, help="episode length of every env")
+    parser.add_argument("--tuned", action="store_true", help="ranch tasks with the zoo_hparams env settings")
+    parser.add_argument("--growth", action="store_true", help="herding growth table (cattle x robots)")
     args = parser.parse_args()
     torch.set_num_threads(1)
+    if args.growth:
+        growth(args)
+        return
     mpe = {"max_cycles": args.max_cycles}
     benches = [
         Bench("mpe2 simple_tag_v4", simple_tag_v4.parallel_env, mpe),
         Bench("mpe2 simple_spread_v4", simple_spread_v4.parallel_env, mpe, vector=[]),
     ]
     ranch = {"n_cattle": args.n_cattle, **mpe}
-    benches += [Bench(task, functools.partial(make_parallel_env, task), ranch, vector=[]) for task in TASKS]
+    benches += [
+        Bench(
+            task,
+            functools.partial(make_parallel_env, task),
+            {**ranch, **(TUNED[task] if args.tuned else {})},
+            vector=[],
+        )
+        for task in TASKS
+    ]
     for seed in range(args.repeats):  # round robin: a load change on the machine hits every env alike
         for bench in benches:
             bench.run_once(args, seed)
 
     print(f"steps={args.steps} repeats={args.repeats} n_envs={args.n_envs} n_cattle={args.n_cattle} ", end="")
-    print(f"max_cycles={args.max_cycles}\n")
+    print(f"max_cycles={args.max_cycles} tuned={args.tuned}\n")
     reference = statistics.median(benches[0].raw)
     for cells in [HEADER, ["---"] * len(HEADER), *(bench.cells(reference) for bench in benches)]:
         print("| " + " | ".join(cells) + " |")
     slow = [bench.name for bench in benches[2:] if statistics.median(bench.raw) < TARGET_RATIO * reference]
     verdict = "met by every task" if not slow else f"NOT met by {', '.join(slow)}"
     print(f"\ntarget raw >= {TARGET_RATIO:.0f}x simple_tag_v4: {verdict}")
+    heavy = [
+        bench.name
+        for bench in benches[2:]
+        if statistics.median(bench.raw) / statistics.median(bench.vector) - 1.0 > TARGET_OVERHEAD
+    ]
+    verdict = "met by every task" if not heavy else f"NOT met by {', '.join(heavy)}"
+    print(f"target vector overhead <= {TARGET_OVERHEAD:.0%} of the raw step: {verdict}")
 
 
 if __name__ == "__main__":
