@@ -16,10 +16,11 @@ from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
 
 from sb3_ranch.envs.config import HerdConfig, PredatorConfig, WorldConfig, check_int, check_range
-from sb3_ranch.envs.herd import Herd, length
+from sb3_ranch.envs.herd import Herd
 from sb3_ranch.envs.kernels import observe_kernel
 from sb3_ranch.envs.pasture import Pasture
 from sb3_ranch.envs.predators import Predators
+from sb3_ranch.envs.step_kernels import robot_bookkeeping_kernel, robot_velocity_kernel
 
 N_DISCRETE_ACTIONS = 9
 # Discrete action k: 0 = stay, k = 1..8 = full speed toward heading (k - 1) * 45 deg (1 = east, 3 = north).
@@ -220,37 +221,29 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
     def _advance(self, command: np.ndarray) -> np.ndarray:
         """Move every body by one control step; return each robot's step length (m)."""
         p, w = self.pasture, self.world
-        delta = command * w.robot_max_speed - p.robot_vel  # robots follow the command within robot_accel
-        scale = np.minimum(1.0, w.robot_accel * w.dt / np.maximum(length(delta), 1e-9))
-        robot_vel = p.robot_vel + delta * scale[:, None]
+        robot_vel = np.empty((self.n_robots, 2))  # robots follow the command within robot_accel
+        robot_velocity_kernel(command, p.robot_vel, w.robot_max_speed, w.robot_accel * w.dt, robot_vel)
         self.predators.spawn_due(self.time, p)
         runaway, runaway_dir = self._runaways()
         cattle_vel = self.herd.velocities(
             p.cattle_pos, p.cattle_vel, p.robot_pos, self.np_random, runaway, runaway_dir
         )
         predator_vel = self.predators.velocities(p.predator_pos, p.cattle_pos)
-        prev_pos = p.robot_pos.copy()
+        prev_pos = p.robot_pos  # the pasture reads the new state into new arrays
         p.step(robot_vel, cattle_vel, predator_vel)
         self.steps += 1
-        step_length = length(p.robot_pos - prev_pos)
-        self.path_length += step_length
-        self.collisions += p.step_collisions
-        speed = length(p.robot_vel)
-        self.speed_history[self.steps % SPEED_HISTORY] = speed
-        self._track_heading(p.robot_vel, speed)
+        step_length = np.empty(self.n_robots)
+        # path smoothness: the turn of each moving robot since its last heading (a stop and a turn count
+        # too) adds to heading_change (Figs. 4-6 of the paper compare path smoothness)
+        robot_bookkeeping_kernel(
+            prev_pos, p.robot_pos, p.robot_vel, np.arctan2(p.robot_vel[:, 1], p.robot_vel[:, 0]),
+            p.step_collisions, HEADING_MIN_SPEED, self.path_length, self.collisions,
+            self.speed_history[self.steps % SPEED_HISTORY], self._heading, self._has_heading,
+            self.heading_change, step_length,
+        )  # fmt: skip
         if self.render_mode is not None:
             self.trails.append(p.robot_pos.copy())
         return step_length
-
-    def _track_heading(self, velocity: np.ndarray, speed: np.ndarray) -> None:
-        """Add each moving robot's turn since its last heading (a stop and a turn count too) to
-        ``heading_change``: the path smoothness metric (Figs. 4-6 of the paper compare path smoothness)."""
-        moving = speed > HEADING_MIN_SPEED
-        heading = np.arctan2(velocity[:, 1], velocity[:, 0])
-        turn = np.abs((heading - self._heading + np.pi) % (2.0 * np.pi) - np.pi)
-        self.heading_change += np.where(moving & self._has_heading, turn, 0.0)
-        self._heading = np.where(moving, heading, self._heading)
-        self._has_heading |= moving
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:

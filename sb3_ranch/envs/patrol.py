@@ -123,6 +123,7 @@ from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import PatrolRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length, unit
 from sb3_ranch.envs.roles import greedy_assignment
+from sb3_ranch.envs.step_kernels import distance_matrix_kernel, nearest_open_kernel, reach_waypoints_kernel
 
 GUARD_RADIUS = 15.0  # once every target is done, "closer to the target" means toward this ring (m)
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards")
@@ -224,7 +225,9 @@ class PatrolEnv(RanchParallelEnv):
         """``(n_robots, n_waypoints + n_predators)`` distances from the robots to waypoints and predators."""
         p = self.pasture
         targets = np.concatenate([self.waypoints, p.predator_pos])
-        return length(p.robot_pos[:, None, :] - targets[None, :, :])
+        dist = np.empty((self.n_robots, len(targets)))
+        distance_matrix_kernel(p.robot_pos, targets, dist)
+        return dist
 
     def _open_targets(self) -> np.ndarray:
         """Mask over waypoints + predators: unvisited waypoints and active (undetected) predators."""
@@ -232,18 +235,18 @@ class PatrolEnv(RanchParallelEnv):
 
     def _open_target_distance(self, dist: np.ndarray, is_open: np.ndarray) -> np.ndarray:
         """Distance of every robot to its nearest open target (see module docs)."""
-        if not is_open.any():
+        out = np.empty(self.n_robots)
+        if not nearest_open_kernel(dist, is_open, out):
             return np.maximum(length(self.pasture.robot_pos - self.herd_centre) - GUARD_RADIUS, 0.0)
-        return dist[:, is_open].min(axis=1)
+        return out
 
     def _update_task(self) -> None:
-        p, w = self.pasture, self.n_waypoints
+        p = self.pasture
         dist = self._target_distances()
         # progress toward the targets that were open before this step (a predator appearing is no progress)
         self._progress = self._target_dist - self._open_target_distance(dist, self._open)
-        reached = (dist[:, :w] <= self.waypoint_radius) & ~self.visited
-        self.new_waypoints = reached.sum(axis=1)
-        self.visited |= reached.any(axis=0)
+        self.new_waypoints = np.empty(self.n_robots, dtype=np.int64)
+        reach_waypoints_kernel(dist, self.waypoint_radius, self.visited, self.new_waypoints)
         self.new_detections = self.predators.detect(p, self.world.sensor_range)
         self.detected_by += self.new_detections
         self.predators.check_reached(p.predator_pos, p.cattle_pos)

@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from sb3_ranch.envs.config import PredatorConfig
-from sb3_ranch.envs.herd import length, unit
 from sb3_ranch.envs.pasture import Pasture, parked_position
+from sb3_ranch.envs.step_kernels import detect_kernel, predator_velocity_kernel, reached_kernel
 
 
 def fence_point(rng: np.random.Generator, size: float, margin: float) -> np.ndarray:
@@ -38,44 +38,43 @@ class Predators:
         self.spawned = np.zeros(n, dtype=bool)
         self.detected = np.zeros(n, dtype=bool)
         self.reached = np.zeros(n, dtype=bool)
+        self._n_spawned = 0  # spawn_time is sorted: the first _n_spawned predators have appeared (or more)
 
     def spawn_due(self, time: float, pasture: Pasture) -> None:
         """Place every predator whose appearance time has come at its fence point."""
-        if self.n == 0:
+        if self._n_spawned >= self.n or self.spawn_time[self._n_spawned] > time:
             return
         due = ~self.spawned & (self.spawn_time <= time)
         for k in np.flatnonzero(due):
             pasture.place_predator(int(k), self.spawn_pos[k])
         self.spawned |= due
         self.active |= due
+        self._n_spawned = int(np.cumprod(self.spawned).sum())  # leading spawned predators
 
     def velocities(self, predator_pos: np.ndarray, cattle_pos: np.ndarray) -> np.ndarray:
         """Active predators walk toward the nearest animal; parked ones stand still."""
-        if not self.active.any():
-            return np.zeros((self.n, 2))
-        d = length(predator_pos[:, None, :] - cattle_pos[None, :, :])
-        target = cattle_pos[np.argmin(d, axis=1)]
-        return unit(target - predator_pos) * self.config.speed * self.active[:, None]
+        out = np.zeros((self.n, 2))
+        if self.active.any():
+            predator_velocity_kernel(predator_pos, cattle_pos, self.active, self.config.speed, out)
+        return out
 
     def detect(self, pasture: Pasture, sensor_range: float) -> np.ndarray:
         """Detect active predators inside a robot's sensor range; drive them off.
 
         :return: ``(n_robots,)`` number of predators each robot detected this step
         """
+        counts = np.zeros(pasture.n_robots)
         if not self.active.any():
-            return np.zeros(pasture.n_robots)
-        d = length(pasture.robot_pos[:, None, :] - pasture.predator_pos[None, :, :])
-        seen = (d <= sensor_range) & self.active[None, :]
-        newly = seen.any(axis=0)
-        for k in np.flatnonzero(newly):
-            pasture.place_predator(int(k), parked_position(int(k)))
-        self.detected |= newly
-        self.active &= ~newly
-        return seen.sum(axis=1).astype(np.float64)
+            return counts
+        newly = np.empty(self.n, dtype=bool)
+        if detect_kernel(
+            pasture.robot_pos, pasture.predator_pos, sensor_range, self.active, self.detected, newly, counts
+        ):
+            for k in np.flatnonzero(newly):
+                pasture.place_predator(int(k), parked_position(int(k)))
+        return counts
 
     def check_reached(self, predator_pos: np.ndarray, cattle_pos: np.ndarray) -> None:
         """Flag active predators that came within ``reach_distance`` of an animal."""
-        if not self.active.any():
-            return
-        d = length(predator_pos[:, None, :] - cattle_pos[None, :, :]).min(axis=1)
-        self.reached |= self.active & (d <= self.config.reach_distance)
+        if self.active.any():
+            reached_kernel(predator_pos, cattle_pos, self.active, self.config.reach_distance, self.reached)
