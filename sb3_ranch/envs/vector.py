@@ -9,7 +9,10 @@ all robots, the parameter sharing of the paper's three homogeneous robots. The S
 ``n_envs * n_robots`` SB3 timesteps, so ``model.learn(total_timesteps=T)`` runs about
 ``T / (n_envs * n_robots)`` env steps (and ``train_freq``/``learning_starts`` count robot transitions).
 
-The copies are built with SuperSuit (``pettingzoo_env_to_vec_env_v1`` + ``concat_vec_envs_v1``). Its own
+The copies are built with SuperSuit (``pettingzoo_env_to_vec_env_v1`` + ``concat_vec_envs_v1``) and stepped by
+:class:`~sb3_ranch.envs.concat.FlatConcatVecEnv`, a ``ConcatVecEnv`` that loops over the copies itself
+(SuperSuit's two layers of pure-Python vector code cost 15-50 % on top of the env step; the results are
+identical, ``tests/envs/test_concat.py``). Its own
 SB3 adapter (``base_class="stable_baselines3"``, SuperSuit 3.11.0) is replaced by :class:`SharedPolicyVecEnv`
 because, with SB3 2.9.2, it
 
@@ -39,6 +42,8 @@ import supersuit as ss
 from pettingzoo import ParallelEnv
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices, VecEnvObs, VecEnvStepReturn
+
+from sb3_ranch.envs.concat import FlatConcatVecEnv
 
 __all__ = ["SharedPolicyVecEnv", "make_vec_env"]
 
@@ -176,7 +181,7 @@ def make_vec_env(
     _check_arguments(task, n_envs, seed, continuous_actions, monitor)
     parallel_env = _build_parallel_env(task, continuous_actions, env_kwargs)
     markov_env = ss.pettingzoo_env_to_vec_env_v1(parallel_env)
-    copies = ss.concat_vec_envs_v1(markov_env, n_envs, num_cpus=0, base_class="gymnasium")
+    copies = FlatConcatVecEnv(ss.concat_vec_envs_v1(markov_env, n_envs, num_cpus=0, base_class="gymnasium"))
     parallel_env.close()  # the template is pickled into every copy and never stepped itself
     vec_env: VecEnv = SharedPolicyVecEnv(copies)
     if monitor:

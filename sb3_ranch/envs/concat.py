@@ -1,0 +1,98 @@
+"""SuperSuit's ``ConcatVecEnv`` of ``MarkovVectorEnv`` copies, stepped in one loop.
+
+``supersuit.concat_vec_envs_v1(pettingzoo_env_to_vec_env_v1(env), n)`` steps each copy through two layers
+of pure-Python vector code: per layer a ``gymnasium.vector.utils.iterate`` over the actions, a
+``concatenate`` into a freshly created array (``create_empty_array``) and one more over the observations,
+per agent ``dict.get`` calls and small ``np.array`` builds. With the ranch envs' ~100 us step that was 15-50 %
+on top of the env (``docs/benchmarks.md``). :class:`FlatConcatVecEnv` is the same ``ConcatVecEnv`` (it
+subclasses it and holds the same ``vec_envs``, each a ``MarkovVectorEnv`` with its ``par_env``), with a
+:meth:`~FlatConcatVecEnv.step` and :meth:`~FlatConcatVecEnv.reset` that call every copy's ``ParallelEnv``
+directly and write observations, rewards and flags into one array each. Everything it returns equals
+SuperSuit's (dtypes, values, the info dicts with ``terminal_observation`` and the automatic reset; proven
+by ``tests/envs/test_concat.py``), and the actions each env receives are the same values: a ``Discrete``
+action arrives as a Python ``int`` instead of SuperSuit's ``np.int64`` (the ranch envs' fast path), a
+``Box`` action as the same ``float32`` row (SuperSuit casts actions to the space's dtype; so does this).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import supersuit as ss
+from gymnasium import spaces
+
+__all__ = ["FlatConcatVecEnv"]
+
+
+class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
+    """A SuperSuit ``ConcatVecEnv`` over ``MarkovVectorEnv`` copies whose step loops over the copies'
+    ``ParallelEnv``\\ s itself (module docs). Row ``c * n_agents + i`` is agent ``possible_agents[i]`` of copy
+    ``c``, as in SuperSuit.
+
+    :param venv: the ``ConcatVecEnv`` built by ``supersuit.concat_vec_envs_v1(..., num_cpus=0)``, whose
+        sub-envs are ``MarkovVectorEnv`` copies (``pettingzoo_env_to_vec_env_v1``) without ``black_death``;
+        its copies are taken over, not rebuilt.
+    """
+
+    def __init__(self, venv: ss.vector.ConcatVecEnv) -> None:
+        markov_envs = list(venv.vec_envs)
+        if not all(isinstance(env, ss.vector.MarkovVectorEnv) and not env.black_death for env in markov_envs):
+            raise ValueError("venv: every sub-env must be a MarkovVectorEnv without black_death")
+        super().__init__([lambda env=env: env for env in markov_envs])
+        self.par_envs = [env.par_env for env in markov_envs]
+        self.possible_agents = list(self.par_envs[0].possible_agents)
+        self.n_agents = len(self.possible_agents)
+        space = self.action_space
+        self._int_actions = isinstance(space, spaces.Discrete) and space.dtype == np.int64
+        self._obs_shape, self._obs_dtype = self.observation_space.shape, self.observation_space.dtype
+
+    def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, list[dict]]:
+        """Reset every copy (copy ``c`` with ``seed + c``); observations ``(num_envs, ...)`` and infos."""
+        observations = np.empty((self.num_envs, *self._obs_shape), self._obs_dtype)
+        infos: list[dict] = []
+        for copy, env in enumerate(self.par_envs):
+            obs, reset_infos = env.reset(seed=None if seed is None else seed + copy, options=options)
+            self._write_obs(observations, copy, obs)
+            infos += [reset_infos.get(agent, {}) for agent in self.possible_agents]
+        return observations, infos
+
+    def _write_obs(self, out: np.ndarray, copy: int, obs: dict[str, Any]) -> None:
+        row = copy * self.n_agents
+        for index, agent in enumerate(self.possible_agents):
+            if agent not in obs:
+                raise AssertionError("environment has agent death: not allowed for parameter sharing")
+            out[row + index] = obs[agent]
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[dict]]:
+        """Step every copy with its rows of ``actions``; copies whose episode ended are reset (their infos
+        carry ``terminal_observation``, as in SuperSuit)."""
+        actions = np.asarray(actions).astype(self.action_space.dtype, copy=False)
+        per_agent = actions.tolist() if self._int_actions else actions
+        n, agents = self.num_envs, self.possible_agents
+        observations = np.empty((n, *self._obs_shape), self._obs_dtype)
+        rewards = np.zeros(n, np.float32)
+        terminations, truncations = np.zeros(n, np.uint8), np.zeros(n, np.uint8)
+        infos: list[dict] = []
+        for copy, env in enumerate(self.par_envs):
+            row = copy * self.n_agents
+            live = set(env.agents)
+            obs, rew, term, trunc, info = env.step(
+                {agent: per_agent[row + i] for i, agent in enumerate(agents) if agent in live}
+            )
+            for index, agent in enumerate(agents):
+                rewards[row + index] = rew.get(agent, 0)
+                terminations[row + index] = term.get(agent, False)
+                truncations[row + index] = trunc.get(agent, False)
+            done = all(t or u for t, u in zip(term.values(), trunc.values(), strict=True))
+            if done:
+                for agent, agent_obs in obs.items():
+                    info[agent]["terminal_observation"] = agent_obs
+                obs, reset_infos = env.reset()
+                infos += [{**info.get(agent, {}), **reset_infos.get(agent, {})} for agent in agents]
+            else:
+                infos += [{**info.get(agent, {})} for agent in agents]
+            if env.agents != env.possible_agents:
+                raise AssertionError("parameter sharing needs every agent alive until the episode ends")
+            self._write_obs(observations, copy, obs)
+        return observations, rewards, terminations, truncations, infos

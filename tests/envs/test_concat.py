@@ -1,0 +1,62 @@
+"""FlatConcatVecEnv returns exactly what SuperSuit's ConcatVecEnv of MarkovVectorEnv copies returns."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import supersuit as ss
+from gymnasium import spaces
+from gymnasium.utils.env_checker import data_equivalence
+from mpe2 import simple_spread_v4
+
+from sb3_ranch.envs import make_parallel_env
+from sb3_ranch.envs.concat import FlatConcatVecEnv
+from sb3_ranch.envs.fingerprint import TUNED
+
+
+def supersuit_copies(factory, n_envs: int) -> ss.vector.ConcatVecEnv:
+    return ss.concat_vec_envs_v1(ss.pettingzoo_env_to_vec_env_v1(factory()), n_envs, num_cpus=0)
+
+
+def actions_of(space: spaces.Space, n: int, rng: np.random.Generator) -> np.ndarray:
+    if isinstance(space, spaces.Discrete):
+        return rng.integers(space.n, size=n)
+    return rng.uniform(-1.0, 1.0, (n, *space.shape))  # float64: both must cast to the space's float32
+
+
+FACTORIES = {
+    "patrol-tuned": lambda: make_parallel_env("patrol", max_cycles=60, **TUNED["patrol"]),
+    "interception-continuous": lambda: make_parallel_env(
+        "interception", max_cycles=40, continuous_actions=True
+    ),
+    "herding": lambda: make_parallel_env("herding", max_cycles=30, n_robots=2, n_cattle=10),
+    "mpe2-simple_spread": lambda: simple_spread_v4.parallel_env(N=3, max_cycles=25),
+}
+
+
+@pytest.mark.parametrize("name", list(FACTORIES))
+def test_flat_concat_equals_supersuit(name):
+    """Both paths stepped side by side over several episode ends (automatic resets) with the same actions:
+    observations, rewards, termination and truncation flags (values and dtypes) and infos are equal."""
+    factory = FACTORIES[name]
+    reference, flat = supersuit_copies(factory, 3), FlatConcatVecEnv(supersuit_copies(factory, 3))
+    assert flat.num_envs == reference.num_envs and flat.observation_space == reference.observation_space
+    assert data_equivalence(flat.reset(seed=7), reference.reset(seed=7))
+    rng, n_ends = np.random.default_rng(0), 0
+    for _ in range(130):
+        actions = actions_of(flat.action_space, flat.num_envs, rng)
+        got, expected = flat.step(actions), reference.step(actions.copy())
+        for value, reference_value in zip(got[:4], expected[:4], strict=True):
+            assert value.dtype == reference_value.dtype and value.shape == reference_value.shape
+            np.testing.assert_array_equal(value, reference_value)
+        assert data_equivalence(got[4], expected[4])
+        n_ends += sum("terminal_observation" in info for info in got[4])
+    assert n_ends >= 2 * flat.num_envs  # every copy went through automatic resets
+
+
+def test_refuses_black_death_copies():
+    venv = ss.concat_vec_envs_v1(
+        ss.vector.MarkovVectorEnv(make_parallel_env("patrol"), black_death=True), 1, num_cpus=0
+    )
+    with pytest.raises(ValueError, match="black_death"):
+        FlatConcatVecEnv(venv)
