@@ -104,6 +104,7 @@ from sb3_ranch.envs.base import SPEED_HISTORY, RanchParallelEnv
 from sb3_ranch.envs.config import HerdingRewardConfig, check_range
 from sb3_ranch.envs.herd import length, unit
 from sb3_ranch.envs.roles import greedy_assignment
+from sb3_ranch.envs.step_kernels import box_distance_kernel
 
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards"; module docs, "Shaped reward")
 DRIVE_SPACING = 5.0  # lateral distance between the drive points behind the herd (m)
@@ -192,7 +193,11 @@ class HerdingEnv(RanchParallelEnv):
         return np.all((pos >= self.pen_low) & (pos <= self.pen_high), axis=1)
 
     def _update_task(self) -> None:
-        self.in_pen_fraction = float(self.in_pen().mean())
+        self._pen_distances = np.empty(self.n_cattle)  # also pen_distances() of this step
+        inside = box_distance_kernel(
+            self.pasture.cattle_pos, self.pen_low, self.pen_high, self._pen_distances
+        )
+        self.in_pen_fraction = inside / self.n_cattle
         self.succeeded = self.in_pen_fraction >= self.pen_fraction
 
     def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
@@ -244,15 +249,16 @@ class HerdingEnv(RanchParallelEnv):
 
     def pen_distances(self) -> np.ndarray:
         """``(n_cattle,)`` distance (m) of every animal centre to the pen square (0 inside)."""
-        pos = self.pasture.cattle_pos
-        return length(np.maximum(np.maximum(self.pen_low - pos, pos - self.pen_high), 0.0))
+        out = np.empty(self.n_cattle)
+        box_distance_kernel(self.pasture.cattle_pos, self.pen_low, self.pen_high, out)
+        return out
 
     def herd_pen_distance(self) -> float:
         """Mean pen distance of the ``ceil(pen_fraction * n_cattle)`` animals nearest to the pen: 0 exactly
         when the success rule holds (eq. (10)'s herd-to-pen distance, taken per animal so that the
         stragglers the success rule counts are in it)."""
         need = int(np.ceil(self.pen_fraction * self.n_cattle - 1e-9))
-        return float(np.sort(self.pen_distances())[:need].mean())
+        return float(np.sort(self.pen_distances())[:need].sum() / need)  # = .mean(), without its overhead
 
     def _potential(self) -> np.ndarray:
         """``Phi_i = HERD_SHAPING (1 - D / size) + ROLE_SHAPING max(0, 1 - d_i / ROLE_RANGE)`` with ``D`` the

@@ -116,6 +116,7 @@ from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import InterceptionRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length
 from sb3_ranch.envs.roles import greedy_assignment, ring_points
+from sb3_ranch.envs.step_kernels import outside_kernel, runaway_slots_kernel
 
 LEAD = 6.0  # the interception point lies this far ahead of a loose runaway (m)
 ROBOT_START_DISTANCE = 14.0  # the robots start side by side this far from the herd centre (m)
@@ -262,7 +263,7 @@ class InterceptionEnv(RanchParallelEnv):
                 self._update_runaway_mask()
         else:
             self.credit = self._no_credit
-        self.escaped |= length(p.cattle_pos - self.area_centre) > self.area_radius
+        outside_kernel(p.cattle_pos, self.area_centre, self.area_radius, self.escaped)
         self.failed = bool(self.escaped.any())
         self.succeeded = bool(not self.failed and self.turned.all())
 
@@ -372,11 +373,8 @@ class InterceptionEnv(RanchParallelEnv):
         out[:, :2] = (self.area_centre - p.robot_pos) / size
         out[:, 2] = length(p.robot_pos - self.area_centre) / self.area_radius
         slots = out[:, 3:].reshape(m, self.n_runaways, 5)
-        loose = self.loose[:, None]
         run_pos = p.cattle_pos[np.maximum(self.runaway_animal, 0)]
-        slots[:, :, :2] = (run_pos[None, :, :] - p.robot_pos[:, None, :]) * (loose / size)
-        slots[:, :, 2:4] = self.escape_dir * loose
-        slots[:, :, 4] = self.loose
+        runaway_slots_kernel(run_pos, p.robot_pos, self.escape_dir, self.loose, size, slots)
 
     def _task_metrics(self) -> dict[str, Any]:
         return {

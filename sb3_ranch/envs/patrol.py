@@ -123,7 +123,12 @@ from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import PatrolRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length, unit
 from sb3_ranch.envs.roles import greedy_assignment
-from sb3_ranch.envs.step_kernels import distance_matrix_kernel, nearest_open_kernel, reach_waypoints_kernel
+from sb3_ranch.envs.step_kernels import (
+    distance_matrix_kernel,
+    nearest_open_kernel,
+    reach_waypoints_kernel,
+    relative_slots_kernel,
+)
 
 GUARD_RADIUS = 15.0  # once every target is done, "closer to the target" means toward this ring (m)
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards")
@@ -315,13 +320,9 @@ class PatrolEnv(RanchParallelEnv):
         p, size, w = self.pasture, self.world.size, self.n_waypoints
         m = self.n_robots
         waypoints = out[:, : 3 * w].reshape(m, w, 3)
-        waypoints[:, :, :2] = (self.waypoints[None, :, :] - p.robot_pos[:, None, :]) / size
-        waypoints[:, :, 2] = self.visited
+        relative_slots_kernel(self.waypoints, p.robot_pos, self.visited, False, size, waypoints)
         predators = out[:, 3 * w :].reshape(m, self.n_predators, 3)
-        active = self.predators.active
-        relative = p.predator_pos[None, :, :] - p.robot_pos[:, None, :]
-        predators[:, :, :2] = relative * (active[:, None] / size)
-        predators[:, :, 2] = active
+        relative_slots_kernel(p.predator_pos, p.robot_pos, self.predators.active, True, size, predators)
 
     def _task_metrics(self) -> dict[str, Any]:
         return {

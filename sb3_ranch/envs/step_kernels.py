@@ -176,3 +176,77 @@ def reach_waypoints_kernel(
                 hit = True
         if hit:
             visited[j] = True
+
+
+@njit(cache=True)
+def relative_slots_kernel(
+    points: np.ndarray,
+    robot_pos: np.ndarray,
+    flag: np.ndarray,
+    scale_by_flag: bool,
+    size: float,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """Observation slots ``out[i, j] = [(points_j - r_i) / size (times flag_j if scale_by_flag), flag_j]``,
+    ``out`` ``(n_robots, n_points, 3)`` (patrol's waypoint and predator blocks)."""
+    for i in range(robot_pos.shape[0]):
+        for j in range(points.shape[0]):
+            on = 1.0 if flag[j] else 0.0
+            if scale_by_flag:  # numpy: relative * (flag / size)
+                factor = on / size
+                out[i, j, 0] = (points[j, 0] - robot_pos[i, 0]) * factor
+                out[i, j, 1] = (points[j, 1] - robot_pos[i, 1]) * factor
+            else:
+                out[i, j, 0] = (points[j, 0] - robot_pos[i, 0]) / size
+                out[i, j, 1] = (points[j, 1] - robot_pos[i, 1]) / size
+            out[i, j, 2] = on
+
+
+@njit(cache=True)
+def runaway_slots_kernel(
+    run_pos: np.ndarray,
+    robot_pos: np.ndarray,
+    escape_dir: np.ndarray,
+    loose: np.ndarray,
+    size: float,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """Interception's runaway slots ``out[i, r] = [(run_r - robot_i) * loose_r / size, escape_r * loose_r,
+    loose_r]``, ``out`` ``(n_robots, n_runaways, 5)``."""
+    for i in range(robot_pos.shape[0]):
+        for r in range(run_pos.shape[0]):
+            on = 1.0 if loose[r] else 0.0
+            factor = on / size
+            out[i, r, 0] = (run_pos[r, 0] - robot_pos[i, 0]) * factor
+            out[i, r, 1] = (run_pos[r, 1] - robot_pos[i, 1]) * factor
+            out[i, r, 2] = escape_dir[r, 0] * on
+            out[i, r, 3] = escape_dir[r, 1] * on
+            out[i, r, 4] = on
+
+
+@njit(cache=True)
+def outside_kernel(
+    pos: np.ndarray, centre: np.ndarray, radius: float, outside: np.ndarray
+) -> None:  # pragma: no cover
+    """Set ``outside[j]`` for every point farther than ``radius`` from ``centre`` (the others stay)."""
+    for j in range(pos.shape[0]):
+        if np.hypot(pos[j, 0] - centre[0], pos[j, 1] - centre[1]) > radius:
+            outside[j] = True
+
+
+@njit(cache=True)
+def box_distance_kernel(
+    pos: np.ndarray, low: np.ndarray, high: np.ndarray, out: np.ndarray
+) -> int:  # pragma: no cover - compiled
+    """``out[j]``: distance of point ``j`` to the box ``[low, high]`` (0 inside); returns how many points lie
+    inside (borders included)."""
+    inside = 0
+    for j in range(pos.shape[0]):
+        ex = low[0] - pos[j, 0]
+        ex = ex if ex >= pos[j, 0] - high[0] else pos[j, 0] - high[0]
+        ey = low[1] - pos[j, 1]
+        ey = ey if ey >= pos[j, 1] - high[1] else pos[j, 1] - high[1]
+        out[j] = np.hypot(ex if ex >= 0.0 else 0.0, ey if ey >= 0.0 else 0.0)
+        if low[0] <= pos[j, 0] <= high[0] and low[1] <= pos[j, 1] <= high[1]:
+            inside += 1
+    return inside
