@@ -20,7 +20,12 @@ from sb3_ranch.envs.herd import Herd
 from sb3_ranch.envs.kernels import observe_kernel
 from sb3_ranch.envs.pasture import Pasture
 from sb3_ranch.envs.predators import Predators
-from sb3_ranch.envs.step_kernels import robot_bookkeeping_kernel, robot_velocity_kernel
+from sb3_ranch.envs.step_kernels import (
+    clip_obs_kernel,
+    robot_bookkeeping_kernel,
+    robot_velocity_kernel,
+    target_obs_kernel,
+)
 
 N_DISCRETE_ACTIONS = 9
 # Discrete action k: 0 = stay, k = 1..8 = full speed toward heading (k - 1) * 45 deg (1 = east, 3 = north).
@@ -333,12 +338,11 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         if self.task_obs_dim:
             self._task_observation(out[:, self._common_obs_dim : task_end])
         if self.obs_role_target:
-            relative = (self._role_targets() - p.robot_pos) / self.world.size
-            out[:, task_end : task_end + 2] = relative
-            out[:, task_end + 2] = np.sqrt((relative * relative).sum(axis=1))
+            target_obs_kernel(
+                self._role_targets(), p.robot_pos, self.world.size, out[:, task_end : task_end + ROLE_OBS_DIM]
+            )
         obs = np.empty(out.shape, np.float32)
-        np.minimum(out, 1.0, out=out)
-        np.maximum(out, -1.0, out=obs, casting="unsafe")
+        clip_obs_kernel(out, obs)  # np.minimum(out, 1, out=out); np.maximum(out, -1, out=obs)
         return dict(zip(self.possible_agents, obs, strict=True))
 
     def _infos(self, terms: dict[str, list[float]], episode_end: bool) -> dict[str, dict]:

@@ -116,7 +116,7 @@ from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import InterceptionRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length
 from sb3_ranch.envs.roles import greedy_assignment, ring_points
-from sb3_ranch.envs.step_kernels import outside_kernel, runaway_slots_kernel
+from sb3_ranch.envs.step_kernels import area_obs_kernel, outside_kernel, runaway_slots_kernel
 
 LEAD = 6.0  # the interception point lies this far ahead of a loose runaway (m)
 ROBOT_START_DISTANCE = 14.0  # the robots start side by side this far from the herd centre (m)
@@ -370,8 +370,7 @@ class InterceptionEnv(RanchParallelEnv):
 
     def _task_observation(self, out: np.ndarray) -> None:
         p, size, m = self.pasture, self.world.size, self.n_robots
-        out[:, :2] = (self.area_centre - p.robot_pos) / size
-        out[:, 2] = length(p.robot_pos - self.area_centre) / self.area_radius
+        area_obs_kernel(self.area_centre, p.robot_pos, size, self.area_radius, out)
         slots = out[:, 3:].reshape(m, self.n_runaways, 5)
         run_pos = p.cattle_pos[np.maximum(self.runaway_animal, 0)]
         runaway_slots_kernel(run_pos, p.robot_pos, self.escape_dir, self.loose, size, slots)

@@ -250,3 +250,38 @@ def box_distance_kernel(
         if low[0] <= pos[j, 0] <= high[0] and low[1] <= pos[j, 1] <= high[1]:
             inside += 1
     return inside
+
+
+@njit(cache=True)
+def target_obs_kernel(
+    targets: np.ndarray, robot_pos: np.ndarray, size: float, out: np.ndarray
+) -> None:  # pragma: no cover - compiled
+    """Role-target observation ``out[i] = [rel_x, rel_y, sqrt(rel_x^2 + rel_y^2)]`` with ``rel = (target_i -
+    robot_i) / size``; ``targets`` ``(n_robots, 2)``, ``out`` ``(n_robots, 3)``."""
+    for i in range(robot_pos.shape[0]):
+        rx = (targets[i, 0] - robot_pos[i, 0]) / size
+        ry = (targets[i, 1] - robot_pos[i, 1]) / size
+        out[i, 0], out[i, 1], out[i, 2] = rx, ry, np.sqrt(rx * rx + ry * ry)
+
+
+@njit(cache=True)
+def clip_obs_kernel(values: np.ndarray, obs: np.ndarray) -> None:  # pragma: no cover - compiled
+    """``values`` clipped to at most 1 in place, then to at least -1 into the float32 ``obs``."""
+    for i in range(values.shape[0]):
+        for j in range(values.shape[1]):
+            v = values[i, j]
+            if not v <= 1.0:  # np.minimum(v, 1.0): NaN stays NaN
+                v = v if v != v else 1.0
+            values[i, j] = v
+            obs[i, j] = v if (v >= -1.0 or v != v) else -1.0
+
+
+@njit(cache=True)
+def area_obs_kernel(
+    centre: np.ndarray, robot_pos: np.ndarray, size: float, radius: float, out: np.ndarray
+) -> None:  # pragma: no cover - compiled
+    """Interception's area block ``out[i, :3] = [(centre - robot_i) / size, |robot_i - centre| / radius]``."""
+    for i in range(robot_pos.shape[0]):
+        out[i, 0] = (centre[0] - robot_pos[i, 0]) / size
+        out[i, 1] = (centre[1] - robot_pos[i, 1]) / size
+        out[i, 2] = np.hypot(robot_pos[i, 0] - centre[0], robot_pos[i, 1] - centre[1]) / radius
