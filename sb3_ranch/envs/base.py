@@ -295,7 +295,8 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
     def herd_centre(self) -> np.ndarray:
         """Centre of mass of the herd (cached per step)."""
         if self._centre_step != self.steps:
-            self._centre, self._centre_step = self.pasture.cattle_pos.mean(axis=0), self.steps
+            # = cattle_pos.mean(axis=0) (numpy's mean is this sum and division), without its overhead
+            self._centre, self._centre_step = self.pasture.cattle_pos.sum(axis=0) / self.n_cattle, self.steps
         return self._centre
 
     def _decode_actions(self, actions: dict[str, Any]) -> np.ndarray:

@@ -75,24 +75,25 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         terminations, truncations = np.zeros(n, np.uint8), np.zeros(n, np.uint8)
         infos: list[dict] = []
         for copy, env in enumerate(self.par_envs):
-            row = copy * self.n_agents
-            live = set(env.agents)
-            obs, rew, term, trunc, info = env.step(
-                {agent: per_agent[row + i] for i, agent in enumerate(agents) if agent in live}
-            )
-            for index, agent in enumerate(agents):
-                rewards[row + index] = rew.get(agent, 0)
-                terminations[row + index] = term.get(agent, False)
-                truncations[row + index] = trunc.get(agent, False)
-            done = all(t or u for t, u in zip(term.values(), trunc.values(), strict=True))
-            if done:
+            row, end = copy * self.n_agents, (copy + 1) * self.n_agents
+            if len(env.agents) == self.n_agents:  # every agent alive: the usual case
+                act_dict = dict(zip(agents, per_agent[row:end], strict=True))
+            else:
+                act_dict = {
+                    agent: per_agent[row + i] for i, agent in enumerate(agents) if agent in env.agents
+                }
+            obs, rew, term, trunc, info = env.step(act_dict)
+            rewards[row:end] = [rew.get(agent, 0) for agent in agents]
+            terminations[row:end] = [term.get(agent, False) for agent in agents]
+            truncations[row:end] = [trunc.get(agent, False) for agent in agents]
+            if all(t or u for t, u in zip(term.values(), trunc.values(), strict=True)):
                 for agent, agent_obs in obs.items():
                     info[agent]["terminal_observation"] = agent_obs
                 obs, reset_infos = env.reset()
                 infos += [{**info.get(agent, {}), **reset_infos.get(agent, {})} for agent in agents]
             else:
                 infos += [{**info.get(agent, {})} for agent in agents]
-            if env.agents != env.possible_agents:
+            if env.agents != agents:
                 raise AssertionError("parameter sharing needs every agent alive until the episode ends")
             self._write_obs(observations, copy, obs)
         return observations, rewards, terminations, truncations, infos

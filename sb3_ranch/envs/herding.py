@@ -104,7 +104,7 @@ from sb3_ranch.envs.base import SPEED_HISTORY, RanchParallelEnv
 from sb3_ranch.envs.config import HerdingRewardConfig, check_range
 from sb3_ranch.envs.herd import length, unit
 from sb3_ranch.envs.roles import greedy_assignment
-from sb3_ranch.envs.step_kernels import box_distance_kernel
+from sb3_ranch.envs.step_kernels import box_distance_kernel, recent_std_kernel
 
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards"; module docs, "Shaped reward")
 DRIVE_SPACING = 5.0  # lateral distance between the drive points behind the herd (m)
@@ -207,9 +207,8 @@ class HerdingEnv(RanchParallelEnv):
         avg_speed = self.path_length / max(self.time, 1e-9)
         path_deviation = self.path_length - length(p.robot_pos - self.start_pos)
         window = min(c.speed_window, self.steps, SPEED_HISTORY)
-        rows = (self.steps - np.arange(window)) % SPEED_HISTORY
-        recent = self.speed_history[rows]
-        speed_std = np.sqrt(np.maximum((recent * recent).mean(axis=0) - recent.mean(axis=0) ** 2, 0.0))
+        speed_std = np.empty(m)  # std of the last `window` speeds of every robot
+        recent_std_kernel(self.speed_history, self.steps % SPEED_HISTORY, window, speed_std)
         t_max = self.max_cycles * self.world.dt
         return {
             "target_proximity": rewards.target_proximity_term(

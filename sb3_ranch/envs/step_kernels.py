@@ -285,3 +285,20 @@ def area_obs_kernel(
         out[i, 0] = (centre[0] - robot_pos[i, 0]) / size
         out[i, 1] = (centre[1] - robot_pos[i, 1]) / size
         out[i, 2] = np.hypot(robot_pos[i, 0] - centre[0], robot_pos[i, 1] - centre[1]) / radius
+
+
+@njit(cache=True)
+def recent_std_kernel(
+    history: np.ndarray, last_row: int, window: int, out: np.ndarray
+) -> None:  # pragma: no cover
+    """Per column of the ring buffer ``history``: the standard deviation of its last ``window`` rows (rows
+    ``last_row, last_row - 1, ...`` modulo its length) as ``sqrt(max(E[x^2] - E[x]^2, 0))``."""
+    n_rows = history.shape[0]
+    for j in range(history.shape[1]):
+        total, squares = 0.0, 0.0
+        for q in range(window):
+            v = history[(last_row - q) % n_rows, j]
+            total += v
+            squares += v * v
+        mean = total / window
+        out[j] = np.sqrt(max(squares / window - mean * mean, 0.0))
