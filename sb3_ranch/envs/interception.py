@@ -116,7 +116,12 @@ from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import InterceptionRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length
 from sb3_ranch.envs.roles import greedy_assignment, ring_points
-from sb3_ranch.envs.step_kernels import area_obs_kernel, outside_kernel, runaway_slots_kernel
+from sb3_ranch.envs.step_kernels import (
+    area_obs_kernel,
+    nearest_lead_point_kernel,
+    outside_kernel,
+    runaway_slots_kernel,
+)
 
 LEAD = 6.0  # the interception point lies this far ahead of a loose runaway (m)
 ROBOT_START_DISTANCE = 14.0  # the robots start side by side this far from the herd centre (m)
@@ -275,9 +280,12 @@ class InterceptionEnv(RanchParallelEnv):
     def _interception_distance(self) -> np.ndarray:
         """d_ijl: robot to the nearest loose runaway's interception point (or to the herd's guard ring)."""
         p = self.pasture
-        if self.loose.any():
-            points = self.interception_points()[self.loose]
-            return length(p.robot_pos[:, None, :] - points[None, :, :]).min(axis=1)
+        if self.loose.any():  # the nearest of the loose runaways' interception_points()
+            out = np.empty(self.n_robots)
+            nearest_lead_point_kernel(
+                p.robot_pos, p.cattle_pos, self.runaway_animal, self.escape_dir, LEAD, self.loose, out
+            )
+            return out
         return np.abs(length(p.robot_pos - self.herd_centre) - GUARD_RADIUS)
 
     def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:

@@ -302,3 +302,27 @@ def recent_std_kernel(
             squares += v * v
         mean = total / window
         out[j] = np.sqrt(max(squares / window - mean * mean, 0.0))
+
+
+@njit(cache=True)
+def nearest_lead_point_kernel(
+    robot_pos: np.ndarray,
+    cattle_pos: np.ndarray,
+    animal: np.ndarray,
+    direction: np.ndarray,
+    lead: float,
+    loose: np.ndarray,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """Interception's ``d_ijl``: ``out[i]`` = distance of robot ``i`` to the nearest point ``lead`` metres
+    ahead of a loose runaway (``cattle_pos[animal_r] + lead * direction_r``); at least one must be loose."""
+    for i in range(robot_pos.shape[0]):
+        best = np.inf
+        for r in range(animal.shape[0]):
+            if loose[r]:
+                a = max(animal[r], 0)
+                px = cattle_pos[a, 0] + lead * direction[r, 0]
+                py = cattle_pos[a, 1] + lead * direction[r, 1]
+                d = np.hypot(robot_pos[i, 0] - px, robot_pos[i, 1] - py)
+                best = min(best, d)
+        out[i] = best
