@@ -115,11 +115,12 @@ from sb3_ranch.envs import rewards
 from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import InterceptionRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length
-from sb3_ranch.envs.roles import greedy_assignment, ring_points
+from sb3_ranch.envs.roles import greedy_assignment, ring_offsets, ring_points
 from sb3_ranch.envs.step_kernels import (
     area_obs_kernel,
     nearest_lead_point_kernel,
     outside_kernel,
+    role_points_kernel,
     runaway_slots_kernel,
 )
 
@@ -228,6 +229,7 @@ class InterceptionEnv(RanchParallelEnv):
         self._update_runaway_mask()
         self._role_cache_key: tuple | None = None
         self._role_loose: np.ndarray | None = None  # loose set of the last role assignment
+        self._ring_offsets: dict[int, np.ndarray] = {}  # guard slots around the herd centre per n_free
 
     def _start_breakaways(self) -> None:
         """Runaways whose time has come pick the animal at the herd's edge toward their escape direction."""
@@ -314,18 +316,18 @@ class InterceptionEnv(RanchParallelEnv):
         return self._role_cache
 
     def _compute_role_targets(self) -> np.ndarray:
-        fresh = self._role_loose is None or not np.array_equal(self._role_loose, self.loose)
+        fresh = self._role_loose is None or self._role_loose.tobytes() != self.loose.tobytes()
         if fresh:
             self._assign_roles()
-        targets = np.empty((self.n_robots, 2))
-        chasing = self._role_runaway >= 0
-        if chasing.any():
-            targets[chasing] = self.interception_points()[self._role_runaway[chasing]]
-        guards = ~chasing
-        if guards.any():
-            n_free = int(guards.sum())
-            ring = ring_points(self.herd_centre, ROLE_GUARD_RADIUS, n_free, np.pi / n_free)
-            targets[guards] = ring[self._role_guard[guards]]
+            n_free = int((self._role_runaway < 0).sum())
+            if n_free not in self._ring_offsets:  # the guard slots relative to the herd centre
+                self._ring_offsets[n_free] = ring_offsets(ROLE_GUARD_RADIUS, n_free, np.pi / max(n_free, 1))
+            self._role_ring = self._ring_offsets[n_free]
+        targets = np.empty((self.n_robots, 2))  # interception_points() / ring_points(herd_centre, ...)
+        role_points_kernel(
+            self._role_runaway, self._role_guard, self.pasture.cattle_pos, self.runaway_animal,
+            self.escape_dir, LEAD, self.herd_centre, self._role_ring, targets,
+        )  # fmt: skip
         if fresh:  # a robot that already stands on its new slot has earned nothing
             self._guard_reached = length(targets - self.pasture.robot_pos) <= GUARD_REACH
         return targets

@@ -36,7 +36,12 @@ def claimed_targets(dist: np.ndarray) -> np.ndarray:
     return np.where(has_own, owned.argmin(axis=1), dist.argmin(axis=1))
 
 
+def ring_offsets(radius: float, n: int, phase: float = 0.0) -> np.ndarray:
+    """``(n, 2)``: :func:`ring_points` relative to the centre (a constant a caller can keep)."""
+    angle = phase + 2.0 * np.pi * np.arange(n) / max(n, 1)
+    return radius * np.stack([np.cos(angle), np.sin(angle)], axis=1)
+
+
 def ring_points(centre: np.ndarray, radius: float, n: int, phase: float = 0.0) -> np.ndarray:
     """``n`` points evenly spaced on the circle (``centre``, ``radius``), the first at angle ``phase``."""
-    angle = phase + 2.0 * np.pi * np.arange(n) / max(n, 1)
-    return centre + radius * np.stack([np.cos(angle), np.sin(angle)], axis=1)
+    return centre + ring_offsets(radius, n, phase)

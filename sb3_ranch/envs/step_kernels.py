@@ -326,3 +326,28 @@ def nearest_lead_point_kernel(
                 d = np.hypot(robot_pos[i, 0] - px, robot_pos[i, 1] - py)
                 best = min(best, d)
         out[i] = best
+
+
+@njit(cache=True)
+def role_points_kernel(
+    role_runaway: np.ndarray,
+    role_guard: np.ndarray,
+    cattle_pos: np.ndarray,
+    animal: np.ndarray,
+    direction: np.ndarray,
+    lead: float,
+    centre: np.ndarray,
+    ring_offsets: np.ndarray,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """Interception's role targets: robot ``i`` chasing runaway ``r = role_runaway[i] >= 0`` gets the point
+    ``lead`` metres ahead of it; a free robot its guard slot ``centre + ring_offsets[role_guard[i]]``."""
+    for i in range(role_runaway.shape[0]):
+        r = role_runaway[i]
+        if r >= 0:
+            a = max(animal[r], 0)
+            out[i, 0] = cattle_pos[a, 0] + lead * direction[r, 0]
+            out[i, 1] = cattle_pos[a, 1] + lead * direction[r, 1]
+        else:
+            out[i, 0] = centre[0] + ring_offsets[role_guard[i], 0]
+            out[i, 1] = centre[1] + ring_offsets[role_guard[i], 1]
