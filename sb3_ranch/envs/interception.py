@@ -122,6 +122,7 @@ from sb3_ranch.envs.step_kernels import (
     outside_kernel,
     role_points_kernel,
     runaway_slots_kernel,
+    turn_back_kernel,
 )
 
 LEAD = 6.0  # the interception point lies this far ahead of a loose runaway (m)
@@ -259,14 +260,13 @@ class InterceptionEnv(RanchParallelEnv):
 
     def _update_task(self) -> None:
         p = self.pasture
-        if self.loose.any():
-            ahead = self.herd.robot_ahead[np.maximum(self.runaway_animal, 0)].T & self.loose  # (M, R)
-            turned_now = ahead.any(axis=0)
-            self.credit = ahead
-            self.loose_time = np.where(turned_now, self.time - self.break_time, 0.0)
-            if turned_now.any():
-                self.turned |= turned_now
-                self.loose &= ~turned_now
+        if self.loose.any():  # a robot ahead of a loose runaway's shoulder turns it back
+            self.credit = np.empty((self.n_robots, self.n_runaways), dtype=bool)
+            self.loose_time = np.empty(self.n_runaways)
+            if turn_back_kernel(
+                self.herd.robot_ahead, self.runaway_animal, self.loose, self.time, self.break_time,
+                self.turned, self.credit, self.loose_time,
+            ):  # fmt: skip
                 self._update_runaway_mask()
         else:
             self.credit = self._no_credit

@@ -351,3 +351,31 @@ def role_points_kernel(
         else:
             out[i, 0] = centre[0] + ring_offsets[role_guard[i], 0]
             out[i, 1] = centre[1] + ring_offsets[role_guard[i], 1]
+
+
+@njit(cache=True)
+def turn_back_kernel(
+    robot_ahead: np.ndarray,
+    animal: np.ndarray,
+    loose: np.ndarray,
+    time: float,
+    break_time: np.ndarray,
+    turned: np.ndarray,
+    credit: np.ndarray,
+    loose_time: np.ndarray,
+) -> int:  # pragma: no cover - compiled
+    """Interception: ``credit[i, r]`` = robot ``i`` stands ahead of loose runaway ``r``'s shoulder (inside
+    its flight zone), which turns the runaway back; ``loose_time[r]`` = seconds it had been loose if turned
+    now, else 0. Turned runaways become ``turned`` and no longer ``loose``. Returns how many turned now."""
+    n_turned = 0
+    for r in range(animal.shape[0]):
+        now = False
+        for i in range(credit.shape[0]):
+            credit[i, r] = robot_ahead[max(animal[r], 0), i] and loose[r]
+            now = now or credit[i, r]
+        loose_time[r] = time - break_time[r] if now else 0.0
+        if now:
+            n_turned += 1
+            turned[r] = True
+            loose[r] = False
+    return n_turned
