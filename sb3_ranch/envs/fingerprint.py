@@ -10,8 +10,7 @@ prove that it changed no result.
 Settings (:data:`SETTINGS`): ``paper`` is the paper-literal env (defaults: one decision per 0.2 s control
 step, eqs. (8)-(10) rewards), ``paper-continuous`` the same with ``Box`` actions, ``tuned`` the learnable
 settings of ``zoo_hparams`` (shaped reward, decision interval 5 / 10, agent id and role target in the
-observation), ``large-herd`` the paper-literal env with 200 animals and 5 robots (the herd model's grid
-neighbour search; smaller herds use its all-pairs loop).
+observation), ``large-herd`` the paper-literal env with 200 animals and 5 robots.
 """
 
 from __future__ import annotations

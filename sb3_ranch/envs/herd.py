@@ -22,7 +22,7 @@ from dataclasses import fields
 import numpy as np
 
 from sb3_ranch.envs.config import HerdConfig
-from sb3_ranch.envs.kernels import GRID_MIN_ANIMALS, HERD_PARAMS, herd_kernel
+from sb3_ranch.envs.kernels import HERD_PARAMS, herd_kernel
 
 
 def length(v: np.ndarray) -> np.ndarray:
@@ -102,6 +102,5 @@ class Herd:
             self.pressure,
             self.robot_ahead,
             self.disturbed,
-            GRID_MIN_ANIMALS,
         )
         return self._velocity.copy()

@@ -59,109 +59,6 @@ def _k_nearest(dist: np.ndarray, k: int, best_i: np.ndarray, best_d: np.ndarray)
             best_i[q] = j
 
 
-# ------------------------------------------------------------------ neighbour search on a grid
-# For every animal the herd model needs the sums over the neighbours closer than the repulsion and follow
-# radii, and its k nearest neighbours. The all-pairs loop costs n^2 distances per step (200 animals:
-# ~40 000, ~85 % of a 200-animal step); the grid looks only at the cells around an animal. The results are
-# the all-pairs loop's bits: the same distances (sqrt(dx * dx + dy * dy)), neighbour sums taken in
-# increasing animal index, the k nearest ordered by (distance, index) like the all-pairs insertion, and a
-# cell slightly wider than the largest radius, so that rounding in a cell index never drops a neighbour
-# (tests/envs/test_herd_grid.py). In this module, not its own: numba's cache of herd_kernel would not
-# notice a change of a callee in another file.
-GRID_MIN_ANIMALS = 48  # below this herd size the all-pairs loop is as fast; both give identical results
-NEIGHBOUR_MARGIN = (
-    1e-6  # m: a cell is this much wider than the largest radius, and kNN bounds keep this distance
-)
-
-
-@njit(cache=True)
-def build_grid(pos: np.ndarray, cell: float) -> tuple:  # pragma: no cover - compiled
-    """Cell lists: ``(x0, y0, nx, ny, cell_of, start, members)``; the animals of cell ``c`` are
-    ``members[start[c]:start[c + 1]]`` in increasing index."""
-    n = pos.shape[0]
-    x0, y0, x1, y1 = pos[0, 0], pos[0, 1], pos[0, 0], pos[0, 1]
-    for j in range(n):
-        x0, y0 = min(x0, pos[j, 0]), min(y0, pos[j, 1])
-        x1, y1 = max(x1, pos[j, 0]), max(y1, pos[j, 1])
-    nx, ny = int((x1 - x0) / cell) + 1, int((y1 - y0) / cell) + 1
-    cell_of = np.empty(n, np.int64)
-    start = np.zeros(nx * ny + 1, np.int64)
-    for j in range(n):
-        cx = min(int((pos[j, 0] - x0) / cell), nx - 1)
-        cy = min(int((pos[j, 1] - y0) / cell), ny - 1)
-        cell_of[j] = cy * nx + cx
-        start[cell_of[j] + 1] += 1
-    for c in range(nx * ny):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    members = np.empty(n, np.int64)
-    for j in range(n):  # increasing j: every cell's list is sorted
-        members[fill[cell_of[j]]] = j
-        fill[cell_of[j]] += 1
-    return x0, y0, nx, ny, cell_of, start, members
-
-
-@njit(cache=True, inline="always")
-def _insert(d: float, j: int, k: int, best_i: np.ndarray, best_d: np.ndarray) -> None:  # pragma: no cover
-    """Insert ``(d, j)`` into the ``k`` smallest kept in (distance, index) order, if it belongs there."""
-    if d > best_d[k - 1] or (d == best_d[k - 1] and j > best_i[k - 1]):
-        return
-    q = k - 1
-    while q > 0 and (best_d[q - 1] > d or (best_d[q - 1] == d and best_i[q - 1] > j)):
-        best_d[q] = best_d[q - 1]
-        best_i[q] = best_i[q - 1]
-        q -= 1
-    best_d[q] = d
-    best_i[q] = j
-
-
-@njit(cache=True)
-def grid_neighbours(
-    i: int,
-    pos: np.ndarray,
-    grid: tuple,
-    cell: float,
-    radius: float,
-    k: int,
-    near: np.ndarray,
-    best_i: np.ndarray,
-    best_d: np.ndarray,
-) -> int:  # pragma: no cover - compiled
-    """For animal ``i``: the animals closer than ``radius`` (<= ``cell``) in increasing index into ``near``
-    (returns how many), and its ``k`` nearest others into ``best_i`` / ``best_d`` (distance, index order),
-    both exactly as an all-pairs scan finds them."""
-    x0, y0, nx, ny, cell_of, start, members = grid
-    ci, cj = cell_of[i] % nx, cell_of[i] // nx
-    for q in range(k):
-        best_d[q], best_i[q] = np.inf, -1
-    n_near = 0
-    ring = 0
-    while True:
-        for gy in range(max(cj - ring, 0), min(cj + ring, ny - 1) + 1):
-            for gx in range(max(ci - ring, 0), min(ci + ring, nx - 1) + 1):
-                if max(abs(gx - ci), abs(gy - cj)) != ring:  # inner cells were searched before
-                    continue
-                c = gy * nx + gx
-                for s in range(start[c], start[c + 1]):
-                    j = members[s]
-                    if j == i:
-                        continue
-                    dx, dy = pos[i, 0] - pos[j, 0], pos[i, 1] - pos[j, 1]
-                    d = np.sqrt(dx * dx + dy * dy)
-                    if ring <= 1 and d < radius:
-                        near[n_near] = j
-                        n_near += 1
-                    if k > 0:
-                        _insert(d, j, k, best_i, best_d)
-        whole = ring >= nx and ring >= ny
-        # every animal outside the searched block is farther than ring * cell
-        if ring >= 1 and (whole or k == 0 or best_d[k - 1] < ring * cell - NEIGHBOUR_MARGIN):
-            break
-        ring += 1
-    near[:n_near].sort()
-    return n_near
-
-
 @njit(cache=True)
 def herd_kernel(
     pos: np.ndarray,
@@ -178,11 +75,8 @@ def herd_kernel(
     pressure: np.ndarray,
     ahead: np.ndarray,
     disturbed: np.ndarray,
-    grid_min: int,
 ) -> None:  # pragma: no cover - compiled
-    """One step of the herd model (see ``herd.py``); writes ``out_vel``, ``heading`` and the robot senses.
-    Herds of ``grid_min`` animals or more find their neighbours on a grid (``grid_neighbours``), smaller ones
-    by the all-pairs loop; both give the same results."""
+    """One step of the herd model (see ``herd.py``); writes ``out_vel``, ``heading`` and the robot senses."""
     n, m = pos.shape[0], robots.shape[0]
     walk, flight, blind_cos, blind_factor = p[0], p[1], p[2], p[3]
     r_a, k = p[4], min(int(p[5]), n - 1)
@@ -201,11 +95,6 @@ def herd_kernel(
         cy += pos[i, 1] / n
     dist = np.empty(n)
     best_i, best_d = np.empty(max(k, 1), np.int64), np.empty(max(k, 1))
-    use_grid = n >= grid_min
-    reach = max(r_a, follow_r)  # the grid lists every neighbour closer than this
-    cell = max(reach, 1.0) + NEIGHBOUR_MARGIN
-    near = np.empty(n, np.int64)
-    grid = build_grid(pos if use_grid else pos[:1], cell)  # a one-cell dummy for the all-pairs loop
     for i in range(n):
         hx, hy = heading[i, 0], heading[i, 1]
         # robots: flight zone, blind spot, point of balance
@@ -227,9 +116,7 @@ def herd_kernel(
         rsx, rsy = _unit(rsx, rsy)
         # neighbours: repulsion, followers
         rax, ray, n_moving, mvx, mvy, msp = 0.0, 0.0, 0, 0.0, 0.0, 0.0
-        n_near = grid_neighbours(i, pos, grid, cell, reach, k, near, best_i, best_d) if use_grid else n
-        for q_near in range(n_near):  # in increasing index: all animals, or the grid's near ones
-            j = near[q_near] if use_grid else q_near
+        for j in range(n):
             if j == i:
                 dist[j] = np.inf
                 continue
@@ -250,8 +137,7 @@ def herd_kernel(
         # attraction to the local centre of mass of the k nearest neighbours
         atx, aty = 0.0, 0.0
         if k > 0:
-            if not use_grid:  # the grid found them already
-                _k_nearest(dist, k, best_i, best_d)
+            _k_nearest(dist, k, best_i, best_d)
             lx, ly = 0.0, 0.0
             for q in range(k):
                 lx += pos[best_i[q], 0] / k
