@@ -71,8 +71,9 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         per_agent = actions.tolist() if self._int_actions else actions
         n, agents = self.num_envs, self.possible_agents
         observations = np.empty((n, *self._obs_shape), self._obs_dtype)
-        rewards = np.zeros(n, np.float32)
-        terminations, truncations = np.zeros(n, np.uint8), np.zeros(n, np.uint8)
+        rewards: list[Any] = []  # Python values of every row, converted at the end like SuperSuit's np.array
+        terminations: list[Any] = []
+        truncations: list[Any] = []
         infos: list[dict] = []
         for copy, env in enumerate(self.par_envs):
             row, end = copy * self.n_agents, (copy + 1) * self.n_agents
@@ -83,9 +84,9 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
                     agent: per_agent[row + i] for i, agent in enumerate(agents) if agent in env.agents
                 }
             obs, rew, term, trunc, info = env.step(act_dict)
-            rewards[row:end] = [rew.get(agent, 0) for agent in agents]
-            terminations[row:end] = [term.get(agent, False) for agent in agents]
-            truncations[row:end] = [trunc.get(agent, False) for agent in agents]
+            rewards += [rew.get(agent, 0) for agent in agents]
+            terminations += [term.get(agent, False) for agent in agents]
+            truncations += [trunc.get(agent, False) for agent in agents]
             if all(t or u for t, u in zip(term.values(), trunc.values(), strict=True)):
                 for agent, agent_obs in obs.items():
                     info[agent]["terminal_observation"] = agent_obs
@@ -96,4 +97,10 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
             if env.agents != agents:
                 raise AssertionError("parameter sharing needs every agent alive until the episode ends")
             self._write_obs(observations, copy, obs)
-        return observations, rewards, terminations, truncations, infos
+        return (
+            observations,
+            np.array(rewards, dtype=np.float32),
+            np.array(terminations, dtype=np.uint8),
+            np.array(truncations, dtype=np.uint8),
+            infos,
+        )
