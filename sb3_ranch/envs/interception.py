@@ -116,7 +116,15 @@ from sb3_ranch.envs import rewards
 from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import InterceptionRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length
-from sb3_ranch.envs.roles import greedy_assignment, ring_points
+from sb3_ranch.envs.roles import greedy_assignment, ring_offsets, ring_points
+from sb3_ranch.envs.step_kernels import (
+    area_obs_kernel,
+    nearest_lead_point_kernel,
+    outside_kernel,
+    role_points_kernel,
+    runaway_slots_kernel,
+    turn_back_kernel,
+)
 
 LEAD = 6.0  # the interception point lies this far ahead of a loose runaway (m)
 ROBOT_START_DISTANCE = 14.0  # the robots start side by side this far from the herd centre (m)
@@ -225,6 +233,7 @@ class InterceptionEnv(RanchParallelEnv):
         self._update_runaway_mask()
         self._role_cache_key: tuple | None = None
         self._role_loose: np.ndarray | None = None  # loose set of the last role assignment
+        self._ring_offsets: dict[int, np.ndarray] = {}  # guard slots around the herd centre per n_free
 
     def _start_breakaways(self) -> None:
         """Runaways whose time has come pick the animal at the herd's edge toward their escape direction."""
@@ -254,18 +263,17 @@ class InterceptionEnv(RanchParallelEnv):
 
     def _update_task(self) -> None:
         p = self.pasture
-        if self.loose.any():
-            ahead = self.herd.robot_ahead[np.maximum(self.runaway_animal, 0)].T & self.loose  # (M, R)
-            turned_now = ahead.any(axis=0)
-            self.credit = ahead
-            self.loose_time = np.where(turned_now, self.time - self.break_time, 0.0)
-            if turned_now.any():
-                self.turned |= turned_now
-                self.loose &= ~turned_now
+        if self.loose.any():  # a robot ahead of a loose runaway's shoulder turns it back
+            self.credit = np.empty((self.n_robots, self.n_runaways), dtype=bool)
+            self.loose_time = np.empty(self.n_runaways)
+            if turn_back_kernel(
+                self.herd.robot_ahead, self.runaway_animal, self.loose, self.time, self.break_time,
+                self.turned, self.credit, self.loose_time,
+            ):  # fmt: skip
                 self._update_runaway_mask()
         else:
             self.credit = self._no_credit
-        self.escaped |= length(p.cattle_pos - self.area_centre) > self.area_radius
+        outside_kernel(p.cattle_pos, self.area_centre, self.area_radius, self.escaped)
         self.failed = bool(self.escaped.any())
         self.succeeded = bool(not self.failed and self.turned.all())
 
@@ -277,9 +285,12 @@ class InterceptionEnv(RanchParallelEnv):
     def _interception_distance(self) -> np.ndarray:
         """d_ijl: robot to the nearest loose runaway's interception point (or to the herd's guard ring)."""
         p = self.pasture
-        if self.loose.any():
-            points = self.interception_points()[self.loose]
-            return length(p.robot_pos[:, None, :] - points[None, :, :]).min(axis=1)
+        if self.loose.any():  # the nearest of the loose runaways' interception_points()
+            out = np.empty(self.n_robots)
+            nearest_lead_point_kernel(
+                p.robot_pos, p.cattle_pos, self.runaway_animal, self.escape_dir, LEAD, self.loose, out
+            )
+            return out
         return np.abs(length(p.robot_pos - self.herd_centre) - GUARD_RADIUS)
 
     def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
@@ -308,18 +319,18 @@ class InterceptionEnv(RanchParallelEnv):
         return self._role_cache
 
     def _compute_role_targets(self) -> np.ndarray:
-        fresh = self._role_loose is None or not np.array_equal(self._role_loose, self.loose)
+        fresh = self._role_loose is None or self._role_loose.tobytes() != self.loose.tobytes()
         if fresh:
             self._assign_roles()
-        targets = np.empty((self.n_robots, 2))
-        chasing = self._role_runaway >= 0
-        if chasing.any():
-            targets[chasing] = self.interception_points()[self._role_runaway[chasing]]
-        guards = ~chasing
-        if guards.any():
-            n_free = int(guards.sum())
-            ring = ring_points(self.herd_centre, ROLE_GUARD_RADIUS, n_free, np.pi / n_free)
-            targets[guards] = ring[self._role_guard[guards]]
+            n_free = int((self._role_runaway < 0).sum())
+            if n_free not in self._ring_offsets:  # the guard slots relative to the herd centre
+                self._ring_offsets[n_free] = ring_offsets(ROLE_GUARD_RADIUS, n_free, np.pi / max(n_free, 1))
+            self._role_ring = self._ring_offsets[n_free]
+        targets = np.empty((self.n_robots, 2))  # interception_points() / ring_points(herd_centre, ...)
+        role_points_kernel(
+            self._role_runaway, self._role_guard, self.pasture.cattle_pos, self.runaway_animal,
+            self.escape_dir, LEAD, self.herd_centre, self._role_ring, targets,
+        )  # fmt: skip
         if fresh:  # a robot that already stands on its new slot has earned nothing
             self._guard_reached = length(targets - self.pasture.robot_pos) <= GUARD_REACH
         return targets
@@ -372,14 +383,10 @@ class InterceptionEnv(RanchParallelEnv):
 
     def _task_observation(self, out: np.ndarray) -> None:
         p, size, m = self.pasture, self.world.size, self.n_robots
-        out[:, :2] = (self.area_centre - p.robot_pos) / size
-        out[:, 2] = length(p.robot_pos - self.area_centre) / self.area_radius
+        area_obs_kernel(self.area_centre, p.robot_pos, size, self.area_radius, out)
         slots = out[:, 3:].reshape(m, self.n_runaways, 5)
-        loose = self.loose[:, None]
         run_pos = p.cattle_pos[np.maximum(self.runaway_animal, 0)]
-        slots[:, :, :2] = (run_pos[None, :, :] - p.robot_pos[:, None, :]) * (loose / size)
-        slots[:, :, 2:4] = self.escape_dir * loose
-        slots[:, :, 4] = self.loose
+        runaway_slots_kernel(run_pos, p.robot_pos, self.escape_dir, self.loose, size, slots)
 
     def _task_metrics(self) -> dict[str, Any]:
         return {

@@ -1,0 +1,381 @@
+"""Compiled (numba) bookkeeping of the env step: robot motion, predators, patrol targets.
+
+Each kernel replaces a chain of numpy calls on ``(n_robots, 2)``-sized arrays (about 1 us per call, most of
+the cost of a ranch step besides the physics) with one compiled call. They repeat the numpy code's
+arithmetic operation by operation (``np.hypot`` for lengths, the same order of products and sums, no
+reductions that numpy would pair differently), so seeded episodes stay bit-identical
+(``benchmarks/env_fingerprint.py``). Functions numpy evaluates with its own SIMD code (``arctan2``, ``exp``,
+``log``, ``cos``) are left to numpy by the callers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def robot_velocity_kernel(
+    command: np.ndarray, vel: np.ndarray, max_speed: float, max_change: float, out: np.ndarray
+) -> None:  # pragma: no cover - compiled
+    """Robot velocities after one control step: each robot follows its command (units of top speed)
+    within ``max_change`` = acceleration limit x dt (m/s); written into ``out`` ``(n_robots, 2)``."""
+    for i in range(vel.shape[0]):
+        dx = command[i, 0] * max_speed - vel[i, 0]
+        dy = command[i, 1] * max_speed - vel[i, 1]
+        scale = min(1.0, max_change / max(np.hypot(dx, dy), 1e-9))
+        out[i, 0] = vel[i, 0] + dx * scale
+        out[i, 1] = vel[i, 1] + dy * scale
+
+
+@njit(cache=True)
+def robot_bookkeeping_kernel(
+    prev_pos: np.ndarray,
+    pos: np.ndarray,
+    vel: np.ndarray,
+    heading: np.ndarray,
+    step_collisions: np.ndarray,
+    min_speed: float,
+    path_length: np.ndarray,
+    collisions: np.ndarray,
+    speed_row: np.ndarray,
+    last_heading: np.ndarray,
+    has_heading: np.ndarray,
+    heading_change: np.ndarray,
+    step_length: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """After a physics step: step lengths, path lengths, collision counts, speeds and the heading-change
+    metric of every robot (``base.RanchParallelEnv._advance``). ``heading`` is ``arctan2(vy, vx)`` of the
+    new velocities; ``speed_row`` is the speed-history row of this step. Updates the arrays in place."""
+    two_pi = 2.0 * np.pi
+    for i in range(pos.shape[0]):
+        length = np.hypot(pos[i, 0] - prev_pos[i, 0], pos[i, 1] - prev_pos[i, 1])
+        step_length[i] = length
+        path_length[i] += length
+        collisions[i] += step_collisions[i]
+        speed = np.hypot(vel[i, 0], vel[i, 1])
+        speed_row[i] = speed
+        if speed > min_speed:
+            if has_heading[i]:
+                heading_change[i] += abs((heading[i] - last_heading[i] + np.pi) % two_pi - np.pi)
+            last_heading[i] = heading[i]
+            has_heading[i] = True
+
+
+@njit(cache=True)
+def predator_velocity_kernel(
+    predator_pos: np.ndarray, cattle_pos: np.ndarray, active: np.ndarray, speed: float, out: np.ndarray
+) -> None:  # pragma: no cover - compiled
+    """Every predator walks at ``speed`` toward its nearest animal (first of equals); inactive ones get a
+    zero velocity. Written into ``out`` ``(n_predators, 2)``."""
+    for k in range(predator_pos.shape[0]):
+        best, best_d = 0, np.inf
+        for j in range(cattle_pos.shape[0]):
+            d = np.hypot(predator_pos[k, 0] - cattle_pos[j, 0], predator_pos[k, 1] - cattle_pos[j, 1])
+            if d < best_d:
+                best, best_d = j, d
+        dx = cattle_pos[best, 0] - predator_pos[k, 0]
+        dy = cattle_pos[best, 1] - predator_pos[k, 1]
+        norm = max(np.hypot(dx, dy), 1e-9)
+        on = 1.0 if active[k] else 0.0
+        out[k, 0] = dx / norm * speed * on
+        out[k, 1] = dy / norm * speed * on
+
+
+@njit(cache=True)
+def detect_kernel(
+    robot_pos: np.ndarray,
+    predator_pos: np.ndarray,
+    sensor_range: float,
+    active: np.ndarray,
+    detected: np.ndarray,
+    newly: np.ndarray,
+    counts: np.ndarray,
+) -> int:  # pragma: no cover - compiled
+    """Active predators inside some robot's sensor range: ``counts[i]`` = how many robot ``i`` sees,
+    ``newly[k]`` = predator ``k`` is seen; seen predators become detected and inactive. Returns how many."""
+    n_new = 0
+    counts[:] = 0.0
+    for k in range(predator_pos.shape[0]):
+        newly[k] = False
+        if not active[k]:
+            continue
+        for i in range(robot_pos.shape[0]):
+            if (
+                np.hypot(robot_pos[i, 0] - predator_pos[k, 0], robot_pos[i, 1] - predator_pos[k, 1])
+                <= sensor_range
+            ):
+                counts[i] += 1.0
+                newly[k] = True
+        if newly[k]:
+            n_new += 1
+            detected[k] = True
+            active[k] = False
+    return n_new
+
+
+@njit(cache=True)
+def reached_kernel(
+    predator_pos: np.ndarray, cattle_pos: np.ndarray, active: np.ndarray, reach: float, reached: np.ndarray
+) -> None:  # pragma: no cover - compiled
+    """Flag (in ``reached``) every active predator within ``reach`` of some animal."""
+    for k in range(predator_pos.shape[0]):
+        if not active[k]:
+            continue
+        for j in range(cattle_pos.shape[0]):
+            if (
+                np.hypot(predator_pos[k, 0] - cattle_pos[j, 0], predator_pos[k, 1] - cattle_pos[j, 1])
+                <= reach
+            ):
+                reached[k] = True
+                break
+
+
+@njit(cache=True)
+def distance_matrix_kernel(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
+    """``out[i, j] = |a_i - b_j|`` (``np.hypot``) for points ``a`` ``(n, 2)`` and ``b`` ``(k, 2)``."""
+    for i in range(a.shape[0]):
+        for j in range(b.shape[0]):
+            out[i, j] = np.hypot(a[i, 0] - b[j, 0], a[i, 1] - b[j, 1])
+
+
+@njit(cache=True)
+def nearest_open_kernel(dist: np.ndarray, is_open: np.ndarray, out: np.ndarray) -> bool:  # pragma: no cover
+    """``out[i]`` = the smallest ``dist[i, j]`` over the columns ``j`` with ``is_open[j]``; returns whether
+    any column is open (if none, ``out`` is left alone)."""
+    any_open = False
+    for j in range(is_open.shape[0]):
+        any_open = any_open or is_open[j]
+    if not any_open:
+        return False
+    for i in range(dist.shape[0]):
+        best = np.inf
+        for j in range(dist.shape[1]):
+            if is_open[j] and dist[i, j] < best:
+                best = dist[i, j]
+        out[i] = best
+    return True
+
+
+@njit(cache=True)
+def reach_waypoints_kernel(
+    dist: np.ndarray, radius: float, visited: np.ndarray, new_waypoints: np.ndarray
+) -> None:  # pragma: no cover - compiled
+    """Waypoints (the first ``len(visited)`` columns of ``dist``) within ``radius`` of a robot:
+    ``new_waypoints[i]`` counts the unvisited ones robot ``i`` reaches; those become visited."""
+    n_robots, n_waypoints = dist.shape[0], visited.shape[0]
+    for i in range(n_robots):
+        new_waypoints[i] = 0
+    for j in range(n_waypoints):
+        if visited[j]:
+            continue
+        hit = False
+        for i in range(n_robots):
+            if dist[i, j] <= radius:
+                new_waypoints[i] += 1
+                hit = True
+        if hit:
+            visited[j] = True
+
+
+@njit(cache=True)
+def relative_slots_kernel(
+    points: np.ndarray,
+    robot_pos: np.ndarray,
+    flag: np.ndarray,
+    scale_by_flag: bool,
+    size: float,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """Observation slots ``out[i, j] = [(points_j - r_i) / size (times flag_j if scale_by_flag), flag_j]``,
+    ``out`` ``(n_robots, n_points, 3)`` (patrol's waypoint and predator blocks)."""
+    for i in range(robot_pos.shape[0]):
+        for j in range(points.shape[0]):
+            on = 1.0 if flag[j] else 0.0
+            if scale_by_flag:  # numpy: relative * (flag / size)
+                factor = on / size
+                out[i, j, 0] = (points[j, 0] - robot_pos[i, 0]) * factor
+                out[i, j, 1] = (points[j, 1] - robot_pos[i, 1]) * factor
+            else:
+                out[i, j, 0] = (points[j, 0] - robot_pos[i, 0]) / size
+                out[i, j, 1] = (points[j, 1] - robot_pos[i, 1]) / size
+            out[i, j, 2] = on
+
+
+@njit(cache=True)
+def runaway_slots_kernel(
+    run_pos: np.ndarray,
+    robot_pos: np.ndarray,
+    escape_dir: np.ndarray,
+    loose: np.ndarray,
+    size: float,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """Interception's runaway slots ``out[i, r] = [(run_r - robot_i) * loose_r / size, escape_r * loose_r,
+    loose_r]``, ``out`` ``(n_robots, n_runaways, 5)``."""
+    for i in range(robot_pos.shape[0]):
+        for r in range(run_pos.shape[0]):
+            on = 1.0 if loose[r] else 0.0
+            factor = on / size
+            out[i, r, 0] = (run_pos[r, 0] - robot_pos[i, 0]) * factor
+            out[i, r, 1] = (run_pos[r, 1] - robot_pos[i, 1]) * factor
+            out[i, r, 2] = escape_dir[r, 0] * on
+            out[i, r, 3] = escape_dir[r, 1] * on
+            out[i, r, 4] = on
+
+
+@njit(cache=True)
+def outside_kernel(
+    pos: np.ndarray, centre: np.ndarray, radius: float, outside: np.ndarray
+) -> None:  # pragma: no cover
+    """Set ``outside[j]`` for every point farther than ``radius`` from ``centre`` (the others stay)."""
+    for j in range(pos.shape[0]):
+        if np.hypot(pos[j, 0] - centre[0], pos[j, 1] - centre[1]) > radius:
+            outside[j] = True
+
+
+@njit(cache=True)
+def box_distance_kernel(
+    pos: np.ndarray, low: np.ndarray, high: np.ndarray, out: np.ndarray
+) -> int:  # pragma: no cover - compiled
+    """``out[j]``: distance of point ``j`` to the box ``[low, high]`` (0 inside); returns how many points lie
+    inside (borders included)."""
+    inside = 0
+    for j in range(pos.shape[0]):
+        ex = low[0] - pos[j, 0]
+        ex = ex if ex >= pos[j, 0] - high[0] else pos[j, 0] - high[0]
+        ey = low[1] - pos[j, 1]
+        ey = ey if ey >= pos[j, 1] - high[1] else pos[j, 1] - high[1]
+        out[j] = np.hypot(ex if ex >= 0.0 else 0.0, ey if ey >= 0.0 else 0.0)
+        if low[0] <= pos[j, 0] <= high[0] and low[1] <= pos[j, 1] <= high[1]:
+            inside += 1
+    return inside
+
+
+@njit(cache=True)
+def target_obs_kernel(
+    targets: np.ndarray, robot_pos: np.ndarray, size: float, out: np.ndarray
+) -> None:  # pragma: no cover - compiled
+    """Role-target observation ``out[i] = [rel_x, rel_y, sqrt(rel_x^2 + rel_y^2)]`` with ``rel = (target_i -
+    robot_i) / size``; ``targets`` ``(n_robots, 2)``, ``out`` ``(n_robots, 3)``."""
+    for i in range(robot_pos.shape[0]):
+        rx = (targets[i, 0] - robot_pos[i, 0]) / size
+        ry = (targets[i, 1] - robot_pos[i, 1]) / size
+        out[i, 0], out[i, 1], out[i, 2] = rx, ry, np.sqrt(rx * rx + ry * ry)
+
+
+@njit(cache=True)
+def clip_obs_kernel(values: np.ndarray, obs: np.ndarray) -> None:  # pragma: no cover - compiled
+    """``values`` clipped to at most 1 in place, then to at least -1 into the float32 ``obs``."""
+    for i in range(values.shape[0]):
+        for j in range(values.shape[1]):
+            v = values[i, j]
+            if not v <= 1.0:  # np.minimum(v, 1.0): NaN stays NaN
+                v = v if v != v else 1.0
+            values[i, j] = v
+            obs[i, j] = v if (v >= -1.0 or v != v) else -1.0
+
+
+@njit(cache=True)
+def area_obs_kernel(
+    centre: np.ndarray, robot_pos: np.ndarray, size: float, radius: float, out: np.ndarray
+) -> None:  # pragma: no cover - compiled
+    """Interception's area block ``out[i, :3] = [(centre - robot_i) / size, |robot_i - centre| / radius]``."""
+    for i in range(robot_pos.shape[0]):
+        out[i, 0] = (centre[0] - robot_pos[i, 0]) / size
+        out[i, 1] = (centre[1] - robot_pos[i, 1]) / size
+        out[i, 2] = np.hypot(robot_pos[i, 0] - centre[0], robot_pos[i, 1] - centre[1]) / radius
+
+
+@njit(cache=True)
+def recent_std_kernel(
+    history: np.ndarray, last_row: int, window: int, out: np.ndarray
+) -> None:  # pragma: no cover
+    """Per column of the ring buffer ``history``: the standard deviation of its last ``window`` rows (rows
+    ``last_row, last_row - 1, ...`` modulo its length) as ``sqrt(max(E[x^2] - E[x]^2, 0))``."""
+    n_rows = history.shape[0]
+    for j in range(history.shape[1]):
+        total, squares = 0.0, 0.0
+        for q in range(window):
+            v = history[(last_row - q) % n_rows, j]
+            total += v
+            squares += v * v
+        mean = total / window
+        out[j] = np.sqrt(max(squares / window - mean * mean, 0.0))
+
+
+@njit(cache=True)
+def nearest_lead_point_kernel(
+    robot_pos: np.ndarray,
+    cattle_pos: np.ndarray,
+    animal: np.ndarray,
+    direction: np.ndarray,
+    lead: float,
+    loose: np.ndarray,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """Interception's ``d_ijl``: ``out[i]`` = distance of robot ``i`` to the nearest point ``lead`` metres
+    ahead of a loose runaway (``cattle_pos[animal_r] + lead * direction_r``); at least one must be loose."""
+    for i in range(robot_pos.shape[0]):
+        best = np.inf
+        for r in range(animal.shape[0]):
+            if loose[r]:
+                a = max(animal[r], 0)
+                px = cattle_pos[a, 0] + lead * direction[r, 0]
+                py = cattle_pos[a, 1] + lead * direction[r, 1]
+                d = np.hypot(robot_pos[i, 0] - px, robot_pos[i, 1] - py)
+                best = min(best, d)
+        out[i] = best
+
+
+@njit(cache=True)
+def role_points_kernel(
+    role_runaway: np.ndarray,
+    role_guard: np.ndarray,
+    cattle_pos: np.ndarray,
+    animal: np.ndarray,
+    direction: np.ndarray,
+    lead: float,
+    centre: np.ndarray,
+    ring_offsets: np.ndarray,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """Interception's role targets: robot ``i`` chasing runaway ``r = role_runaway[i] >= 0`` gets the point
+    ``lead`` metres ahead of it; a free robot its guard slot ``centre + ring_offsets[role_guard[i]]``."""
+    for i in range(role_runaway.shape[0]):
+        r = role_runaway[i]
+        if r >= 0:
+            a = max(animal[r], 0)
+            out[i, 0] = cattle_pos[a, 0] + lead * direction[r, 0]
+            out[i, 1] = cattle_pos[a, 1] + lead * direction[r, 1]
+        else:
+            out[i, 0] = centre[0] + ring_offsets[role_guard[i], 0]
+            out[i, 1] = centre[1] + ring_offsets[role_guard[i], 1]
+
+
+@njit(cache=True)
+def turn_back_kernel(
+    robot_ahead: np.ndarray,
+    animal: np.ndarray,
+    loose: np.ndarray,
+    time: float,
+    break_time: np.ndarray,
+    turned: np.ndarray,
+    credit: np.ndarray,
+    loose_time: np.ndarray,
+) -> int:  # pragma: no cover - compiled
+    """Interception: ``credit[i, r]`` = robot ``i`` stands ahead of loose runaway ``r``'s shoulder (inside
+    its flight zone), which turns the runaway back; ``loose_time[r]`` = seconds it had been loose if turned
+    now, else 0. Turned runaways become ``turned`` and no longer ``loose``. Returns how many turned now."""
+    n_turned = 0
+    for r in range(animal.shape[0]):
+        now = False
+        for i in range(credit.shape[0]):
+            credit[i, r] = robot_ahead[max(animal[r], 0), i] and loose[r]
+            now = now or credit[i, r]
+        loose_time[r] = time - break_time[r] if now else 0.0
+        if now:
+            n_turned += 1
+            turned[r] = True
+            loose[r] = False
+    return n_turned
