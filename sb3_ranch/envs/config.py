@@ -10,25 +10,20 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+from sb3_ranch._validation import check_range
 
-def check_range(name: str, value: float, low: float, high: float = math.inf) -> None:
-    """Raise ``ValueError`` unless ``low <= value <= high`` (and the value is a finite number).
+__all__ = ["check_int", "check_range"]
+
+
+def check_int(name: str, value: int, low: int, high: int) -> None:
+    """Raise ``ValueError`` unless ``value`` is an integer (``int`` or numpy integer) in ``[low, high]``.
 
     :param name: argument name used in the message
     :param value: value to check
     :param low: smallest allowed value
     :param high: largest allowed value
     """
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    if not ok or not low <= value <= high:
-        upper = "inf" if high == math.inf else f"{high:g}"
-        raise ValueError(f"{name} must be a number in [{low:g}, {upper}], got {value!r}")
-
-
-def check_int(name: str, value: int, low: int, high: int) -> None:
-    """Raise ``ValueError`` unless ``value`` is an ``int`` in ``[low, high]``."""
-    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-        raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
+    check_range(name, value, low, high, integer=True)
 
 
 class _Validated:

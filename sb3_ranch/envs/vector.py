@@ -43,6 +43,7 @@ from pettingzoo import ParallelEnv
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
+from sb3_ranch._validation import is_bool, is_integer
 from sb3_ranch.envs.concat import FlatConcatVecEnv
 
 __all__ = ["SharedPolicyVecEnv", "make_vec_env"]
@@ -211,14 +212,10 @@ def _check_arguments(
 ) -> None:
     if not (isinstance(task, str) or callable(task)):
         raise ValueError(f"task: must be a task name or a ParallelEnv factory, got {task!r}")
-    if not _is_int(n_envs) or n_envs < 1:
+    if not is_integer(n_envs) or n_envs < 1:
         raise ValueError(f"n_envs: must be an integer >= 1, got {n_envs!r}")
-    if seed is not None and (not _is_int(seed) or seed < 0):
+    if seed is not None and (not is_integer(seed) or seed < 0):
         raise ValueError(f"seed: must be None or an integer >= 0, got {seed!r}")
     for name, value in (("continuous_actions", continuous_actions), ("monitor", monitor)):
-        if not isinstance(value, bool | np.bool_):
+        if not is_bool(value):
             raise ValueError(f"{name}: must be True or False, got {value!r}")
-
-
-def _is_int(value: object) -> bool:
-    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
