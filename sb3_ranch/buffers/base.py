@@ -257,13 +257,25 @@ class PriorityReplayBase(ReplayBuffer):
             return self.rng.integers(0, self._count, size=batch_size)
         return self._sample_tree.sample(batch_size, self.rng)
 
+    def _stored_weights(self, indices: np.ndarray) -> np.ndarray | None:
+        """Per-transition loss factors stored with the sampled ``indices`` (TS thinning: ``1 / pi``,
+        normalised), multiplied into the IS weights; ``None``: none."""
+        return None
+
     def _importance_weights(self, indices: np.ndarray) -> th.Tensor:
-        """IS weights ``(N P(i))^-beta`` over the batch maximum (as Dopamine; <= 1), shape ``(batch, 1)``."""
+        """IS weights ``(N P(i))^-beta`` over the batch maximum (as Dopamine; <= 1), times the stored
+        weights if any (:meth:`_stored_weights`), shape ``(batch, 1)``."""
+        stored = self._stored_weights(indices)
         if not self.importance_sampling or self._sample_tree is None:
+            if stored is not None:
+                return self._as_tensor(stored.astype(np.float32).reshape(-1, 1))
             return self._as_tensor(np.ones((indices.size, 1), dtype=np.float32))
         prob = self._sample_tree.get(indices) / self._sample_tree.total
         weights = (self._count * prob) ** (-self.beta)
-        return self._as_tensor((weights / weights.max()).astype(np.float32).reshape(-1, 1))
+        weights = weights / weights.max()
+        if stored is not None:
+            weights = weights * stored
+        return self._as_tensor(weights.astype(np.float32).reshape(-1, 1))
 
     def _prepare_sampling(self) -> None:
         """Hook run at the start of :meth:`sample` (after pending slots are applied)."""

@@ -16,6 +16,9 @@ from sb3_ranch.buffers._validation import check_bool, check_range
 #: TS capacity used when ``ts_size`` is None (capped at a quarter of the ER capacity).
 DEFAULT_TS_SIZE = 256
 
+#: admission rules: the paper's eq. (4) draw of ``round(ratio K)`` (default), or unbiased thinning
+ADMISSION_MODES = ("eq4", "thinning")
+
 _SWITCHES = (
     "use_ts_staging",
     "use_value_admission",
@@ -30,7 +33,13 @@ class TSValueConfig:
     """Hyperparameters of the temporary-storage value replay buffer.
 
     :param ts_size: K, capacity of the TS unit in transitions (None: ``min(256, capacity // 4)``, at least 1).
-    :param admission_ratio: fraction of each full TS admitted to the ER ("0.7 times"), in (0, 1].
+    :param admission_ratio: fraction of each full TS admitted to the ER ("0.7 times"), in (0, 1] (thinning:
+        the expected fraction).
+    :param admission_mode: ``"eq4"`` (the paper: ``round(ratio K)`` drawn without replacement by eq. (4)) or
+        ``"thinning"`` (variant: each staged transition admitted independently with the known probability
+        ``pi_i = clip(c y_i, pi_min, 1)``, ``sum pi = ratio K``; ``1 / pi_i`` weighs its loss).
+    :param admission_min_probability: ``pi_min`` of thinning, in (0, admission_ratio]; caps ``1 / pi`` at
+        ``1 / pi_min``.
     :param admission_exponent: chi of eq. (4), >= 0.
     :param admission_offset: beta of eq. (4), >= 0 (keeps a zero TD error at a positive priority).
     :param count_offset: phi of eq. (4), > 1 (so that ``log(phi + m_i) > 0`` also for ``m_i = 0``).
@@ -52,6 +61,8 @@ class TSValueConfig:
 
     ts_size: int | None = None  # K
     admission_ratio: float = 0.7
+    admission_mode: str = "eq4"
+    admission_min_probability: float = 0.1  # pi_min of thinning (not in the paper)
     admission_exponent: float = 0.6  # chi, eq. (4)
     admission_offset: float = 0.01  # beta, eq. (4)
     count_offset: float = math.e  # phi, eq. (4)
@@ -74,6 +85,14 @@ class TSValueConfig:
         if self.ts_size is not None:
             check_range("ts_size", self.ts_size, 1, np.inf, integer=True)
         check_range("admission_ratio", self.admission_ratio, 0.0, 1.0, low_open=True)
+        if self.admission_mode not in ADMISSION_MODES:
+            raise ValueError(f"admission_mode must be one of {ADMISSION_MODES}, got {self.admission_mode!r}")
+        check_range("admission_min_probability", self.admission_min_probability, 0.0, 1.0, low_open=True)
+        if self.thinning and self.admission_min_probability > self.admission_ratio:
+            raise ValueError(
+                f"admission_min_probability must be in (0, admission_ratio={self.admission_ratio}] with "
+                f"admission_mode='thinning', got {self.admission_min_probability!r}"
+            )
         check_range("admission_exponent", self.admission_exponent, 0.0, np.inf)
         check_range("admission_offset", self.admission_offset, 0.0, np.inf)
         check_range("count_offset", self.count_offset, 1.0, np.inf, low_open=True)
@@ -89,6 +108,11 @@ class TSValueConfig:
         check_range("beta0", self.beta0, 0.0, 1.0)
         for name in _SWITCHES:
             check_bool(name, getattr(self, name))
+
+    @property
+    def thinning(self) -> bool:
+        """Whether admission is unbiased thinning (staging and value admission on, mode ``"thinning"``)."""
+        return self.admission_mode == "thinning" and self.use_ts_staging and self.use_value_admission
 
     @property
     def needs_td_errors(self) -> bool:

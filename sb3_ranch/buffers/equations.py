@@ -73,3 +73,47 @@ def balanced_priority(
     :param epsilon: eps (``balance_epsilon``), > 0.
     """
     return 1.0 / (weight / (priority + epsilon) + (1.0 - weight) / (mean_priority + epsilon))
+
+
+def thinning_probabilities(
+    priority: np.ndarray, expected: float, floor: float, iterations: int = 40
+) -> np.ndarray:
+    """Inclusion probabilities of unbiased thinning admission: ``pi_i = clip(c * y_i, floor, 1)``, ``c``
+    solved so that ``sum_i pi_i = expected`` (a variant, not the paper's: docs/replay_buffer.md, "Variants").
+
+    ``f(c) = sum_i clip(c y_i, floor, 1)`` is continuous, non-decreasing and piecewise linear in ``c``:
+    ``iterations`` bisection steps locate its linear piece, one exact linear solve on that piece gives ``c``
+    (``sum pi`` matches ``expected`` to rounding). Vectorised over the staged transitions.
+
+    :param priority: priorities ``y_i >= 0`` of the staged transitions (eq. (4)'s TD-error factor).
+    :param expected: target ``sum pi`` (``admission_ratio * K``), in ``[floor * K, K]`` (clipped into it).
+    :param floor: ``pi_min`` in (0, 1]: every transition keeps at least this chance (caps ``1 / pi``).
+    :param iterations: bisection steps before the exact solve.
+    :return: ``pi`` of the same shape, in ``[floor, 1]``.
+    """
+    y = np.asarray(priority, dtype=np.float64)
+    n = y.size
+    expected = float(np.clip(expected, floor * n, n))
+    positive = y > 0.0
+    n_positive = int(positive.sum())
+    if expected >= n or n_positive == 0 or expected <= floor * n:
+        return np.full(n, expected / n if n else 1.0)
+    if floor * (n - n_positive) + n_positive <= expected:  # zero priorities must carry the rest
+        pi = np.ones(n)
+        pi[~positive] = (expected - n_positive) / (n - n_positive)
+        return pi
+    low, high = 0.0, 1.0 / y[positive].min()  # f(low) = floor * n < expected <= f(high)
+    for _ in range(iterations):
+        mid = 0.5 * (low + high)
+        if np.clip(mid * y, floor, 1.0).sum() < expected:
+            low = mid
+        else:
+            high = mid
+    scaled = 0.5 * (low + high) * y
+    middle = (scaled > floor) & (scaled < 1.0)
+    if middle.any():  # exact c on this linear piece of f (kept if the piece is the right one)
+        fixed = floor * (scaled <= floor).sum() + (scaled >= 1.0).sum()
+        pi = np.clip((expected - fixed) / y[middle].sum() * y, floor, 1.0)
+        if abs(pi.sum() - expected) <= 1e-9 * expected:
+            return pi
+    return np.clip(high * y, floor, 1.0)

@@ -28,8 +28,14 @@ from stable_baselines3.common.buffers import ReplayBuffer
 
 from sb3_ranch.buffers.base import PriorityReplayBase
 from sb3_ranch.buffers.config import TSValueConfig
-from sb3_ranch.buffers.equations import balanced_priority, eviction_log_weights, td_priority, value_weights
-from sb3_ranch.buffers.sum_tree import SumTree
+from sb3_ranch.buffers.equations import (
+    balanced_priority,
+    eviction_log_weights,
+    td_priority,
+    thinning_probabilities,
+    value_weights,
+)
+from sb3_ranch.buffers.sum_tree import SumTree, assign_with_delta
 
 _STORED_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
 
@@ -125,6 +131,9 @@ class TSValueReplayBuffer(PriorityReplayBase):
     def _reset_ts_bookkeeping(self) -> None:
         self._initial_priority = np.zeros(self.capacity, dtype=np.float64)  # y_i of eq. (5)
         self._counts = np.zeros(self.capacity, dtype=np.int64)  # m_i of eq. (4)
+        # thinning variant: 1 / pi_i of each stored slot (0 while free), and its sum over the ER
+        self._inverse_admission = np.zeros(self.capacity) if self.config.thinning else None
+        self._inverse_admission_sum = 0.0
         self._fifo_cursor = 0
         self._adds_since_flush = 0
         self._mean_ref = 0.0
@@ -174,8 +183,13 @@ class TSValueReplayBuffer(PriorityReplayBase):
             )
             self._eviction_tree.assign(slots, np.exp(log_w))
 
-    def _admit_slots(self, slots: np.ndarray, priority: np.ndarray) -> None:
+    def _admit_slots(
+        self, slots: np.ndarray, priority: np.ndarray, inverse_probability: np.ndarray | None = None
+    ) -> None:
         self._counts[slots] = 0
+        if self._inverse_admission is not None:
+            weight = np.ones(slots.size) if inverse_probability is None else inverse_probability
+            self._inverse_admission_sum += assign_with_delta(self._inverse_admission, slots, weight)
         self._set_initial_priority(slots, priority)
         self._write_slots(slots, priority)
 
@@ -223,27 +237,38 @@ class TSValueReplayBuffer(PriorityReplayBase):
             self._max_priority = max(self._max_priority, float(priority.max()))
         else:
             priority = np.full(staged.size, self._max_priority)
-        keep = self._select_admitted(priority)
+        keep, inverse_probability = self._select_admitted(priority)
         self._refresh()
         slots = self._allocate_slots(keep.size)
         self._copy_from_ts(staged[keep], slots)
-        self._admit_slots(slots, priority[keep])
+        self._admit_slots(slots, priority[keep], inverse_probability)
         self.n_admitted += keep.size
         self.n_discarded += staged.size - keep.size
         self._ts.pos, self._ts.full = 0, False
         self._sync_sb3_cursor()
 
-    def _select_admitted(self, priority: np.ndarray) -> np.ndarray:
-        """Positions of the staged transitions that enter the ER: ``round(ratio * K)`` drawn without
-        replacement by eq. (4) (Gumbel top-k on its log-numerator); all of them without value admission."""
+    def _select_admitted(self, priority: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Positions of the staged transitions that enter the ER, and their ``1 / pi`` (thinning only).
+
+        Paper (``admission_mode="eq4"``): ``round(ratio * K)`` drawn without replacement by eq. (4) (Gumbel
+        top-k on its log-numerator). Thinning: each one independently with ``pi_i = clip(c y_i, pi_min, 1)``,
+        ``sum pi = ratio * K``. Without value admission: all of them.
+        """
+        cfg = self.config
         n = priority.size
-        n_admit = max(1, round(self.config.admission_ratio * n))
-        if not self.config.use_value_admission or n_admit >= n:
-            return np.arange(n)
+        if cfg.thinning:
+            pi = thinning_probabilities(priority, cfg.admission_ratio * n, cfg.admission_min_probability)
+            keep = np.flatnonzero(self.rng.random(n) < pi)
+            if keep.size == 0 and self._count == 0:  # an empty ER cannot be sampled: keep the likeliest one
+                keep = np.array([int(np.argmax(pi))])
+            return keep, 1.0 / pi[keep]
+        n_admit = max(1, round(cfg.admission_ratio * n))
+        if not cfg.use_value_admission or n_admit >= n:
+            return np.arange(n), None
         # eq. (4) with m_i = 0: the count factor log(phi) is common to all staged transitions
         with np.errstate(divide="ignore"):
             keys = np.log(priority) + self.rng.gumbel(size=n)
-        return np.sort(np.argpartition(-keys, n_admit - 1)[:n_admit])
+        return np.sort(np.argpartition(-keys, n_admit - 1)[:n_admit]), None
 
     def _refresh(self) -> None:
         """Re-evaluate (eq. (3)) ER transitions drawn without replacement by eq. (4)."""
@@ -313,6 +338,12 @@ class TSValueReplayBuffer(PriorityReplayBase):
             self._mean_ref = self._priority_sum / self._count
             self._sample_tree.rebuild(self._sampling_weight(self._priority[: self._count]))
             self.n_rebuilds += 1
+
+    def _stored_weights(self, indices: np.ndarray) -> np.ndarray | None:
+        """Thinning: ``(1 / pi_i)`` over its mean in the ER (self-normalised, mean 1 over the ER)."""
+        if self._inverse_admission is None or self._count == 0:
+            return None
+        return self._inverse_admission[indices] * (self._count / self._inverse_admission_sum)
 
     def stats(self) -> dict[str, float]:
         """Logging statistics: ``buffer/size``, ``ts_flushes``, ``admitted``, ``evicted``, ``refreshed``,

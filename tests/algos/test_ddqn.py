@@ -13,7 +13,7 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 
 from sb3_ranch import DDQN, IDDQN
-from sb3_ranch.buffers import PrioritizedReplayBuffer
+from sb3_ranch.buffers import PrioritizedReplayBuffer, TSValueReplayBuffer
 
 GAMMA = 0.9
 # Two hand-made CartPole transitions; with the linear Q-nets of ``linear_model`` (Q(s) = W s):
@@ -155,6 +155,31 @@ def test_prioritized_buffer_gets_abs_td_errors_and_weights_the_loss() -> None:
     assert model.logger.name_to_value["train/loss"] == pytest.approx(np.mean(weights * HUBER[rows]), rel=1e-5)
     np.testing.assert_array_equal(indices, samples.indices)
     np.testing.assert_allclose(td_abs, np.abs(SIGMA[rows]), rtol=1e-5)
+
+
+def test_thinning_weights_of_the_ts_buffer_reach_the_loss() -> None:
+    """The TS buffer's thinning variant stores ``1 / pi`` per transition; DDQN's loss is weighted by it."""
+    model = linear_model(
+        replay_buffer_class=TSValueReplayBuffer,
+        # chi = 4 spreads the two transitions' priorities: pi = 0.56 and 0.84 (sum 0.7 K over K = 16)
+        replay_buffer_kwargs={"admission_mode": "thinning", "admission_exponent": 4.0, "use_refresh": False},
+        seed=0,
+    )
+    for _ in range(8):  # 16 staged transitions: one full TS flush
+        fill_with_hand_transitions(model)
+    buffer = model.replay_buffer
+    assert buffer.n_flushes == 1 and 0 < buffer.n_admitted < 16
+    spy = SampleSpy(buffer)
+    model.train(gradient_steps=1, batch_size=32)
+    (samples,) = spy.samples
+    rows = which_transition(samples)
+    weights = samples.weights.numpy().ravel()
+    assert len(set(weights.round(6))) == 2  # one weight per hand transition, unequal
+    np.testing.assert_allclose(
+        weights,
+        buffer._inverse_admission[samples.indices] / buffer._inverse_admission[: buffer._count].mean(),
+    )
+    assert model.logger.name_to_value["train/loss"] == pytest.approx(np.mean(weights * HUBER[rows]), rel=1e-5)
 
 
 def test_buffer_accepting_a_seed_gets_the_algorithm_seed() -> None:

@@ -64,6 +64,18 @@ class Feeder:
         assert samples.indices.dtype == np.int64
 
 
+def make_ts_buffer(feeder: Feeder, buffer_size: int = 40, **kwargs):
+    """A ``TSValueReplayBuffer`` on the test spaces (seed 0 unless given) with ``feeder``'s TD-error hook."""
+    from sb3_ranch.buffers import TSValueReplayBuffer
+
+    kwargs.setdefault("seed", 0)
+    buffer = TSValueReplayBuffer(
+        buffer_size, OBS_SPACE, ACTION_SPACE, device="cpu", n_envs=feeder.n_envs, **kwargs
+    )
+    buffer.attach_td_error_fn(feeder.td_errors)
+    return buffer
+
+
 @pytest.fixture
 def feeder() -> Feeder:
     return Feeder()

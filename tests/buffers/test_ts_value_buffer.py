@@ -8,7 +8,7 @@ import pickle
 import numpy as np
 import pytest
 import torch as th
-from conftest import ACTION_SPACE, OBS_SPACE
+from conftest import ACTION_SPACE, OBS_SPACE, make_ts_buffer
 from gymnasium import spaces
 from scipy.stats import chisquare
 from stable_baselines3.common.buffers import ReplayBuffer
@@ -31,13 +31,7 @@ ALL_OFF = dict(
 )
 
 
-def make(feeder, buffer_size=40, **kwargs):
-    kwargs.setdefault("seed", 0)
-    buffer = TSValueReplayBuffer(
-        buffer_size, OBS_SPACE, ACTION_SPACE, device="cpu", n_envs=feeder.n_envs, **kwargs
-    )
-    buffer.attach_td_error_fn(feeder.td_errors)
-    return buffer
+make = make_ts_buffer
 
 
 # ---------------------------------------------------------------- the equations, by hand
@@ -110,7 +104,7 @@ def test_admission_follows_eq4(feeder):
     # 1 of 4 admitted (ratio 0.25): P(admit i) = p(i) of eq. (4) with m_i = 0
     buffer = make(feeder, ts_size=4, admission_ratio=0.25, admission_offset=0.5, admission_exponent=1.0)
     priority = td_priority(np.array([0.0, 0.5, 1.5, 3.5]), 0.5, 1.0)  # [0.5, 1, 2, 4]
-    picks = np.concatenate([buffer._select_admitted(priority) for _ in range(5000)])
+    picks = np.concatenate([buffer._select_admitted(priority)[0] for _ in range(5000)])
     assert picks.size == 5000
     expected = value_probabilities(priority, np.zeros(4), math.e) * picks.size
     assert chisquare(np.bincount(picks, minlength=4), expected).pvalue > 1e-4
@@ -120,7 +114,7 @@ def test_admission_without_replacement_prefers_high_td_errors(feeder):
     buffer = make(feeder, ts_size=10, admission_ratio=0.5, admission_exponent=2.0)
     priority = td_priority(np.array([0.0] * 5 + [10.0] * 5), 0.01, 2.0)
     for _ in range(50):
-        picked = buffer._select_admitted(priority)
+        picked, _ = buffer._select_admitted(priority)
         assert picked.size == 5 and np.unique(picked).size == 5
     assert (picked >= 5).mean() == 1.0  # (10.01/0.01)^2 = 1e6 times likelier
 
