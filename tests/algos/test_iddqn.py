@@ -98,10 +98,11 @@ def _pickled_fields(buffer: ReplayBuffer) -> dict[str, bytes]:
 
 
 def test_replay_buffer_save_load_preserves_all_state_and_reattaches_the_hook(tmp_path) -> None:
-    kwargs = dict(SMALL, replay_buffer_kwargs={"ts_size": 64})
+    kwargs = dict(SMALL, buffer_size=500, replay_buffer_kwargs={"ts_size": 64})
     model = IDDQN("MlpPolicy", "CartPole-v1", seed=3, **kwargs).learn(1230)
     buffer = model.replay_buffer
-    assert buffer.n_staged > 0 and buffer.stats()["buffer/evicted"] >= 0  # TS holds staged transitions
+    assert buffer.n_staged > 0  # the TS holds staged transitions, and the ER is full and has evicted
+    assert buffer.full and buffer.stats()["buffer/evicted"] == buffer.n_admitted - 500 > 0
     model.save_replay_buffer(tmp_path / "buffer.pkl")
 
     fresh = IDDQN("MlpPolicy", "CartPole-v1", seed=4, **kwargs)
@@ -125,16 +126,68 @@ def test_the_hook_is_not_pickled() -> None:
     assert len(payload) < len(pickle.dumps(model.replay_buffer.observations)) * 20  # no model inside
 
 
-@pytest.mark.parametrize("switch", [*SWITCHES, "all"])
-def test_each_ablation_switch_trains(switch: str) -> None:
-    off = SWITCHES if switch == "all" else (switch,)
-    model = IDDQN(
-        "MlpPolicy", "CartPole-v1", seed=0, replay_buffer_kwargs={name: False for name in off}, **SMALL
-    ).learn(400)
+#: K = 50 transitions; 400 steps admit ~280 > 200 (280 x 0.7 with value admission): the ER fills and evicts
+ABLATION = {"buffer_size": 200, "learning_starts": 100, "batch_size": 32}
+
+
+def is_circularly_sorted(values: np.ndarray) -> bool:
+    """True if ``values`` is a rotation of a non-decreasing sequence (FIFO order of birth times)."""
+    return int((np.diff(np.r_[values, values[0]]) < 0).sum()) <= 1
+
+
+def ablation_run(**kwargs) -> IDDQN:
+    return IDDQN("MlpPolicy", "CartPole-v1", seed=0, **ABLATION, **kwargs).learn(400)
+
+
+def sampled_priority_ratio(buffer: TSValueReplayBuffer) -> float:
+    """Mean priority of 4096 draws over the ER's mean priority (> 1: sampling favours high priorities)."""
+    buffer.rng = np.random.default_rng(0)
+    draws = buffer.sample(4096).indices
+    return float(buffer._priority[draws].mean() / buffer._priority[: buffer._count].mean())
+
+
+@pytest.fixture(scope="module")
+def full_method() -> IDDQN:
+    return ablation_run()
+
+
+def test_the_full_method_runs_every_mechanism(full_method: IDDQN) -> None:
+    buffer = full_method.replay_buffer
+    assert buffer.full and buffer.n_evicted > 0  # eviction (eq. 5) ran
+    assert buffer.n_discarded > 0 and buffer.n_refreshed > 0  # admission (eq. 4) and refresh ran
+    assert not is_circularly_sorted(buffer._birth)  # eq. (5) overwrote out of FIFO order
+    assert sampled_priority_ratio(buffer) > 1.05  # eq. (6) favours high priorities
+    assert full_method.tau != full_method.target_update_rule.tau_base  # the adaptive rule moved tau
+
+
+@pytest.mark.parametrize("switch", [*SWITCHES, "adaptive_target_update", "all"])
+def test_each_ablation_switch_acts(switch: str, full_method: IDDQN) -> None:
+    """Each switch changes the mechanism it names, in a run where every mechanism of the full method acts."""
+    if switch == "adaptive_target_update":
+        model = ablation_run(adaptive_target_update=False)
+    else:
+        off = SWITCHES if switch == "all" else (switch,)
+        model = ablation_run(replay_buffer_kwargs={name: False for name in off})
     assert model._n_updates > 0 and np.isfinite(model.logger.name_to_value["train/loss"])
-    if switch == "all":  # uniform FIFO replay: everything admitted, nothing evaluated
-        stats = model.replay_buffer.stats()
-        assert stats["buffer/admitted"] == 400 and stats["buffer/refreshed"] == 0
+    buffer, full = model.replay_buffer, full_method.replay_buffer
+    assert buffer.full and buffer.n_evicted > 0  # the ER filled: eviction (or its FIFO stand-in) ran
+    if switch in ("use_ts_staging", "all"):  # straight to the ER at max priority, FIFO
+        assert buffer._ts is None and buffer.n_admitted == 400 and buffer.n_discarded == 0
+        assert is_circularly_sorted(buffer._birth)
+    if switch == "use_value_admission":  # everything staged is admitted
+        assert buffer.n_discarded == 0 and buffer.n_admitted == buffer.n_flushes * buffer.ts_size
+        assert not is_circularly_sorted(buffer._birth)  # eviction still by eq. (5)
+    if switch == "use_value_eviction":  # FIFO overwrite
+        assert is_circularly_sorted(buffer._birth) and buffer.n_discarded > 0
+    if switch in ("use_balanced_sampling", "all"):  # uniform
+        assert buffer._sample_tree is None
+        assert abs(sampled_priority_ratio(buffer) - 1.0) < 0.05 < sampled_priority_ratio(full) - 1.0
+    if switch in ("use_refresh", "all"):
+        assert buffer.n_refreshed == 0 < full.n_refreshed
+    if switch == "adaptive_target_update":
+        assert model.target_update_rule is None and model.tau == 0.01
+    else:
+        assert model.tau != 0.01
 
 
 @pytest.mark.parametrize(

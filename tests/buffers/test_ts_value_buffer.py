@@ -179,24 +179,7 @@ def test_eviction_fills_free_slots_first_then_counts_evictions(feeder):
     assert buffer.stats()["buffer/evicted"] == 10 and buffer.stats()["buffer/size"] == 20
 
 
-def test_eviction_follows_eq5(feeder):
-    buffer = make(
-        feeder,
-        buffer_size=4,
-        ts_size=4,
-        admission_ratio=1.0,
-        eviction_fifo_fraction=0.0,
-        eviction_scale=1.0,
-        eviction_exponent=1.0,
-        eviction_offset=0.0,
-        admission_exponent=1.0,
-        admission_offset=0.0,
-        use_refresh=False,
-    )
-    feeder.add_many(buffer, [0.0, 0.5, 1.0, 2.0])  # initial priorities y = |sigma|
-    picks = np.concatenate([buffer._evict(1) for _ in range(5000)])
-    expected = eviction_probabilities(np.array([0.0, 0.5, 1.0, 2.0]), 1.0, 1.0, 0.0) * picks.size
-    assert chisquare(np.bincount(picks, minlength=4), expected).pvalue > 1e-4
+# eq. (5) through the flush on a full ER: tests/buffers/test_ts_eviction.py
 
 
 @pytest.mark.parametrize(("fifo_fraction", "survives"), [(0.0, True), (0.2, False)])
