@@ -210,7 +210,11 @@ class PriorityReplayBase(ReplayBuffer):
 
     # ------------------------------------------------------------------ sampling
     def _samples_at(
-        self, source: ReplayBuffer, flat: np.ndarray, env: VecNormalize | None = None
+        self,
+        source: ReplayBuffer,
+        flat: np.ndarray,
+        env: VecNormalize | None = None,
+        device: th.device | None = None,
     ) -> ReplayBufferSamples:
         """SB3's ``ReplayBuffer._get_samples`` at given flat indices (SB3 2.9 draws env indices at random).
 
@@ -229,13 +233,15 @@ class PriorityReplayBase(ReplayBuffer):
             (take(source.dones) * (1 - take(source.timeouts))).reshape(-1, 1),
             self._normalize_reward(take(source.rewards).reshape(-1, 1), env),
         )
-        return ReplayBufferSamples(*tuple(map(self._as_tensor, data)))
+        return ReplayBufferSamples(*(self._as_tensor(array, device) for array in data))
 
-    def _as_tensor(self, array: np.ndarray) -> th.Tensor:
-        """A tensor on ``self.device`` sharing ``array``'s memory on CPU (callers pass fresh arrays)."""
-        if self.device.type == "cpu":
+    def _as_tensor(self, array: np.ndarray, device: th.device | None = None) -> th.Tensor:
+        """A tensor on ``device`` (default ``self.device``) sharing ``array``'s memory on CPU (callers pass
+        fresh arrays)."""
+        device = self.device if device is None else device
+        if device.type == "cpu":
             return th.from_numpy(np.ascontiguousarray(array))
-        return th.as_tensor(array, device=self.device)
+        return th.as_tensor(array, device=device)
 
     def _evaluate_td(self, source: ReplayBuffer, flat: np.ndarray) -> np.ndarray:
         """TD errors (eq. (3)) of ``source``'s flat slots, from the attached hook, in one call."""
@@ -244,7 +250,8 @@ class PriorityReplayBase(ReplayBuffer):
                 f"{type(self).__name__} needs TD errors (eq. (3)) now but no function is attached: call "
                 "buffer.attach_td_error_fn(fn) (IDDQN does this itself, also after load_replay_buffer)"
             )
-        samples = self._samples_at(source, flat, self._normalize_env)
+        # on the CPU, like everything SB3's buffers do outside ``sample``: the hook moves them to its network
+        samples = self._samples_at(source, flat, self._normalize_env, device=th.device("cpu"))
         td = np.asarray(self._td_error_fn(samples), dtype=np.float64).reshape(-1)
         if td.shape != flat.shape or not np.isfinite(td).all():
             raise ValueError(

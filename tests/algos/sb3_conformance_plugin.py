@@ -61,13 +61,6 @@ EXCLUDED: dict[tuple[str, str], str] = {
         "it falls back from the TS buffer to SB3's ReplayBuffer; the [False] case passes"
     ),
 }
-if not torch.cuda.is_available():
-    EXCLUDED["IDDQN", "tests/test_save_load.py::test_save_load_replay_buffer[IDDQN]"] = (
-        "forces device='cuda' on a machine without CUDA, then extend()s the buffer: SB3's buffer makes no "
-        "tensors in add(), but the TS buffer evaluates eq. (3) at each flush inside add(), which needs a "
-        "real "
-        "device; tests/algos/test_iddqn.py checks replay-buffer save/load on the CPU"
-    )
 
 
 def _involves_target(item: pytest.Item) -> bool:

@@ -3,16 +3,23 @@
 from __future__ import annotations
 
 import math
+import warnings
 from collections import deque
 
 import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
+from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import Logger
+from stable_baselines3.common.utils import polyak_update
 
-from sb3_ranch import IDDQN
-from sb3_ranch.algos.target_update import AdaptiveTargetUpdate, AdaptiveTargetUpdateConfig
+from sb3_ranch import DDQN, IDDQN
+from sb3_ranch.algos.target_update import (
+    AdaptiveTargetUpdate,
+    AdaptiveTargetUpdateConfig,
+    fused_polyak_update,
+)
 
 
 def rule_at(hardness: float, tau: float = 0.01, **config) -> AdaptiveTargetUpdate:
@@ -184,6 +191,66 @@ def test_target_update_interval_is_honoured(adaptive: bool) -> None:
     model._on_step()
     for old, new, target in zip(before, model.q_net_target.parameters(), online, strict=True):
         assert th.allclose(new, 0.75 * old + 0.25 * target)
+
+
+@pytest.mark.parametrize("tau", [0.0, 0.0072, 0.01, 0.5, 1.0])
+def test_fused_polyak_update_is_bit_identical_to_sb3(tau: float) -> None:
+    torch_rng = th.Generator().manual_seed(0)
+    shapes = [(64, 40), (64,), (64, 64), (64,), (5, 64), (5,)]
+    online = [th.randn(shape, generator=torch_rng) for shape in shapes]
+    ours = [th.randn(shape, generator=torch_rng) for shape in shapes]
+    sb3 = [t.clone() for t in ours]
+    for _ in range(20):
+        fused_polyak_update(online, ours, tau)
+        polyak_update(online, sb3, tau)
+    assert all(th.equal(a, b) for a, b in zip(ours, sb3, strict=True))
+    with pytest.raises(ValueError, match="length"):
+        fused_polyak_update(online, ours[:-1], tau)
+
+
+def target_update_calls(model, n_calls: int) -> list[int]:
+    """The ``_on_step`` calls (1-based) after which the target network changed."""
+    model.set_logger(Logger(folder=None, output_formats=[]))
+    model.tau = 1.0
+    changed = []
+    for call in range(1, n_calls + 1):
+        with th.no_grad():
+            for param in model.q_net.parameters():
+                param.add_(1.0)  # the online net moves every step: a target update is visible
+        before = [p.clone() for p in model.q_net_target.parameters()]
+        model._on_step()
+        if not all(th.equal(a, b) for a, b in zip(before, model.q_net_target.parameters(), strict=True)):
+            changed.append(call)
+    return changed
+
+
+@pytest.mark.parametrize(
+    ("model_class", "n_envs", "interval", "every_calls"),
+    [
+        (IDDQN, 1, 3, 3),
+        (IDDQN, 4, 8, 2),  # 8 transitions = 2 vector steps of 4 envs
+        (DDQN, 4, 10, 2),  # rounded down to whole vector steps: 8 transitions
+        (IDDQN, 12, 1000, 83),  # the tuned interception file: 83 vector steps = 996 transitions
+        (IDDQN, 4, 2, 1),  # cannot be honoured: every vector step (SB3 warns)
+    ],
+)
+def test_interval_counts_transitions_as_in_sb3(
+    model_class, n_envs: int, interval: int, every_calls: int
+) -> None:
+    """``target_update_interval`` counts transitions (SB3 timesteps): every ``max(interval // n_envs, 1)``
+    ``env.step()`` calls, logged as ``train/target_update_period`` (in transitions)."""
+    env = make_vec_env("CartPole-v1", n_envs=n_envs, seed=0)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        model = model_class("MlpPolicy", env, buffer_size=1000, target_update_interval=interval)
+    sb3_warned = any("greater than the target network update interval" in str(w.message) for w in caught)
+    assert sb3_warned == (n_envs > interval)
+    assert model.target_update_period == every_calls * n_envs
+    n_calls = 2 * every_calls + 1
+    assert target_update_calls(model, n_calls) == list(range(every_calls, n_calls + 1, every_calls))
+    model.learn(300 + n_envs)
+    assert model.logger.name_to_value["train/target_update_period"] == every_calls * n_envs
+    assert model.logger.name_to_value["train/target_update_interval"] == interval
 
 
 @pytest.mark.parametrize(

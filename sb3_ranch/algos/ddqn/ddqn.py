@@ -10,9 +10,11 @@ import torch as th
 from stable_baselines3 import DQN
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import MaybeCallback, ReplayBufferSamples
+from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
 from sb3_ranch.algos.ddqn.policies import CnnPolicy, MlpPolicy, MultiInputPolicy
+from sb3_ranch.algos.target_update import fused_polyak_update
 
 SelfDDQN = TypeVar("SelfDDQN", bound="DDQN")
 
@@ -37,8 +39,9 @@ class DDQN(DQN):
       gets the algorithm's seed.
 
     So ``DDQN(replay_buffer_class=PrioritizedReplayBuffer)`` is PER-DDQN. Logged: ``train/loss``,
-    ``train/td_error_abs_mean``, ``train/target_tau``, ``train/target_update_interval`` and, at each log
-    interval, the buffer's ``stats()`` (``buffer/...``).
+    ``train/td_error_abs_mean``, ``train/target_tau``, ``train/target_update_interval``,
+    ``train/target_update_period`` (:attr:`target_update_period`, the interval SB3 really applies, in
+    transitions) and, at each log interval, the buffer's ``stats()`` (``buffer/...``).
 
     The constructor is SB3's ``DQN.__init__`` unchanged; see :class:`stable_baselines3.DQN` for the
     meaning of every ``:param:`` (policy, env, learning_rate, buffer_size, learning_starts, batch_size, tau,
@@ -83,6 +86,21 @@ class DDQN(DQN):
         super().load_replay_buffer(path, truncate_last_traj)
         self._attach_td_error_fn()
 
+    def _on_step(self) -> None:
+        """SB3's ``DQN._on_step`` (same schedule, same arithmetic) with the Polyak update fused.
+
+        Every ``max(target_update_interval // n_envs, 1)`` calls: ``target <- (1 - tau) target + tau online``
+        by :func:`~sb3_ranch.algos.target_update.fused_polyak_update` (bit-identical to SB3's loop), then
+        batch-norm running statistics copied as SB3 does; the exploration rate follows its schedule.
+        """
+        self._n_calls += 1
+        if self._n_calls % max(self.target_update_interval // self.n_envs, 1) == 0:
+            fused_polyak_update(list(self.q_net.parameters()), list(self.q_net_target.parameters()), self.tau)
+            if self.batch_norm_stats:  # Copy running stats, see SB3 GH issue #996
+                polyak_update(self.batch_norm_stats, self.batch_norm_stats_target, 1.0)
+        self.exploration_rate = self.exploration_schedule(self._current_progress_remaining)
+        self.logger.record("rollout/exploration_rate", self.exploration_rate)
+
     def _double_q_target(self, samples: ReplayBufferSamples) -> th.Tensor:
         """Double-DQN target, eq. (7): ``r + discount (1 - done) Q(s', argmax_a Q(s', a; theta); theta')``.
 
@@ -98,12 +116,16 @@ class DDQN(DQN):
     def _td_errors(self, samples: ReplayBufferSamples) -> np.ndarray:
         """TD errors ``sigma = y - Q(s, a; theta)`` (eq. (3), with the double-DQN target of eq. (7)).
 
-        One batched no-grad pass in evaluation mode (no dropout noise, batch-norm statistics untouched).
-        This is the hook the TS buffer calls at each flush.
+        One batched no-grad pass in evaluation mode (no dropout noise, batch-norm statistics untouched), on
+        the networks' device (samples elsewhere are moved there). This is the hook the TS buffer calls at
+        each flush, with CPU tensors: like SB3's buffers, it needs its ``device`` only in ``sample``.
 
         :param samples: a batch of transitions (SB3's six fields).
         :return: ``sigma`` per sample, shape ``(batch,)``.
         """
+        device = self.policy.device  # where the networks are (the TS buffer hands over CPU tensors)
+        if samples.observations.device != device:
+            samples = ReplayBufferSamples(*(None if t is None else t.to(device) for t in samples))
         was_training = self.policy.training
         self.policy.set_training_mode(False)
         try:
@@ -171,8 +193,27 @@ class DDQN(DQN):
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         self.logger.record("train/loss", np.mean(losses))
         self.logger.record("train/td_error_abs_mean", td_error_abs_mean)
-        self.logger.record("train/target_tau", self.tau)
-        self.logger.record("train/target_update_interval", self.target_update_interval)
+        for key, value in self._target_update_stats().items():
+            self.logger.record(key, value)
+
+    def _target_update_stats(self) -> dict[str, float]:
+        """``train/target_tau`` (the coefficient in force), ``train/target_update_interval`` (as configured)
+        and ``train/target_update_period`` (as applied, :attr:`target_update_period`)."""
+        return {
+            "train/target_tau": self.tau,
+            "train/target_update_interval": self.target_update_interval,
+            "train/target_update_period": self.target_update_period,
+        }
+
+    @property
+    def target_update_period(self) -> int:
+        """Transitions (SB3 timesteps) between two target updates as SB3 applies ``target_update_interval``.
+
+        SB3's ``DQN._on_step`` updates the target every ``max(target_update_interval // n_envs, 1)`` calls of
+        ``env.step()``, each ``n_envs`` transitions: the interval counts transitions, rounded down to whole
+        vector steps and at least one (SB3 warns when ``n_envs > target_update_interval``).
+        """
+        return max(self.target_update_interval // self.n_envs, 1) * self.n_envs
 
     def _report_training_progress(self) -> None:
         """Tell a buffer with ``set_training_progress`` the fraction of training done (IS beta annealing)."""

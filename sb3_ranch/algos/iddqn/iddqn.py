@@ -71,7 +71,8 @@ class IDDQN(DDQN):
     :param n_steps: When n_step > 1, uses n-step return (with SB3's NStepReplayBuffer, replacing the TS
         buffer) when updating the Q-value network.
     :param target_update_interval: update the target network every ``target_update_interval``
-        environment steps (paper: 2)
+        transitions (SB3 timesteps, paper: 2), as in SB3: every ``max(interval // n_envs, 1)`` calls of
+        ``env.step()`` (logged as ``train/target_update_period``)
     :param exploration_fraction: fraction of entire training period over which the exploration rate is reduced
     :param exploration_initial_eps: initial value of random action probability
     :param exploration_final_eps: final value of random action probability
@@ -224,6 +225,13 @@ class IDDQN(DDQN):
             return
         failure_rate = 1.0 - float(np.mean(self.ep_success_buffer)) if self.ep_success_buffer else None
         self.tau = self.target_update_rule.observe(td_error_abs_mean, failure_rate)
+
+    def _target_update_stats(self) -> dict[str, float]:
+        """DDQN's target-schedule statistics plus the rule's hardness ``h`` (``train/target_hardness``)."""
+        stats = super()._target_update_stats()
+        if self.target_update_rule is not None:
+            stats["train/target_hardness"] = self.target_update_rule.hardness
+        return stats
 
     def learn(
         self: SelfIDDQN,
