@@ -3,6 +3,7 @@ weights, and the SB3 contract shared with IDDQN (save/load, seeding, several env
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
@@ -13,7 +14,13 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 
 from sb3_ranch import DDQN, IDDQN
-from sb3_ranch.buffers import PrioritizedReplayBuffer, TSValueReplayBuffer
+from sb3_ranch.buffers import (
+    BufferStatistics,
+    PrioritizedReplayBuffer,
+    PriorityFeedback,
+    TDErrorConsumer,
+    TSValueReplayBuffer,
+)
 
 GAMMA = 0.9
 # Two hand-made CartPole transitions; with the linear Q-nets of ``linear_model`` (Q(s) = W s):
@@ -180,6 +187,18 @@ def test_thinning_weights_of_the_ts_buffer_reach_the_loss() -> None:
         buffer._inverse_admission[samples.indices] / buffer._inverse_admission[: buffer._count].mean(),
     )
     assert model.logger.name_to_value["train/loss"] == pytest.approx(np.mean(weights * HUBER[rows]), rel=1e-5)
+
+
+@pytest.mark.parametrize(
+    ("buffer_class", "implements"),
+    [(ReplayBuffer, False), (PrioritizedReplayBuffer, True), (TSValueReplayBuffer, True)],
+)
+def test_buffer_contract(buffer_class: type, implements: bool) -> None:
+    """Our buffers implement the three protocols DDQN checks; SB3's own buffer none (plain replay)."""
+    env = gym.make("CartPole-v1")
+    buffer = buffer_class(64, env.observation_space, env.action_space, device="cpu")
+    for protocol in (PriorityFeedback, TDErrorConsumer, BufferStatistics):
+        assert isinstance(buffer, protocol) is implements
 
 
 def test_buffer_accepting_a_seed_gets_the_algorithm_seed() -> None:

@@ -15,6 +15,7 @@ from torch.nn import functional as F
 
 from sb3_ranch.algos.ddqn.policies import CnnPolicy, MlpPolicy, MultiInputPolicy
 from sb3_ranch.algos.target_update import fused_polyak_update
+from sb3_ranch.buffers.contract import BufferStatistics, PriorityFeedback, TDErrorConsumer
 
 SelfDDQN = TypeVar("SelfDDQN", bound="DDQN")
 
@@ -27,16 +28,17 @@ class DDQN(DQN):
     the next action and the target network evaluates it, ``y = r + gamma (1 - done) Q(s', argmax_a Q(s', a;
     theta); theta')`` (eq. (7) of the ranch paper), which removes most of DQN's overestimation. Everything
     else is SB3's :class:`~stable_baselines3.DQN` (same constructor, same defaults, taken from the Nature DQN
-    paper as Double DQN itself did), plus three additions that only act when the replay buffer offers them:
+    paper as Double DQN itself did), plus three additions that only act when the replay buffer offers them
+    (the protocols of :mod:`sb3_ranch.buffers.contract`, checked with ``isinstance``):
 
     - importance weights: a sample carrying ``weights`` (e.g. from
       :class:`~sb3_ranch.buffers.PrioritizedReplayBuffer`) weighs the per-sample Huber loss;
-    - priority feedback: a buffer with ``update_priorities(indices, td_errors)`` receives the batch's
-      ``|sigma|`` (eq. (3)) after each gradient step, and ``set_training_progress`` before each training
-      phase;
-    - TD-error hook: a buffer with ``attach_td_error_fn`` (the TS buffer) gets :meth:`_td_errors`, eq. (3) in
-      one batched no-grad pass, re-attached after :meth:`load_replay_buffer`; a buffer that accepts ``seed``
-      gets the algorithm's seed.
+    - priority feedback (``PriorityFeedback``): a buffer with ``update_priorities(indices, td_errors)`` and
+      ``set_training_progress`` receives the batch's ``|sigma|`` (eq. (3)) after each gradient step, and the
+      fraction of training done before each training phase;
+    - TD-error hook (``TDErrorConsumer``): a buffer with ``attach_td_error_fn`` (the TS buffer) gets
+      :meth:`_td_errors`, eq. (3) in one batched no-grad pass, re-attached after :meth:`load_replay_buffer`;
+      a buffer that accepts ``seed`` gets the algorithm's seed.
 
     So ``DDQN(replay_buffer_class=PrioritizedReplayBuffer)`` is PER-DDQN. Logged: ``train/loss``,
     ``train/td_error_abs_mean``, ``train/target_tau``, ``train/target_update_interval``,
@@ -73,9 +75,8 @@ class DDQN(DQN):
 
     def _attach_td_error_fn(self) -> None:
         """Let a buffer that evaluates eq. (3) itself (TS flushes, refresh) call :meth:`_td_errors`."""
-        attach = getattr(self.replay_buffer, "attach_td_error_fn", None)
-        if attach is not None:
-            attach(self._td_errors)
+        if isinstance(self.replay_buffer, TDErrorConsumer):
+            self.replay_buffer.attach_td_error_fn(self._td_errors)
 
     def load_replay_buffer(self, path: Any, truncate_last_traj: bool = True) -> None:
         """Load a pickled replay buffer (see SB3) and re-attach the TD-error hook, which is not pickled.
@@ -145,7 +146,7 @@ class DDQN(DQN):
         self._update_learning_rate(self.policy.optimizer)
         # Priority buffers: anneal IS weights, and take back |sigma| after each step
         self._report_training_progress()
-        update_priorities = getattr(self.replay_buffer, "update_priorities", None)
+        feedback = self.replay_buffer if isinstance(self.replay_buffer, PriorityFeedback) else None
 
         losses, td_error_abs_means = [], []
         for _ in range(gradient_steps):
@@ -182,8 +183,8 @@ class DDQN(DQN):
             # |sigma| of eq. (3) for this batch: new priorities of the sampled items
             td_errors_abs = (target_q_values - current_q_values.detach()).abs().squeeze(1)
             td_error_abs_means.append(td_errors_abs.mean())
-            if update_priorities is not None:
-                update_priorities(replay_data.indices, td_errors_abs.cpu().numpy())
+            if feedback is not None:
+                feedback.update_priorities(replay_data.indices, td_errors_abs.cpu().numpy())
 
         # Increase update counter
         self._n_updates += gradient_steps
@@ -217,9 +218,10 @@ class DDQN(DQN):
 
     def _report_training_progress(self) -> None:
         """Tell a buffer with ``set_training_progress`` the fraction of training done (IS beta annealing)."""
-        set_progress = getattr(self.replay_buffer, "set_training_progress", None)
-        if set_progress is not None:
-            set_progress(float(np.clip(1.0 - self._current_progress_remaining, 0.0, 1.0)))
+        if isinstance(self.replay_buffer, PriorityFeedback):
+            self.replay_buffer.set_training_progress(
+                float(np.clip(1.0 - self._current_progress_remaining, 0.0, 1.0))
+            )
 
     def _adapt_target_update(self, td_error_abs_mean: float) -> None:
         """Hook called after each training phase with the mean ``|sigma|``; DDQN keeps a fixed schedule.
@@ -229,9 +231,8 @@ class DDQN(DQN):
 
     def dump_logs(self) -> None:
         """Record the replay buffer's ``stats()`` (``buffer/...``), if it has them, then write the logs."""
-        stats = getattr(self.replay_buffer, "stats", None)
-        if stats is not None:
-            for key, value in stats().items():
+        if isinstance(self.replay_buffer, BufferStatistics):
+            for key, value in self.replay_buffer.stats().items():
                 self.logger.record(key, value)
         super().dump_logs()
 
