@@ -163,8 +163,8 @@ class PriorityReplayBase(ReplayBuffer):
         """Priority of a transition with TD error ``td_errors``."""
         raise NotImplementedError
 
-    def _sampling_weight(self, priority: np.ndarray) -> np.ndarray:
-        """Sampling-tree leaf value of a slot with ``priority`` (PER: the priority itself)."""
+    def _sampling_weight(self, priority: np.ndarray, slots: np.ndarray) -> np.ndarray:
+        """Sampling-tree leaf values of ``slots`` with ``priority`` (PER: the priority itself)."""
         return priority
 
     def _write_slots(self, slots: np.ndarray, priority: np.ndarray) -> None:
@@ -172,7 +172,7 @@ class PriorityReplayBase(ReplayBuffer):
         wins); subclasses extend it."""
         self._priority_sum += assign_with_delta(self._priority, slots, priority)
         if self._sample_tree is not None:
-            self._sample_tree.assign(slots, self._sampling_weight(priority))
+            self._sample_tree.assign(slots, self._sampling_weight(priority, slots))
 
     def _admit_slots(self, slots: np.ndarray, priority: np.ndarray) -> None:
         """Record newly stored transitions in ``slots`` with their first ``priority``."""

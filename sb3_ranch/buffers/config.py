@@ -49,6 +49,9 @@ class TSValueConfig:
     :param eviction_fifo_fraction: share of each flush's evictions taken in FIFO order (age guard), [0, 1].
     :param balance_weight: z of eq. (6), in [0, 1] (1: proportional to priority, 0: uniform).
     :param balance_epsilon: epsilon of eq. (6), > 0.
+    :param count_diversified_sampling: variant: divide eq. (6)'s sampling weight by ``log(phi + m_i)``, so
+        the selection counts ``m_i`` spread training batches over less-trained transitions (off: the paper,
+        where ``m_i`` only enters the refresh draw).
     :param refresh_size: ER transitions re-evaluated per flush (None: K), >= 1.
     :param importance_sampling: return PER-style IS weights (off: the paper has none).
     :param beta0: initial IS exponent in [0, 1], annealed to 1.
@@ -72,6 +75,7 @@ class TSValueConfig:
     eviction_fifo_fraction: float = 0.25
     balance_weight: float = 0.5  # z, eq. (6)
     balance_epsilon: float = 0.01  # epsilon, eq. (6)
+    count_diversified_sampling: bool = False  # variant (not in the paper)
     refresh_size: int | None = None
     importance_sampling: bool = False
     beta0: float = 0.4
@@ -105,6 +109,7 @@ class TSValueConfig:
         if self.refresh_size is not None:
             check_range("refresh_size", self.refresh_size, 1, np.inf, integer=True)
         check_bool("importance_sampling", self.importance_sampling)
+        check_bool("count_diversified_sampling", self.count_diversified_sampling)
         check_range("beta0", self.beta0, 0.0, 1.0)
         for name in _SWITCHES:
             check_bool(name, getattr(self, name))

@@ -163,9 +163,14 @@ class TSValueReplayBuffer(PriorityReplayBase):
     def _priority_from_td(self, td_errors: np.ndarray) -> np.ndarray:
         return td_priority(td_errors, self.config.admission_offset, self.config.admission_exponent)
 
-    def _sampling_weight(self, priority: np.ndarray) -> np.ndarray:
+    def _sampling_weight(self, priority: np.ndarray, slots: np.ndarray) -> np.ndarray:
         cfg = self.config
-        return balanced_priority(priority, self._mean_ref, cfg.balance_weight, cfg.balance_epsilon)  # eq. (6)
+        weight = balanced_priority(
+            priority, self._mean_ref, cfg.balance_weight, cfg.balance_epsilon
+        )  # eq. (6)
+        if cfg.count_diversified_sampling:  # variant: m_i of eq. (4) spreads the draws, 1 / log(phi + m_i)
+            weight = weight / np.log(cfg.count_offset + self._counts[slots])
+        return weight
 
     def _write_slots(self, slots: np.ndarray, priority: np.ndarray) -> None:
         super()._write_slots(slots, priority)
@@ -336,7 +341,9 @@ class TSValueReplayBuffer(PriorityReplayBase):
         if abs(mean - self._mean_ref) > self.MEAN_DRIFT_TOLERANCE * self._mean_ref or self._mean_ref <= 0.0:
             self._priority_sum = float(self._priority[: self._count].sum())
             self._mean_ref = self._priority_sum / self._count
-            self._sample_tree.rebuild(self._sampling_weight(self._priority[: self._count]))
+            self._sample_tree.rebuild(
+                self._sampling_weight(self._priority[: self._count], np.arange(self._count))
+            )
             self.n_rebuilds += 1
 
     def _stored_weights(self, indices: np.ndarray) -> np.ndarray | None:

@@ -5,7 +5,7 @@ only (admit all, eq. (5) when evicting)."""
 import numpy as np
 import pytest
 from conftest import make_ts_buffer
-from scipy.stats import binomtest
+from scipy.stats import binomtest, chisquare
 
 from sb3_ranch.buffers.equations import td_priority, thinning_probabilities
 
@@ -164,3 +164,28 @@ def test_value_eviction_only_admits_everything_and_evicts_low_initial_priorities
     feeder.add_many(buffer, [2.0] * 10)
     assert buffer.n_admitted == 30 and buffer.n_evicted == 10
     assert sorted(feeder.stored_ids(buffer)) == list(range(10, 30))
+
+
+# ---------------------------------------------------------------- counts that diversify sampling
+def test_count_diversified_sampling_draws_by_eq6_over_log_counts(feeder):
+    buffer = make(
+        feeder,
+        buffer_size=4,
+        ts_size=4,
+        admission_ratio=1.0,
+        use_refresh=False,
+        count_diversified_sampling=True,
+    )
+    feeder.add_many(buffer, np.ones(4))
+    buffer.update_priorities(np.array([0, 0, 0, 0, 0, 1, 1]), np.ones(7))  # m = [5, 2, 0, 0], equal y
+    np.testing.assert_array_equal(buffer._counts[:4], [5, 2, 0, 0])
+    state = buffer.rng.bit_generator.state
+    draws = np.concatenate([buffer.sample(1000).indices for _ in range(20)])
+    expected = 1.0 / np.log(np.e + np.array([5, 2, 0, 0]))  # equal eq. (6) weights, then 1 / log(phi + m)
+    assert chisquare(np.bincount(draws, minlength=4), expected / expected.sum() * draws.size).pvalue > 1e-4
+    buffer.rng.bit_generator.state = state
+    # the IS weights see the same distribution: rarely drawn (much-trained) slots weigh more
+    buffer.importance_sampling = True
+    samples = buffer.sample(256)
+    weights = samples.weights.numpy().ravel()
+    assert weights[samples.indices == 0].min() > weights[samples.indices == 3].max()
