@@ -1,8 +1,9 @@
-"""Training throughput: IDDQN and DDQN vs SB3's DQN on the same env, network and batch (target >= 0.9x).
+"""Training throughput: IDDQN and DDQN vs SB3's DQN on the same env, network and batch (target >= 1.0x).
 
 Every algorithm gets the paper's hyperparameters (gamma 0.9, batch 128, lr 0.006, tau 0.01, interval 2,
 hidden 32 x 32, buffer 1e5) and SB3's train_freq 4 / gradient_steps 1; the only differences are the target
-(DDQN, eq. (7)), the replay buffer (IDDQN: TS value buffer, eqs. (3)-(6)) and the adaptive target update.
+(DDQN, eq. (7)), the replay buffer (IDDQN: TS value buffer, eqs. (3)-(6)) and the adaptive target update;
+DDQN and IDDQN also apply the target's Polyak update fused (``fused_polyak_update``, bit-identical to SB3's).
 Runs are interleaved (DQN, DDQN, IDDQN, DQN, ...) so a load change on the machine hits all of them; the
 median over repeats of CPU-time throughput (``time.process_time``, immune to other processes) and of wall
 time are printed with the ratios to DQN.
