@@ -163,8 +163,8 @@ class PriorityReplayBase(ReplayBuffer):
         """Priority of a transition with TD error ``td_errors``."""
         raise NotImplementedError
 
-    def _sampling_weight(self, priority: np.ndarray) -> np.ndarray:
-        """Sampling-tree leaf value of a slot with ``priority`` (PER: the priority itself)."""
+    def _sampling_weight(self, priority: np.ndarray, slots: np.ndarray) -> np.ndarray:
+        """Sampling-tree leaf values of ``slots`` with ``priority`` (PER: the priority itself)."""
         return priority
 
     def _write_slots(self, slots: np.ndarray, priority: np.ndarray) -> None:
@@ -172,7 +172,7 @@ class PriorityReplayBase(ReplayBuffer):
         wins); subclasses extend it."""
         self._priority_sum += assign_with_delta(self._priority, slots, priority)
         if self._sample_tree is not None:
-            self._sample_tree.assign(slots, self._sampling_weight(priority))
+            self._sample_tree.assign(slots, self._sampling_weight(priority, slots))
 
     def _admit_slots(self, slots: np.ndarray, priority: np.ndarray) -> None:
         """Record newly stored transitions in ``slots`` with their first ``priority``."""
@@ -210,7 +210,11 @@ class PriorityReplayBase(ReplayBuffer):
 
     # ------------------------------------------------------------------ sampling
     def _samples_at(
-        self, source: ReplayBuffer, flat: np.ndarray, env: VecNormalize | None = None
+        self,
+        source: ReplayBuffer,
+        flat: np.ndarray,
+        env: VecNormalize | None = None,
+        device: th.device | None = None,
     ) -> ReplayBufferSamples:
         """SB3's ``ReplayBuffer._get_samples`` at given flat indices (SB3 2.9 draws env indices at random).
 
@@ -229,13 +233,15 @@ class PriorityReplayBase(ReplayBuffer):
             (take(source.dones) * (1 - take(source.timeouts))).reshape(-1, 1),
             self._normalize_reward(take(source.rewards).reshape(-1, 1), env),
         )
-        return ReplayBufferSamples(*tuple(map(self._as_tensor, data)))
+        return ReplayBufferSamples(*(self._as_tensor(array, device) for array in data))
 
-    def _as_tensor(self, array: np.ndarray) -> th.Tensor:
-        """A tensor on ``self.device`` sharing ``array``'s memory on CPU (callers pass fresh arrays)."""
-        if self.device.type == "cpu":
+    def _as_tensor(self, array: np.ndarray, device: th.device | None = None) -> th.Tensor:
+        """A tensor on ``device`` (default ``self.device``) sharing ``array``'s memory on CPU (callers pass
+        fresh arrays)."""
+        device = self.device if device is None else device
+        if device.type == "cpu":
             return th.from_numpy(np.ascontiguousarray(array))
-        return th.as_tensor(array, device=self.device)
+        return th.as_tensor(array, device=device)
 
     def _evaluate_td(self, source: ReplayBuffer, flat: np.ndarray) -> np.ndarray:
         """TD errors (eq. (3)) of ``source``'s flat slots, from the attached hook, in one call."""
@@ -244,7 +250,8 @@ class PriorityReplayBase(ReplayBuffer):
                 f"{type(self).__name__} needs TD errors (eq. (3)) now but no function is attached: call "
                 "buffer.attach_td_error_fn(fn) (IDDQN does this itself, also after load_replay_buffer)"
             )
-        samples = self._samples_at(source, flat, self._normalize_env)
+        # on the CPU, like everything SB3's buffers do outside ``sample``: the hook moves them to its network
+        samples = self._samples_at(source, flat, self._normalize_env, device=th.device("cpu"))
         td = np.asarray(self._td_error_fn(samples), dtype=np.float64).reshape(-1)
         if td.shape != flat.shape or not np.isfinite(td).all():
             raise ValueError(
@@ -257,13 +264,25 @@ class PriorityReplayBase(ReplayBuffer):
             return self.rng.integers(0, self._count, size=batch_size)
         return self._sample_tree.sample(batch_size, self.rng)
 
+    def _stored_weights(self, indices: np.ndarray) -> np.ndarray | None:
+        """Per-transition loss factors stored with the sampled ``indices`` (TS thinning: ``1 / pi``,
+        normalised), multiplied into the IS weights; ``None``: none."""
+        return None
+
     def _importance_weights(self, indices: np.ndarray) -> th.Tensor:
-        """IS weights ``(N P(i))^-beta`` over the batch maximum (as Dopamine; <= 1), shape ``(batch, 1)``."""
+        """IS weights ``(N P(i))^-beta`` over the batch maximum (as Dopamine; <= 1), times the stored
+        weights if any (:meth:`_stored_weights`), shape ``(batch, 1)``."""
+        stored = self._stored_weights(indices)
         if not self.importance_sampling or self._sample_tree is None:
+            if stored is not None:
+                return self._as_tensor(stored.astype(np.float32).reshape(-1, 1))
             return self._as_tensor(np.ones((indices.size, 1), dtype=np.float32))
         prob = self._sample_tree.get(indices) / self._sample_tree.total
         weights = (self._count * prob) ** (-self.beta)
-        return self._as_tensor((weights / weights.max()).astype(np.float32).reshape(-1, 1))
+        weights = weights / weights.max()
+        if stored is not None:
+            weights = weights * stored
+        return self._as_tensor(weights.astype(np.float32).reshape(-1, 1))
 
     def _prepare_sampling(self) -> None:
         """Hook run at the start of :meth:`sample` (after pending slots are applied)."""

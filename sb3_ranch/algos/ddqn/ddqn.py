@@ -10,9 +10,12 @@ import torch as th
 from stable_baselines3 import DQN
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import MaybeCallback, ReplayBufferSamples
+from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
 from sb3_ranch.algos.ddqn.policies import CnnPolicy, MlpPolicy, MultiInputPolicy
+from sb3_ranch.algos.target_update import fused_polyak_update
+from sb3_ranch.buffers.contract import BufferStatistics, PriorityFeedback, TDErrorConsumer
 
 SelfDDQN = TypeVar("SelfDDQN", bound="DDQN")
 
@@ -25,20 +28,22 @@ class DDQN(DQN):
     the next action and the target network evaluates it, ``y = r + gamma (1 - done) Q(s', argmax_a Q(s', a;
     theta); theta')`` (eq. (7) of the ranch paper), which removes most of DQN's overestimation. Everything
     else is SB3's :class:`~stable_baselines3.DQN` (same constructor, same defaults, taken from the Nature DQN
-    paper as Double DQN itself did), plus three additions that only act when the replay buffer offers them:
+    paper as Double DQN itself did), plus three additions that only act when the replay buffer offers them
+    (the protocols of :mod:`sb3_ranch.buffers.contract`, checked with ``isinstance``):
 
     - importance weights: a sample carrying ``weights`` (e.g. from
       :class:`~sb3_ranch.buffers.PrioritizedReplayBuffer`) weighs the per-sample Huber loss;
-    - priority feedback: a buffer with ``update_priorities(indices, td_errors)`` receives the batch's
-      ``|sigma|`` (eq. (3)) after each gradient step, and ``set_training_progress`` before each training
-      phase;
-    - TD-error hook: a buffer with ``attach_td_error_fn`` (the TS buffer) gets :meth:`_td_errors`, eq. (3) in
-      one batched no-grad pass, re-attached after :meth:`load_replay_buffer`; a buffer that accepts ``seed``
-      gets the algorithm's seed.
+    - priority feedback (``PriorityFeedback``): a buffer with ``update_priorities(indices, td_errors)`` and
+      ``set_training_progress`` receives the batch's ``|sigma|`` (eq. (3)) after each gradient step, and the
+      fraction of training done before each training phase;
+    - TD-error hook (``TDErrorConsumer``): a buffer with ``attach_td_error_fn`` (the TS buffer) gets
+      :meth:`_td_errors`, eq. (3) in one batched no-grad pass, re-attached after :meth:`load_replay_buffer`;
+      a buffer that accepts ``seed`` gets the algorithm's seed.
 
     So ``DDQN(replay_buffer_class=PrioritizedReplayBuffer)`` is PER-DDQN. Logged: ``train/loss``,
-    ``train/td_error_abs_mean``, ``train/target_tau``, ``train/target_update_interval`` and, at each log
-    interval, the buffer's ``stats()`` (``buffer/...``).
+    ``train/td_error_abs_mean``, ``train/target_tau``, ``train/target_update_interval``,
+    ``train/target_update_period`` (:attr:`target_update_period`, the interval SB3 really applies, in
+    transitions) and, at each log interval, the buffer's ``stats()`` (``buffer/...``).
 
     The constructor is SB3's ``DQN.__init__`` unchanged; see :class:`stable_baselines3.DQN` for the
     meaning of every ``:param:`` (policy, env, learning_rate, buffer_size, learning_starts, batch_size, tau,
@@ -70,9 +75,8 @@ class DDQN(DQN):
 
     def _attach_td_error_fn(self) -> None:
         """Let a buffer that evaluates eq. (3) itself (TS flushes, refresh) call :meth:`_td_errors`."""
-        attach = getattr(self.replay_buffer, "attach_td_error_fn", None)
-        if attach is not None:
-            attach(self._td_errors)
+        if isinstance(self.replay_buffer, TDErrorConsumer):
+            self.replay_buffer.attach_td_error_fn(self._td_errors)
 
     def load_replay_buffer(self, path: Any, truncate_last_traj: bool = True) -> None:
         """Load a pickled replay buffer (see SB3) and re-attach the TD-error hook, which is not pickled.
@@ -82,6 +86,37 @@ class DDQN(DQN):
         """
         super().load_replay_buffer(path, truncate_last_traj)
         self._attach_td_error_fn()
+
+    def _on_step(self) -> None:
+        """SB3's ``DQN._on_step`` (same schedule, same arithmetic) with the Polyak update fused.
+
+        Every ``max(target_update_interval // n_envs, 1)`` calls: ``target <- (1 - tau) target + tau online``
+        by :func:`~sb3_ranch.algos.target_update.fused_polyak_update` (bit-identical to SB3's loop), then
+        batch-norm running statistics copied as SB3 does; the exploration rate follows its schedule.
+        """
+        self._n_calls += 1
+        if self._n_calls % max(self.target_update_interval // self.n_envs, 1) == 0:
+            fused_polyak_update(*self._polyak_tensors(), self.tau)
+            if self.batch_norm_stats:  # Copy running stats, see SB3 GH issue #996
+                polyak_update(self.batch_norm_stats, self.batch_norm_stats_target, 1.0)
+        self.exploration_rate = self.exploration_schedule(self._current_progress_remaining)
+        self.logger.record("rollout/exploration_rate", self.exploration_rate)
+
+    def _polyak_tensors(self) -> tuple[list[th.Tensor], list[th.Tensor]]:
+        """The online and target parameter lists, built once per pair of networks (not per step)."""
+        cache = getattr(self, "_polyak_cache", None)
+        if cache is None or cache[0] is not self.q_net or cache[1] is not self.q_net_target:
+            cache = (
+                self.q_net,
+                self.q_net_target,
+                list(self.q_net.parameters()),
+                list(self.q_net_target.parameters()),
+            )
+            self._polyak_cache = cache
+        return cache[2], cache[3]
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "_polyak_cache"]
 
     def _double_q_target(self, samples: ReplayBufferSamples) -> th.Tensor:
         """Double-DQN target, eq. (7): ``r + discount (1 - done) Q(s', argmax_a Q(s', a; theta); theta')``.
@@ -98,12 +133,16 @@ class DDQN(DQN):
     def _td_errors(self, samples: ReplayBufferSamples) -> np.ndarray:
         """TD errors ``sigma = y - Q(s, a; theta)`` (eq. (3), with the double-DQN target of eq. (7)).
 
-        One batched no-grad pass in evaluation mode (no dropout noise, batch-norm statistics untouched).
-        This is the hook the TS buffer calls at each flush.
+        One batched no-grad pass in evaluation mode (no dropout noise, batch-norm statistics untouched), on
+        the networks' device (samples elsewhere are moved there). This is the hook the TS buffer calls at
+        each flush, with CPU tensors: like SB3's buffers, it needs its ``device`` only in ``sample``.
 
         :param samples: a batch of transitions (SB3's six fields).
         :return: ``sigma`` per sample, shape ``(batch,)``.
         """
+        device = self.policy.device  # where the networks are (the TS buffer hands over CPU tensors)
+        if samples.observations.device != device:
+            samples = ReplayBufferSamples(*(None if t is None else t.to(device) for t in samples))
         was_training = self.policy.training
         self.policy.set_training_mode(False)
         try:
@@ -123,7 +162,7 @@ class DDQN(DQN):
         self._update_learning_rate(self.policy.optimizer)
         # Priority buffers: anneal IS weights, and take back |sigma| after each step
         self._report_training_progress()
-        update_priorities = getattr(self.replay_buffer, "update_priorities", None)
+        feedback = self.replay_buffer if isinstance(self.replay_buffer, PriorityFeedback) else None
 
         losses, td_error_abs_means = [], []
         for _ in range(gradient_steps):
@@ -160,8 +199,8 @@ class DDQN(DQN):
             # |sigma| of eq. (3) for this batch: new priorities of the sampled items
             td_errors_abs = (target_q_values - current_q_values.detach()).abs().squeeze(1)
             td_error_abs_means.append(td_errors_abs.mean())
-            if update_priorities is not None:
-                update_priorities(replay_data.indices, td_errors_abs.cpu().numpy())
+            if feedback is not None:
+                feedback.update_priorities(replay_data.indices, td_errors_abs.cpu().numpy())
 
         # Increase update counter
         self._n_updates += gradient_steps
@@ -171,14 +210,34 @@ class DDQN(DQN):
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         self.logger.record("train/loss", np.mean(losses))
         self.logger.record("train/td_error_abs_mean", td_error_abs_mean)
-        self.logger.record("train/target_tau", self.tau)
-        self.logger.record("train/target_update_interval", self.target_update_interval)
+        for key, value in self._target_update_stats().items():
+            self.logger.record(key, value)
+
+    def _target_update_stats(self) -> dict[str, float]:
+        """``train/target_tau`` (the coefficient in force), ``train/target_update_interval`` (as configured)
+        and ``train/target_update_period`` (as applied, :attr:`target_update_period`)."""
+        return {
+            "train/target_tau": self.tau,
+            "train/target_update_interval": self.target_update_interval,
+            "train/target_update_period": self.target_update_period,
+        }
+
+    @property
+    def target_update_period(self) -> int:
+        """Transitions (SB3 timesteps) between two target updates as SB3 applies ``target_update_interval``.
+
+        SB3's ``DQN._on_step`` updates the target every ``max(target_update_interval // n_envs, 1)`` calls of
+        ``env.step()``, each ``n_envs`` transitions: the interval counts transitions, rounded down to whole
+        vector steps and at least one (SB3 warns when ``n_envs > target_update_interval``).
+        """
+        return max(self.target_update_interval // self.n_envs, 1) * self.n_envs
 
     def _report_training_progress(self) -> None:
         """Tell a buffer with ``set_training_progress`` the fraction of training done (IS beta annealing)."""
-        set_progress = getattr(self.replay_buffer, "set_training_progress", None)
-        if set_progress is not None:
-            set_progress(float(np.clip(1.0 - self._current_progress_remaining, 0.0, 1.0)))
+        if isinstance(self.replay_buffer, PriorityFeedback):
+            self.replay_buffer.set_training_progress(
+                float(np.clip(1.0 - self._current_progress_remaining, 0.0, 1.0))
+            )
 
     def _adapt_target_update(self, td_error_abs_mean: float) -> None:
         """Hook called after each training phase with the mean ``|sigma|``; DDQN keeps a fixed schedule.
@@ -188,9 +247,8 @@ class DDQN(DQN):
 
     def dump_logs(self) -> None:
         """Record the replay buffer's ``stats()`` (``buffer/...``), if it has them, then write the logs."""
-        stats = getattr(self.replay_buffer, "stats", None)
-        if stats is not None:
-            for key, value in stats().items():
+        if isinstance(self.replay_buffer, BufferStatistics):
+            for key, value in self.replay_buffer.stats().items():
                 self.logger.record(key, value)
         super().dump_logs()
 
