@@ -12,6 +12,9 @@ MATD3              SB3 ``TD3``            ``td3.yml``         TD3 with one share
 PER-DDQN           ``sb3_ranch.DDQN``     ``per_ddqn.yml``    Double DQN + proportional PER (reference)
 Heuristic          scripted controller    --                  ``sb3_ranch.envs.heuristics`` (reference)
 IDDQN-no-<part>    ``sb3_ranch.IDDQN``    ``iddqn.yml``       ablation: one improvement switched off
+IDDQN-thinning,    ``sb3_ranch.IDDQN``    ``iddqn.yml``       issue 9's variants of the TS buffer
+-unbiased,                                                    (docs/replay_buffer.md, "Variants")
+-diversified
 IDDQN-paper        ``sb3_ranch.IDDQN``    ``iddqn.yml``       the paper's literal settings: its
 MADDQN-paper       ``sb3_ranch.DDQN``     ``ddqn.yml``        hyperparameters, rewards, one decision per
                                                               0.2 s step, no extra observations
@@ -109,6 +112,16 @@ def _paper(name: str, model_class: str, hparams_key: str) -> AlgorithmSpec:
     )
 
 
+def _variant(name: str, buffer_kwargs: dict[str, object], what: str) -> AlgorithmSpec:
+    return AlgorithmSpec(
+        name=f"IDDQN-{name}",
+        model_class="IDDQN",
+        hparams_key="iddqn",
+        overrides=MappingProxyType({"replay_buffer_kwargs": buffer_kwargs}),
+        description=f"IDDQN variant (issue 9, docs/replay_buffer.md): {what}",
+    )
+
+
 def _ablation(switch: str, *, buffer_switch: bool = True, what: str) -> AlgorithmSpec:
     overrides = {"replay_buffer_kwargs": {switch: False}} if buffer_switch else {switch: False}
     short = switch.removeprefix("use_").removesuffix("_update").replace("_", "-")
@@ -143,6 +156,13 @@ ALGORITHMS: Mapping[str, AlgorithmSpec] = MappingProxyType(
             _ablation("use_balanced_sampling", what="balanced sampling (eq. 6)"),
             _ablation("use_refresh", what="TD-error refresh"),
             _ablation("adaptive_target_update", buffer_switch=False, what="adaptive target update"),
+            _variant("thinning", {"admission_mode": "thinning"}, "unbiased thinning admission, 1/pi weights"),
+            _variant(
+                "unbiased",
+                {"admission_mode": "thinning", "importance_sampling": True},
+                "thinning admission and eq. (6) importance weights",
+            ),
+            _variant("diversified", {"count_diversified_sampling": True}, "eq. (6) weight / log(phi + m_i)"),
             _paper("IDDQN", "IDDQN", "iddqn"),
             _paper("MADDQN", "DDQN", "ddqn"),
         )

@@ -3,8 +3,11 @@
 # `sb3-ranch compare --preset ablations --out results/ablations --jobs 2`. The switches
 # are in sb3_ranch/experiments/algorithms.py (replay_buffer_kwargs use_* and adaptive_target_update).
 # 7 rows x 3 tasks x 5 seeds = 105 runs: about 3.5 hours on the 2-core CPU with --jobs 2 (a rerun resumes).
-# Known limit (issue 9): 250k x admission 0.7 = 175k transitions < buffer_size 200k, so the buffer never
-# fills and IDDQN-no-value-eviction is the same run as IDDQN at this budget.
+# Buffer 1e5 (the paper's size) instead of the files' 2e5, so that eq. (5) eviction acts: with admission
+# 0.7 the ER fills at ~143k of the 250k timesteps and eq. (5) then picks what is overwritten (about 75 % of it
+# by the end); IDDQN-no-value-admission fills at 100k. With 2e5 the buffer never filled at this budget and
+# IDDQN-no-value-eviction was the same run as IDDQN (issue 9). The variants of issue 9 (IDDQN-thinning,
+# -unbiased, -diversified) are rows too; add them with --algo or a preset of your own.
 name: ablations
 description: IDDQN and its six one-switch-off ablations, 5 seeds, 250k timesteps per run (tuned files)
 algorithms: [IDDQN, IDDQN-no-ts-staging, IDDQN-no-value-admission, IDDQN-no-value-eviction,
@@ -15,3 +18,6 @@ n_timesteps: 250000
 eval_episodes: 20
 eval_freq: 50000
 curve_episodes: 3
+hyperparameters:
+  "*":
+    buffer_size: 100000
