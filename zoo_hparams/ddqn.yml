@@ -62,6 +62,7 @@ RanchInterception-v0:
     decision_interval: 5
     obs_agent_id: true
     obs_role_target: true
+    obs_role_direction: true
     reward_mode: shaped
     shaping_gamma: 0.95
 RanchHerding-v0:
