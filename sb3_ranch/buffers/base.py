@@ -19,7 +19,7 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
-from sb3_ranch.buffers._validation import check_bool, check_range
+from sb3_ranch._validation import check_bool, check_range
 from sb3_ranch.buffers.sum_tree import SumTree, assign_with_delta
 
 TDErrorFn = Callable[[ReplayBufferSamples], np.ndarray]

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sb3_ranch.buffers._validation import check_bool, check_range
+from sb3_ranch._validation import check_bool, check_range
 
 #: TS capacity used when ``ts_size`` is None (capped at a quarter of the ER capacity).
 DEFAULT_TS_SIZE = 256

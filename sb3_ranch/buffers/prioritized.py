@@ -13,7 +13,7 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 
-from sb3_ranch.buffers._validation import check_range
+from sb3_ranch._validation import check_range
 from sb3_ranch.buffers.base import PriorityReplayBase
 
 
