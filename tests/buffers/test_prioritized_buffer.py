@@ -4,7 +4,7 @@ import pickle
 
 import numpy as np
 import pytest
-from conftest import ACTION_SPACE, OBS_SPACE
+from buffer_helpers import ACTION_SPACE, OBS_SPACE
 from scipy.stats import chisquare
 from stable_baselines3 import DQN
 from stable_baselines3.common.buffers import ReplayBuffer

@@ -4,7 +4,7 @@ transitions eq. (5) picks, and ``use_value_eviction=False`` is plain FIFO over t
 import copy
 
 import numpy as np
-from conftest import make_ts_buffer
+from buffer_helpers import make_ts_buffer
 from scipy.stats import chisquare
 
 from sb3_ranch.buffers.equations import eviction_probabilities

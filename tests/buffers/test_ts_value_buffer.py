@@ -8,7 +8,7 @@ import pickle
 import numpy as np
 import pytest
 import torch as th
-from conftest import ACTION_SPACE, OBS_SPACE, make_ts_buffer
+from buffer_helpers import ACTION_SPACE, OBS_SPACE, make_ts_buffer
 from gymnasium import spaces
 from scipy.stats import chisquare
 from stable_baselines3.common.buffers import ReplayBuffer

@@ -4,7 +4,7 @@ only (admit all, eq. (5) when evicting)."""
 
 import numpy as np
 import pytest
-from conftest import make_ts_buffer
+from buffer_helpers import make_ts_buffer
 from scipy.stats import binomtest, chisquare
 
 from sb3_ranch.buffers.equations import td_priority, thinning_probabilities
