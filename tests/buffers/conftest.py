@@ -1,4 +1,4 @@
-"""Fixtures of the buffer tests (the helpers live in buffer_helpers.py): transitions that carry their own id and TD error.
+"""Fixtures of the buffer tests (helpers: buffer_helpers.py): transitions carrying their own id and TD error.
 
 Every transition gets a unique integer ``id``: ``obs = [id, sigma, 0]``, ``next_obs = [id + 0.5, sigma, 0]``,
 ``action = id % 5``, ``reward = id``. The TD-error hook returns ``sigma`` (times a settable factor), so a
