@@ -29,6 +29,8 @@ from typing import Any
 
 import torch as th
 
+from sb3_ranch._validation import check_range
+
 
 def fused_polyak_update(params: Sequence[th.Tensor], target_params: Sequence[th.Tensor], tau: float) -> None:
     """SB3's ``polyak_update`` (``target <- (1 - tau) target + tau param``) in two fused multi-tensor ops.
@@ -47,16 +49,6 @@ def fused_polyak_update(params: Sequence[th.Tensor], target_params: Sequence[th.
     with th.no_grad():
         th._foreach_mul_(target_params, 1 - tau)
         th._foreach_add_(target_params, params, alpha=tau)
-
-
-def _check_unit(name: str, value: float) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
-        raise ValueError(f"{name} must be a number in [0, 1], got {value!r}")
-
-
-def _check_rate(name: str, value: float) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value <= 1.0:
-        raise ValueError(f"{name} must be a number in (0, 1], got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -86,21 +78,16 @@ class AdaptiveTargetUpdateConfig:
         for name in ("tau_min", "tau_max"):
             value = getattr(self, name)
             if value is not None:
-                _check_unit(name, value)
-        _check_unit("complexity_weight", self.complexity_weight)
-        _check_unit("failure_weight", self.failure_weight)
-        _check_rate("td_fast_rate", self.td_fast_rate)
-        _check_rate("td_slow_rate", self.td_slow_rate)
+                check_range(name, value, 0.0, 1.0)
+        check_range("complexity_weight", self.complexity_weight, 0.0, 1.0)
+        check_range("failure_weight", self.failure_weight, 0.0, 1.0)
+        check_range("td_fast_rate", self.td_fast_rate, 0.0, 1.0, low_open=True)
+        check_range("td_slow_rate", self.td_slow_rate, 0.0, 1.0, low_open=True)
         if self.td_slow_rate > self.td_fast_rate:
             raise ValueError(
                 f"td_slow_rate must be in (0, td_fast_rate={self.td_fast_rate}], got {self.td_slow_rate!r}"
             )
-        if (
-            isinstance(self.trend_scale, bool)
-            or not isinstance(self.trend_scale, (int, float))
-            or not (self.trend_scale > 0 and math.isfinite(self.trend_scale))
-        ):
-            raise ValueError(f"trend_scale must be a finite number > 0, got {self.trend_scale!r}")
+        check_range("trend_scale", self.trend_scale, 0.0, low_open=True)
 
     @classmethod
     def from_kwargs(cls, kwargs: dict[str, Any] | None) -> AdaptiveTargetUpdateConfig:
@@ -128,8 +115,8 @@ class AdaptiveTargetUpdate:
     def __init__(
         self, tau: float, complexity: float = 0.5, config: AdaptiveTargetUpdateConfig | None = None
     ) -> None:
-        _check_unit("tau", tau)
-        _check_unit("complexity", complexity)
+        check_range("tau", tau, 0.0, 1.0)
+        check_range("complexity", complexity, 0.0, 1.0)
         self.config = config if config is not None else AdaptiveTargetUpdateConfig()
         self.tau_base = float(tau)
         self.complexity = float(complexity)
@@ -191,7 +178,7 @@ class AdaptiveTargetUpdate:
         if not (math.isfinite(td_error_abs_mean) and td_error_abs_mean >= 0.0):
             raise ValueError(f"td_error_abs_mean must be a finite number >= 0, got {td_error_abs_mean!r}")
         if failure_rate is not None:
-            _check_unit("failure_rate", failure_rate)
+            check_range("failure_rate", failure_rate, 0.0, 1.0)
         self.failure_rate = None if failure_rate is None else float(failure_rate)
         if self.td_fast is None or self.td_slow is None:
             self.td_fast = self.td_slow = float(td_error_abs_mean)

@@ -13,6 +13,7 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 
+from sb3_ranch._validation import check_bool, check_range
 from sb3_ranch.algos.ddqn import DDQN
 from sb3_ranch.algos.iddqn.policies import CnnPolicy, DQNPolicy, MlpPolicy, MultiInputPolicy
 from sb3_ranch.algos.target_update import AdaptiveTargetUpdate, AdaptiveTargetUpdateConfig
@@ -135,14 +136,9 @@ class IDDQN(DDQN):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ) -> None:
-        if not isinstance(adaptive_target_update, (bool, np.bool_)):
-            raise ValueError(f"adaptive_target_update must be True or False, got {adaptive_target_update!r}")
-        if env_complexity is not None and (
-            isinstance(env_complexity, bool)
-            or not isinstance(env_complexity, (int, float))
-            or not 0.0 <= env_complexity <= 1.0
-        ):
-            raise ValueError(f"env_complexity must be None or a number in [0, 1], got {env_complexity!r}")
+        check_bool("adaptive_target_update", adaptive_target_update)
+        if env_complexity is not None:
+            check_range("env_complexity", env_complexity, 0.0, 1.0)
         target_update_config = AdaptiveTargetUpdateConfig.from_kwargs(target_update_kwargs)
         super().__init__(
             policy,
