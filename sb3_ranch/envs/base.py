@@ -15,6 +15,7 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
 
+from sb3_ranch._validation import check_bool
 from sb3_ranch.envs.config import HerdConfig, PredatorConfig, WorldConfig, check_int, check_range
 from sb3_ranch.envs.herd import Herd
 from sb3_ranch.envs.kernels import observe_kernel
@@ -98,11 +99,9 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
             **task_kwargs,
         )  # fmt: skip
         check_int("decision_interval", decision_interval, 1, 50)
-        flags = (("obs_agent_id", obs_agent_id), ("obs_role_target", obs_role_target),
-                 ("obs_role_direction", obs_role_direction))  # fmt: skip
-        for name, flag in flags:
-            if not isinstance(flag, bool):
-                raise ValueError(f"{name} must be True or False, got {flag!r}")
+        check_bool("obs_agent_id", obs_agent_id)
+        check_bool("obs_role_target", obs_role_target)
+        check_bool("obs_role_direction", obs_role_direction)
         if obs_role_direction and not obs_role_target:
             raise ValueError("obs_role_direction=True needs obs_role_target=True (it extends those features)")
         if reward_mode not in REWARD_MODES:
@@ -119,8 +118,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         check_int("n_cattle", n_cattle, 1, 200)
         check_int("max_cycles", max_cycles, 1, 100_000)
         check_int("k_nearest", k_nearest, 1, 50)
-        if not isinstance(continuous_actions, bool):
-            raise ValueError(f"continuous_actions must be True or False, got {continuous_actions!r}")
+        check_bool("continuous_actions", continuous_actions)
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise ValueError(f"render_mode must be one of None, {RENDER_MODES}, got {render_mode!r}")
         for name, value, cls in (("world", world, WorldConfig), ("herd", herd, HerdConfig)):
@@ -350,14 +348,8 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         if self.task_obs_dim:
             self._task_observation(out[:, self._common_obs_dim : task_end])
         if self.obs_role_target:
-            targets = self._role_targets()
-            target_obs_kernel(
-                targets, p.robot_pos, self.world.size, out[:, task_end : task_end + ROLE_OBS_DIM]
-            )
-            if self.obs_role_direction:  # (0, 0) on the target itself
-                offset = targets - p.robot_pos
-                distance = np.sqrt((offset * offset).sum(axis=1))
-                out[:, task_end + 3 : task_end + 5] = offset / np.maximum(distance, 1e-6)[:, None]
+            role_end = task_end + ROLE_OBS_DIM + ROLE_DIRECTION_DIM * self.obs_role_direction
+            target_obs_kernel(self._role_targets(), p.robot_pos, self.world.size, out[:, task_end:role_end])
         obs = np.empty(out.shape, np.float32)
         clip_obs_kernel(out, obs)  # np.minimum(out, 1, out=out); np.maximum(out, -1, out=obs)
         return dict(zip(self.possible_agents, obs, strict=True))

@@ -256,12 +256,18 @@ def box_distance_kernel(
 def target_obs_kernel(
     targets: np.ndarray, robot_pos: np.ndarray, size: float, out: np.ndarray
 ) -> None:  # pragma: no cover - compiled
-    """Role-target observation ``out[i] = [rel_x, rel_y, sqrt(rel_x^2 + rel_y^2)]`` with ``rel = (target_i -
-    robot_i) / size``; ``targets`` ``(n_robots, 2)``, ``out`` ``(n_robots, 3)``."""
+    """Role-target observation ``out[i, :3] = [rel_x, rel_y, sqrt(rel_x^2 + rel_y^2)]`` with ``rel = (target_i
+    - robot_i) / size``; with 5 columns (``obs_role_direction``) also ``out[i, 3:5]`` = the unit vector
+    ``(target_i - robot_i) / max(|target_i - robot_i|, 1e-6)`` (``(0, 0)`` on the target itself).
+    ``targets`` ``(n_robots, 2)``, ``out`` ``(n_robots, 3)`` or ``(n_robots, 5)``."""
     for i in range(robot_pos.shape[0]):
-        rx = (targets[i, 0] - robot_pos[i, 0]) / size
-        ry = (targets[i, 1] - robot_pos[i, 1]) / size
+        ox = targets[i, 0] - robot_pos[i, 0]
+        oy = targets[i, 1] - robot_pos[i, 1]
+        rx, ry = ox / size, oy / size
         out[i, 0], out[i, 1], out[i, 2] = rx, ry, np.sqrt(rx * rx + ry * ry)
+        if out.shape[1] == 5:
+            distance = max(np.sqrt(ox * ox + oy * oy), 1e-6)
+            out[i, 3], out[i, 4] = ox / distance, oy / distance
 
 
 @njit(cache=True)
