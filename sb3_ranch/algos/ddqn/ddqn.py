@@ -90,33 +90,27 @@ class DDQN(DQN):
     def _on_step(self) -> None:
         """SB3's ``DQN._on_step`` (same schedule, same arithmetic) with the Polyak update fused.
 
-        Every ``max(target_update_interval // n_envs, 1)`` calls: ``target <- (1 - tau) target + tau online``
+        Every ``target_update_period // n_envs`` calls: ``target <- (1 - tau) target + tau online``
         by :func:`~sb3_ranch.algos.target_update.fused_polyak_update` (bit-identical to SB3's loop), then
         batch-norm running statistics copied as SB3 does; the exploration rate follows its schedule.
         """
         self._n_calls += 1
-        if self._n_calls % max(self.target_update_interval // self.n_envs, 1) == 0:
-            fused_polyak_update(*self._polyak_tensors(), self.tau)
+        if self._n_calls % (self.target_update_period // self.n_envs) == 0:
+            fused_polyak_update(self._polyak_params, self._polyak_target_params, self.tau)
             if self.batch_norm_stats:  # Copy running stats, see SB3 GH issue #996
                 polyak_update(self.batch_norm_stats, self.batch_norm_stats_target, 1.0)
         self.exploration_rate = self.exploration_schedule(self._current_progress_remaining)
         self.logger.record("rollout/exploration_rate", self.exploration_rate)
 
-    def _polyak_tensors(self) -> tuple[list[th.Tensor], list[th.Tensor]]:
-        """The online and target parameter lists, built once per pair of networks (not per step)."""
-        cache = getattr(self, "_polyak_cache", None)
-        if cache is None or cache[0] is not self.q_net or cache[1] is not self.q_net_target:
-            cache = (
-                self.q_net,
-                self.q_net_target,
-                list(self.q_net.parameters()),
-                list(self.q_net_target.parameters()),
-            )
-            self._polyak_cache = cache
-        return cache[2], cache[3]
+    def _create_aliases(self) -> None:
+        """SB3's aliases, plus the parameter lists the fused Polyak update walks (built once per network
+        pair: ``_setup_model``, also on ``load``; loading parameters later copies into the same tensors)."""
+        super()._create_aliases()
+        self._polyak_params = list(self.q_net.parameters())
+        self._polyak_target_params = list(self.q_net_target.parameters())
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_polyak_cache"]
+        return [*super()._excluded_save_params(), "_polyak_params", "_polyak_target_params"]
 
     def _double_q_target(self, samples: ReplayBufferSamples) -> th.Tensor:
         """Double-DQN target, eq. (7): ``r + discount (1 - done) Q(s', argmax_a Q(s', a; theta); theta')``.
