@@ -112,26 +112,23 @@ def _paper(name: str, model_class: str, hparams_key: str) -> AlgorithmSpec:
     )
 
 
+def _iddqn_row(name: str, overrides: dict[str, object], description: str) -> AlgorithmSpec:
+    """A row that is IDDQN with ``overrides`` merged key by key onto ``zoo_hparams/iddqn.yml``."""
+    return AlgorithmSpec(name, "IDDQN", "iddqn", MappingProxyType(overrides), description=description)
+
+
 def _variant(name: str, buffer_kwargs: dict[str, object], what: str) -> AlgorithmSpec:
-    return AlgorithmSpec(
-        name=f"IDDQN-{name}",
-        model_class="IDDQN",
-        hparams_key="iddqn",
-        overrides=MappingProxyType({"replay_buffer_kwargs": buffer_kwargs}),
-        description=f"IDDQN variant (issue 9, docs/replay_buffer.md): {what}",
+    return _iddqn_row(
+        f"IDDQN-{name}",
+        {"replay_buffer_kwargs": buffer_kwargs},
+        f"IDDQN variant (issue 9, docs/replay_buffer.md): {what}",
     )
 
 
 def _ablation(switch: str, *, buffer_switch: bool = True, what: str) -> AlgorithmSpec:
     overrides = {"replay_buffer_kwargs": {switch: False}} if buffer_switch else {switch: False}
     short = switch.removeprefix("use_").removesuffix("_update").replace("_", "-")
-    return AlgorithmSpec(
-        name=f"IDDQN-no-{short}",
-        model_class="IDDQN",
-        hparams_key="iddqn",
-        overrides=MappingProxyType(overrides),
-        description=f"IDDQN ablation: {what} switched off",
-    )
+    return _iddqn_row(f"IDDQN-no-{short}", overrides, f"IDDQN ablation: {what} switched off")
 
 
 ALGORITHMS: Mapping[str, AlgorithmSpec] = MappingProxyType(

@@ -25,13 +25,13 @@ def _run(row):
 
 @pytest.mark.parametrize("row", list(VARIANTS))
 def test_variant_row_trains_with_its_buffer_variant(row):
-    paper = _run("IDDQN").entry.model_kwargs
-    kwargs = _run(row).entry.model_kwargs
+    run = _run(row)
+    paper, kwargs = _run("IDDQN").entry.model_kwargs, run.entry.model_kwargs
     assert kwargs["replay_buffer_kwargs"] == {**paper["replay_buffer_kwargs"], **VARIANTS[row]}
     assert {k: v for k, v in kwargs.items() if k != "replay_buffer_kwargs"} == {
         k: v for k, v in paper.items() if k != "replay_buffer_kwargs"
     }
-    model = build_model(_run(row))
+    model = build_model(run)
     model.learn(300)
     config = model.replay_buffer.config
     for key, value in VARIANTS[row].items():
