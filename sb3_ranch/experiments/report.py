@@ -22,7 +22,7 @@ import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -207,7 +207,7 @@ def _setup_lines(results: Sequence[Mapping[str, Any]], out: Path, rows, tasks) -
         f"transitions); greedy evaluation episodes per run: {', '.join(map(str, episodes))}",
         f"- env kwargs per row (the rest are the env defaults): {env_kwargs_text}",
         f"- run time: {train_hours:.2f} h summed over runs (training + evaluation, wall clock)",
-        f"- generated {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')} from `{out}`",
+        f"- generated {datetime.now(UTC).strftime('%Y-%m-%d %H:%M UTC')} from `{out}`",
     ]
     return lines
 
