@@ -199,6 +199,7 @@ def _setup_lines(results: Sequence[Mapping[str, Any]], out: Path, rows, tasks) -
         for row in rows
     }
     env_kwargs_text = "; ".join(f"{row} {', '.join(kwargs)}" for row, kwargs in env_kwargs.items())
+    commits = sorted({str(r.get("versions", {}).get("commit")) for r in results})
     lines = [
         f"- preset: **{preset.get('name', 'custom')}**"
         + (f" — {preset['description']}" if preset.get("description") else ""),
@@ -206,6 +207,7 @@ def _setup_lines(results: Sequence[Mapping[str, Any]], out: Path, rows, tasks) -
         f"- training budget per run: {', '.join(f'{t:,}' for t in timesteps)} SB3 timesteps (robot "
         f"transitions); greedy evaluation episodes per run: {', '.join(map(str, episodes))}",
         f"- env kwargs per row (the rest are the env defaults): {env_kwargs_text}",
+        f"- code: sb3_ranch commit {', '.join(commits)} (`None`: not recorded or not a git checkout)",
         f"- run time: {train_hours:.2f} h summed over runs (training + evaluation, wall clock)",
         f"- generated {datetime.now(UTC).strftime('%Y-%m-%d %H:%M UTC')} from `{out}`",
     ]

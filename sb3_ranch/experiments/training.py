@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import os
 import platform
+import subprocess
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -150,9 +151,34 @@ def train(
     return model, [] if curve_callback is None else curve_callback.curve
 
 
-def _versions() -> dict[str, str]:
+def source_commit(source: Path | None = None) -> str | None:
+    """The git commit of the ``sb3_ranch`` source, ``+dirty`` if it (or ``zoo_hparams/``) has uncommitted
+    edits: the provenance every figure in ``docs/`` must carry.
+
+    :param source: the package folder (default: the imported ``sb3_ranch``).
+    :return: ``None`` unless the package sits in a git checkout of this project (an installed wheel).
+    """
+    source = Path(sb3_ranch.__file__).resolve().parent if source is None else Path(source)
+    if not (source.parent / "pyproject.toml").is_file():  # a wheel inside some other repository
+        return None
+
+    def git(*args: str) -> str:
+        return subprocess.run(
+            ["git", *args], cwd=source, capture_output=True, text=True, check=True, timeout=10
+        ).stdout.strip()
+
+    try:
+        commit = git("rev-parse", "HEAD")
+        dirty = git("status", "--porcelain", "--untracked-files=no", "--", ".", "../zoo_hparams")
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return commit + ("+dirty" if dirty else "")
+
+
+def _versions() -> dict[str, str | None]:
     return {
         "sb3_ranch": sb3_ranch.__version__,
+        "commit": source_commit(),
         "stable_baselines3": stable_baselines3.__version__,
         "torch": torch.__version__,
         "python": platform.python_version(),

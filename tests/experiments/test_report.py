@@ -15,7 +15,7 @@ from PIL import Image
 from sb3_ranch.experiments.report import write_report
 from sb3_ranch.experiments.results import result_path, write_json_atomic
 from sb3_ranch.experiments.spec import RunSpec, resolve_run
-from sb3_ranch.experiments.training import execute_run
+from sb3_ranch.experiments.training import execute_run, source_commit
 
 # success rate and team return per seed (3 seeds): IDDQN separated from both others.
 SCORES = {
@@ -74,6 +74,8 @@ def test_table_cells_and_p_values(report_dir):
     # PL is equal everywhere: degenerate test, p = 1.
     pl_lines = [line for line in text.splitlines() if line.startswith("| patrol | MADDQN | PL (m)")]
     assert "| 1.000 | 1.000 | 0.50 [0.50, 0.50] |" in pl_lines[0]
+    # the code's commit, recorded by the real run the template comes from
+    assert f"- code: sb3_ranch commit {source_commit()}" in text
     for heading in (
         "## Results beside the paper",
         "## Statistics",
