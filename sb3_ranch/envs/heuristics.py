@@ -20,7 +20,9 @@ from typing import Any
 
 import numpy as np
 
+from sb3_ranch.envs import make_parallel_env
 from sb3_ranch.envs.base import ACTION_HEADINGS, N_DISCRETE_ACTIONS, RanchParallelEnv
+from sb3_ranch.envs.episodes import run_episode
 from sb3_ranch.envs.herd import unit
 from sb3_ranch.envs.roles import greedy_assignment
 
@@ -214,29 +216,28 @@ class RandomPolicy:
 def run_episodes(
     task: str, policy: Any, n_episodes: int, seed: int = 0, **env_kwargs: Any
 ) -> dict[str, np.ndarray]:
-    """Run ``policy`` for ``n_episodes`` seeded episodes (seeds ``seed, seed + 1, ...``).
+    """Run ``policy`` for ``n_episodes`` seeded episodes (seeds ``seed, seed + 1, ...``) with
+    :func:`~sb3_ranch.envs.episodes.run_episode`, the loop evaluation and ``zoo enjoy`` use too.
 
+    :param task: one of :data:`sb3_ranch.tasks.TASKS`
+    :param policy: an object with ``act(env, observations)`` (a heuristic, :class:`RandomPolicy`)
+    :param n_episodes: number of episodes
+    :param seed: seed of the first episode's reset
+    :param env_kwargs: constructor arguments of the env
     :return: per-episode arrays ``is_success``, ``completion_time`` (s), ``team_path_length`` (m),
         ``team_return`` (sum over robots and steps) and ``team_collisions``
     """
-    from sb3_ranch.envs import make_parallel_env
-
     env = make_parallel_env(task, **env_kwargs)
-    keys = ("is_success", "completion_time", "team_path_length", "team_return", "team_collisions")
-    out: dict[str, list] = {k: [] for k in keys}
-    for episode in range(n_episodes):
-        obs, _ = env.reset(seed=seed + episode)
-        total = 0.0
-        while env.agents:
-            obs, rewards, _, _, infos = env.step(policy.act(env, obs))
-            total += sum(rewards.values())
-        end = infos[env.possible_agents[0]]
-        for key in keys[:3]:
-            out[key].append(end[key])
-        out["team_return"].append(total)
-        out["team_collisions"].append(end["team_collisions"])
+    episodes = [run_episode(env, policy.act, seed + episode) for episode in range(n_episodes)]
     env.close()
-    return {k: np.asarray(v, dtype=np.float64) for k, v in out.items()}
+    columns = {
+        "is_success": [e.success for e in episodes],
+        "completion_time": [e.completion_time for e in episodes],
+        "team_path_length": [e.path_length for e in episodes],
+        "team_return": [e.team_return for e in episodes],
+        "team_collisions": [e.collisions for e in episodes],
+    }
+    return {key: np.asarray(values, dtype=np.float64) for key, values in columns.items()}
 
 
 _HEURISTICS = {"patrol": PatrolHeuristic, "interception": InterceptionHeuristic, "herding": HerdingHeuristic}

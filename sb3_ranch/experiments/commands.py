@@ -11,9 +11,10 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from sb3_ranch.envs import make_parallel_env
+from sb3_ranch.envs.episodes import Policy, run_episode
 from sb3_ranch.experiments import evaluation, plots
 from sb3_ranch.experiments.algorithms import get_algorithm
-from sb3_ranch.experiments.evaluation import Policy, heuristic_policy, model_policy
+from sb3_ranch.experiments.evaluation import heuristic_policy, model_policy
 from sb3_ranch.experiments.hparams import algorithm_class, check_env_kwargs, load_entry
 from sb3_ranch.experiments.presets import grid_specs, load_preset
 from sb3_ranch.experiments.report import write_report
@@ -177,7 +178,7 @@ def record(args: argparse.Namespace) -> int:
     policy, env, label = _policy_and_env(args, render_mode="rgb_array")
     frames: list[Any] = []
     seed = _first_seed(args)
-    episode = evaluation.run_episode(
+    episode = run_episode(
         env, policy, seed, record_trajectory=True, on_step=lambda e: frames.append(e.render())
     )
     size = float(env.unwrapped.world.size)

@@ -10,6 +10,7 @@ import pytest
 import yaml
 
 from sb3_ranch.experiments.hparams import algorithm_class, load_entry
+from sb3_ranch.zoo.bridge import make_ranch_vec_env
 from sb3_ranch.zoo.cli import main
 from sb3_ranch.zoo.enjoy import enjoy_ranch
 from sb3_ranch.zoo.samplers import NET_ARCHS
@@ -117,6 +118,30 @@ def test_params_overrides_are_parsed_safely_and_validated(tmp_path, capsys):
     stats = enjoy_ranch([*enjoy, "--deterministic", "--num-threads", "1"])
     assert stats["episodes"] >= 6  # 100 steps of 40-step episodes, 3 robots each
     assert 0.0 <= stats["success_rate"] <= 1.0 and np.isfinite(stats["mean_reward"])
+    # enjoy plays whole episodes with run_episode; its statistics are SB3's VecMonitor's on the vector env
+    run = _run_dir(tmp_path, "ddqn", "RanchPatrol-v0")
+    env_kwargs = yaml.safe_load((run / "RanchPatrol-v0" / "config.yml").read_text())["env_kwargs"]
+    two_games = enjoy_ranch([*enjoy, "--n-envs", "2", "--seed", "3"])
+    reference = _vec_monitor_stats(model, env_kwargs, n_envs=2, seed=3, steps=100)
+    assert two_games["episodes"] == reference["episodes"] > stats["episodes"]
+    assert two_games["success_rate"] == reference["success_rate"]
+    # VecMonitor sums each robot's return in float32, run_episode the team's in float64
+    assert two_games["mean_reward"] == pytest.approx(reference["mean_reward"], rel=1e-6)
+
+
+def _vec_monitor_stats(model, env_kwargs: dict, n_envs: int, seed: int, steps: int) -> dict[str, float]:
+    """Robot-episode statistics of ``steps`` greedy steps on the zoo's vector env, as SB3's VecMonitor
+    records them (the loop ``zoo enjoy`` ran before it used the shared episode loop)."""
+    env = make_ranch_vec_env("patrol", n_envs, seed, env_kwargs)
+    rewards, successes = [], []
+    obs = env.reset()
+    for _ in range(steps):
+        obs, _, dones, infos = env.step(model.predict(obs, deterministic=True)[0])
+        for info in (infos[i] for i in np.flatnonzero(dones)):
+            rewards.append(float(info["episode"]["r"]))
+            successes.append(float(info["is_success"]))
+    env.close()
+    return {"episodes": len(rewards), "mean_reward": np.mean(rewards), "success_rate": np.mean(successes)}
 
 
 def test_unknown_command_is_an_error_and_help_lists_ids(capsys):
