@@ -127,9 +127,9 @@ class PriorityReplayBase(ReplayBuffer):
         self._reset_bookkeeping()
 
     def size(self) -> int:
-        """Number of stored rows, as SB3 counts them (stored transitions / ``n_envs``, rounded up)."""
-        self._apply_pending()
-        return -(-self._count // self.n_envs)
+        """Number of stored rows, as SB3 counts them (stored transitions / ``n_envs``, rounded up); rows
+        written since the last tree update count (the buffer is not changed)."""
+        return -(-self._stored_count() // self.n_envs)
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -198,13 +198,29 @@ class PriorityReplayBase(ReplayBuffer):
         ReplayBuffer.add(self, obs, next_obs, action, reward, done, infos)
         self._pending_rows = min(self._pending_rows + 1, self.buffer_size)
 
+    def _pending_slots(self) -> np.ndarray:
+        """Flat slots of the rows written since the last tree update (direct mode), oldest first."""
+        rows = (self.pos - self._pending_rows + np.arange(self._pending_rows)) % self.buffer_size
+        return (rows[:, None] * self.n_envs + np.arange(self.n_envs)).reshape(-1)
+
+    def _stored_count(self) -> int:
+        """Stored transitions, including the rows written since the last tree update (SB3's ``pos`` and
+        ``full``: direct mode writes rows in SB3's order)."""
+        if self._pending_rows == 0:
+            return self._count
+        return self.capacity if self.full else self.pos * self.n_envs
+
     def _apply_pending(self) -> None:
-        """Give the rows written since the last call the maximum priority, in one batched update."""
+        """Give the rows written since the last call the maximum priority, in one batched update.
+
+        Called only where the buffer changes anyway (``sample``, ``update_priorities``, a TS flush), never
+        by ``size`` or ``stats``: logging must not split the batch (the running priority sum would be
+        rounded differently, and a seeded run would depend on its log interval).
+        """
         if self._pending_rows == 0:
             return
-        rows = (self.pos - self._pending_rows + np.arange(self._pending_rows)) % self.buffer_size
-        slots = (rows[:, None] * self.n_envs + np.arange(self.n_envs)).reshape(-1)
-        self._count = self.capacity if self.full else self.pos * self.n_envs
+        slots = self._pending_slots()
+        self._count = self._stored_count()
         self._pending_rows = 0
         self._admit_slots(slots, np.full(slots.size, self._max_priority))
 
@@ -336,14 +352,19 @@ class PriorityReplayBase(ReplayBuffer):
 
     # ------------------------------------------------------------------ statistics
     def stats(self) -> dict[str, float]:
-        """Cheap logging statistics (``buffer/...`` keys)."""
-        self._apply_pending()
-        count = self._count
+        """Cheap logging statistics (``buffer/...`` keys), without changing the buffer: rows written since
+        the last tree update count at the maximum priority they will get."""
+        count = self._stored_count()
+        priority, priority_sum = self._priority, self._priority_sum
+        if self._pending_rows:  # the values _apply_pending will record, computed on a copy
+            priority = priority.copy()
+            slots = self._pending_slots()
+            priority_sum += assign_with_delta(priority, slots, np.full(slots.size, self._max_priority))
         return {
             "buffer/size": float(count),
             "buffer/admitted": float(self.n_admitted),
             "buffer/evicted": float(self.n_evicted),
-            "buffer/priority_mean": self._priority_sum / count if count else 0.0,
-            "buffer/priority_max": float(self._priority[:count].max()) if count else 0.0,
+            "buffer/priority_mean": priority_sum / count if count else 0.0,
+            "buffer/priority_max": float(priority[:count].max()) if count else 0.0,
             "buffer/sample_age_mean": self._last_sample_age,
         }

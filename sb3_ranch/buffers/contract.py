@@ -16,7 +16,8 @@ protocol               methods                                          DDQN the
 =====================  ===============================================  ===================================
 
 A sample that carries a ``weights`` tensor ``(batch, 1)`` (:class:`PrioritizedReplayBufferSamples`) weighs
-the per-sample loss. Both buffers of this package implement all three protocols.
+the per-sample loss. Both buffers of this package implement all three protocols. ``stats()`` and SB3's
+``size()`` only read (``tests/buffers/test_contract.py``): what a run logs, and when, cannot change it.
 """
 
 from __future__ import annotations
@@ -52,4 +53,4 @@ class BufferStatistics(Protocol):
     """A buffer with logging statistics (``buffer/...`` keys)."""
 
     def stats(self) -> dict[str, float]:
-        """Cheap statistics, recorded by the algorithm at each log interval."""
+        """Cheap statistics, recorded by the algorithm at each log interval; never changes the buffer."""

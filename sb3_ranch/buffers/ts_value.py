@@ -326,7 +326,16 @@ class TSValueReplayBuffer(PriorityReplayBase):
         self._birth[slots] = self._ts_birth[src_rows]
 
     def _sync_sb3_cursor(self) -> None:
-        """Keep SB3's ``pos`` / ``full`` meaningful (rows in use, FIFO cursor once full)."""
+        """Set SB3's ``pos`` / ``full`` after a flush (staging mode only; without staging SB3's own ``add``
+        keeps them).
+
+        ``full`` keeps SB3's meaning: every ER slot holds a transition. ``pos`` keeps it until then (the
+        row the next admitted transitions are written to); once full it is the row of the FIFO eviction
+        cursor, while value eviction (eq. (5)) overwrites other slots, so it is not "the oldest row" there.
+        Nothing reads them in staging mode: ``size``, ``sample`` and the pending-row bookkeeping use
+        ``_count`` and the trees, and SB3 reads ``pos`` outside its buffers only for
+        ``optimize_memory_usage``, which these buffers reject.
+        """
         self.full = self._count == self.capacity
         self.pos = (self._fifo_cursor if self.full else self._count) // self.n_envs % self.buffer_size
 

@@ -85,6 +85,8 @@ def test_fifo_overwrite_resets_to_max_priority(feeder):
     feeder.add_many(buffer, np.zeros(2))  # overwrites slots 0, 1
     stats = buffer.stats()
     assert stats["buffer/evicted"] == 2 and stats["buffer/admitted"] == 6
+    assert stats["buffer/priority_mean"] == pytest.approx((9.0 * 3 + 1e-6) / 4)
+    buffer.sample(1)  # the overwritten slots' tree update is batched until the next sample
     np.testing.assert_allclose(buffer._sample_tree.leaves, [9.0, 9.0, 1e-6, 9.0], rtol=1e-6)
 
 

@@ -307,7 +307,8 @@ def test_without_staging_transitions_go_straight_to_the_er(feeder):
     buffer = make(feeder, buffer_size=20, ts_size=5, use_ts_staging=False, refresh_size=2)
     feeder.add_many(buffer, np.arange(3.0))
     assert buffer.stats()["buffer/size"] == 3 and buffer.n_staged == 0 and feeder.calls == []
-    assert (buffer._priority[:3] == 1.0).all()  # maximum priority until trained on
+    stats = buffer.stats()  # maximum priority until trained on (recorded at the next sample or refresh)
+    assert stats["buffer/priority_mean"] == stats["buffer/priority_max"] == 1.0
     feeder.add_many(buffer, np.arange(2.0))  # 5 adds: the periodic refresh runs (refresh only)
     assert buffer.n_refreshed == 2 and len(feeder.calls) == 1 and buffer.n_discarded == 0
     feeder.add_many(buffer, np.arange(20.0))
