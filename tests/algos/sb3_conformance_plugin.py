@@ -56,10 +56,6 @@ EXCLUDED: dict[tuple[str, str], str] = {
     ("DDQN", "tests/test_her.py::test_performance_her[10]"): _HER_THRESHOLD,
     ("IDDQN", "tests/test_her.py::test_performance_her[10]"): _HER_THRESHOLD
     + "; IDDQN's paper defaults (tau 0.01, gamma 0.9, 32x32) are further from the test's DQN tuning",
-    ("IDDQN", "tests/test_save_load.py::test_warn_buffer[True-IDDQN]"): (
-        "counts every warning: with optimize_memory_usage=True IDDQN adds its own (documented) warning that "
-        "it falls back from the TS buffer to SB3's ReplayBuffer; the [False] case passes"
-    ),
 }
 
 

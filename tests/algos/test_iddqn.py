@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pickle
+import warnings
 
 import numpy as np
 import pytest
@@ -62,14 +63,17 @@ def test_ddqn_with_the_ts_buffer_is_iddqn_without_adaptive_target() -> None:
     [
         ({"n_steps": 3}, NStepReplayBuffer, "n_steps=3"),
         (
-            {"optimize_memory_usage": True, "replay_buffer_kwargs": {"handle_timeout_termination": False}},
-            ReplayBuffer,
-            "optimize_memory_usage",
-        ),
-        (
             {"n_steps": 2, "replay_buffer_kwargs": {"ts_size": 16, "use_refresh": False}},
             NStepReplayBuffer,
             "ts_size",
+        ),
+        (  # TS-only kwargs cannot reach SB3's memory-efficient buffer: said, not dropped silently
+            {
+                "optimize_memory_usage": True,
+                "replay_buffer_kwargs": {"handle_timeout_termination": False, "ts_size": 8},
+            },
+            ReplayBuffer,
+            r"optimize_memory_usage=True.*ignoring replay_buffer_kwargs \['ts_size'\]",
         ),
     ],
 )
@@ -80,6 +84,24 @@ def test_sb3_features_fall_back_to_sb3_buffers_with_a_warning(
         model = IDDQN("MlpPolicy", "CartPole-v1", buffer_size=500, learning_starts=50, **kwargs)
     assert type(model.replay_buffer) is buffer_class
     model.learn(150)
+
+
+def test_optimize_memory_usage_selects_sb3s_memory_efficient_buffer_without_a_warning(capsys) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # SB3's own test_warn_buffer counts every warning
+        model = IDDQN(
+            "MlpPolicy",
+            "CartPole-v1",
+            buffer_size=500,
+            learning_starts=50,
+            optimize_memory_usage=True,
+            replay_buffer_kwargs={"handle_timeout_termination": False},
+            verbose=1,
+        )
+    assert type(model.replay_buffer) is ReplayBuffer and model.replay_buffer.optimize_memory_usage
+    assert "optimize_memory_usage=True: SB3's memory-efficient ReplayBuffer" in capsys.readouterr().out
+    model.learn(150)
+    assert model.replay_buffer.pos > 0
 
 
 def test_dict_observations_fall_back_to_the_dict_buffer() -> None:
