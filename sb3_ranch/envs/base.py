@@ -1,14 +1,23 @@
 """Shared ParallelEnv base of the three ranch scenarios: arguments, spaces, the step pipeline, infos.
 
-A scenario subclass implements the hooks ``_initial_positions``, ``_reset_task``, ``_update_task``,
-``_reward_terms``, ``_task_observation``, ``_task_metrics`` and ``_render_targets``; everything else
-(physics, herd, predators, observations of the shared part, validation, infos, rendering) lives here.
+A scenario subclass implements the abstract hooks (``abc.abstractmethod``): ``_place_landmarks``,
+``_initial_positions``, ``_reset_task``, ``_update_task``, ``_reward_terms``, ``_task_observation``,
+``_task_metrics`` and ``_task_load``; optionally ``_configure_task``, ``_render_targets`` and, for
+``reward_mode="shaped"`` or ``obs_role_target``, ``_event_terms``, ``_potential`` and ``_role_targets``
+(these raise a clear error when a scenario lacks them). Everything else (physics, herd, predators,
+observations of the shared part, validation, infos, rendering) lives here.
+
+The hooks pass one control step's events on instead of leaving them behind: ``_update_task`` returns
+the scenario's ``TaskEvents`` (waypoints reached, runaways turned, ...), which the step hands to
+``_reward_terms`` or ``_event_terms`` of the same control step. What they keep on ``self`` is the
+episode's state (landmarks, visited waypoints, success), which observations and infos read too.
 """
 
 from __future__ import annotations
 
+import abc
 from collections import deque
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Generic, TypeVar
 
 import numpy as np
 from gymnasium import spaces
@@ -39,8 +48,11 @@ ROLE_DIRECTION_DIM = 2  # unit vector toward the assigned target (obs_role_direc
 SPEED_HISTORY = 64  # steps of robot speed kept for the speed-smoothness term
 HEADING_MIN_SPEED = 0.1  # m/s: slower robots have no heading (the smoothness metric skips them)
 
+#: what a scenario's ``_update_task`` returns for its reward hooks (a small NamedTuple, or None)
+TaskEvents = TypeVar("TaskEvents")
 
-class RanchParallelEnv(ParallelEnv, EzPickle):
+
+class RanchParallelEnv(ParallelEnv, EzPickle, abc.ABC, Generic[TaskEvents]):
     """Base class; see a scenario module (``patrol.py``, ``interception.py``, ``herding.py``) for docs.
 
     :param n_robots: number of robots (1-10)
@@ -167,6 +179,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         self.agents = self.possible_agents[:]
         self.steps = 0
         self._centre_step = -1
+        self._place_landmarks()
         robot_pos, cattle_pos = self._initial_positions()
         self.pasture = Pasture(self.world, robot_pos, cattle_pos, self.n_predators)
         self.herd = Herd(self.herd_config, self.n_cattle, self.n_robots, rng)
@@ -200,11 +213,11 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         sums: dict[str, np.ndarray] = {}
         for _ in range(self.decision_interval):  # the action is held for decision_interval control steps
             step_length = self._advance(command)
-            self._update_task()
+            events = self._update_task()
             terms = (
-                self._event_terms(command, step_length)
+                self._event_terms(command, step_length, events)
                 if shaped
-                else self._reward_terms(command, step_length)
+                else self._reward_terms(command, step_length, events)
             )
             self.prev_action = command
             for name, value in terms.items():
@@ -392,30 +405,50 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
     # ------------------------------------------------------------------ scenario hooks
     n_predators: int = 0
 
+    @abc.abstractmethod
     def _task_load(self) -> float:
         """Targets the team must serve at once (waypoints and predators, runaways, groups of animals)."""
-        raise NotImplementedError
 
     def _configure_task(self, **task_kwargs: Any) -> None:
         """Validate and store the scenario's own arguments."""
         if task_kwargs:
             raise TypeError(f"unexpected arguments {sorted(task_kwargs)}")
 
+    @abc.abstractmethod
+    def _place_landmarks(self) -> None:
+        """Draw the episode's landmarks (waypoints, pen, intrusion area) from ``np_random``; first in
+        ``reset``, before the bodies are placed."""
+
+    @abc.abstractmethod
     def _initial_positions(self) -> tuple[np.ndarray, np.ndarray]:
-        raise NotImplementedError
+        """Initial robot ``(n_robots, 2)`` and cattle ``(n_cattle, 2)`` positions (m), from ``np_random``."""
 
+    @abc.abstractmethod
     def _reset_task(self) -> None:
-        raise NotImplementedError
+        """Reset the scenario's episode state; the pasture, herd and predators exist already."""
 
-    def _update_task(self) -> None:
-        raise NotImplementedError
+    @abc.abstractmethod
+    def _update_task(self) -> TaskEvents:
+        """Advance the task after a control step (targets reached, success, failure) and return the step's
+        events, which the step passes to :meth:`_reward_terms` or :meth:`_event_terms`."""
 
-    def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
-        raise NotImplementedError
+    @abc.abstractmethod
+    def _reward_terms(
+        self, command: np.ndarray, step_length: np.ndarray, events: TaskEvents
+    ) -> dict[str, np.ndarray]:
+        """``reward_mode="paper"``: the scenario's reward terms of one control step, ``(n_robots,)`` each.
 
-    def _event_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+        :param command: the velocity commands ``(n_robots, 2)`` of the step
+        :param step_length: each robot's distance moved in the step (m)
+        :param events: what :meth:`_update_task` returned for the step
+        """
+
+    def _event_terms(
+        self, command: np.ndarray, step_length: np.ndarray, events: TaskEvents
+    ) -> dict[str, np.ndarray]:
         """``reward_mode="shaped"``: the task events of one control step (targets reached, success,
-        failure), ``(n_robots,)`` each; zero for a robot that idles in a state where nothing happens."""
+        failure), ``(n_robots,)`` each; zero for a robot that idles in a state where nothing happens.
+        Arguments as :meth:`_reward_terms`."""
         raise NotImplementedError(f"{type(self).__name__} has no reward_mode='shaped'")
 
     def _potential(self) -> np.ndarray:
@@ -427,12 +460,13 @@ class RanchParallelEnv(ParallelEnv, EzPickle):
         """``(n_robots, 2)``: the point each robot is assigned to now (``obs_role_target``, shaping)."""
         raise NotImplementedError(f"{type(self).__name__} has no role targets")
 
+    @abc.abstractmethod
     def _task_observation(self, out: np.ndarray) -> None:
         """Write the scenario block of the observations into ``out`` ``(n_robots, task_obs_dim)``."""
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def _task_metrics(self) -> dict[str, Any]:
-        raise NotImplementedError
+        """The scenario's end-of-episode infos (``coverage``, ``animals_escaped``, ...)."""
 
     def _render_targets(self) -> list[tuple]:
         """Scenario drawing primitives: ``("circle", centre, radius, rgb, width)`` or ``("rect", ...)``."""

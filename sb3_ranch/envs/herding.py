@@ -118,7 +118,7 @@ PROGRESS_RING = 5.0  # herd-progress event: the herd-to-pen distance reaches a n
 PROGRESS_BONUS = 2.0  # ... for the first time in the episode: this much per ring, to every robot
 
 
-class HerdingEnv(RanchParallelEnv):
+class HerdingEnv(RanchParallelEnv[None]):
     metadata = {**RanchParallelEnv.metadata, "name": "herding_v0"}
 
     def __init__(
@@ -172,12 +172,15 @@ class HerdingEnv(RanchParallelEnv):
         self.reward_config = reward or HerdingRewardConfig()
         self.task_obs_dim = 5
 
-    def _initial_positions(self) -> tuple[np.ndarray, np.ndarray]:
-        rng, size = self.np_random, self.world.size
-        corner = rng.integers(2, size=2)  # (0|1, 0|1): which corner holds the pen
+    def _place_landmarks(self) -> None:
+        size = self.world.size
+        corner = self.np_random.integers(2, size=2)  # (0|1, 0|1): which corner holds the pen
         low = corner * (size - self.pen_size)
         self.pen_low, self.pen_high = low, low + self.pen_size
         self.pen_centre = low + self.pen_size / 2.0
+
+    def _initial_positions(self) -> tuple[np.ndarray, np.ndarray]:
+        rng, size = self.np_random, self.world.size
         herd_centre = rng.uniform(0.35 * size, 0.65 * size, 2)
         angle = rng.uniform(0, 2 * np.pi, self.n_robots)
         ring = rng.uniform(15.0, 25.0, self.n_robots)
@@ -195,14 +198,15 @@ class HerdingEnv(RanchParallelEnv):
         return np.all((pos >= self.pen_low) & (pos <= self.pen_high), axis=1)
 
     def _update_task(self) -> None:
-        self._pen_distances = np.empty(self.n_cattle)  # also pen_distances() of this step
-        inside = box_distance_kernel(
-            self.pasture.cattle_pos, self.pen_low, self.pen_high, self._pen_distances
-        )
+        """Herd in the pen: ``in_pen_fraction`` and success (the reward terms read the state, no events)."""
+        distances = np.empty(self.n_cattle)
+        inside = box_distance_kernel(self.pasture.cattle_pos, self.pen_low, self.pen_high, distances)
         self.in_pen_fraction = inside / self.n_cattle
         self.succeeded = self.in_pen_fraction >= self.pen_fraction
 
-    def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+    def _reward_terms(
+        self, command: np.ndarray, step_length: np.ndarray, events: None
+    ) -> dict[str, np.ndarray]:
         c, p, m = self.reward_config, self.pasture, self.n_robots
         centre = self.herd_centre
         to_centroid = length(p.cattle_pos - centre)
@@ -270,7 +274,9 @@ class HerdingEnv(RanchParallelEnv):
         d = length(self._role_targets() - self.pasture.robot_pos)
         return herd + ROLE_SHAPING * np.maximum(0.0, 1.0 - d / ROLE_RANGE)
 
-    def _event_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+    def _event_terms(
+        self, command: np.ndarray, step_length: np.ndarray, events: None
+    ) -> dict[str, np.ndarray]:
         """Success, and herd progress: the herd-to-pen distance first reaching ``k * PROGRESS_RING`` for a
         ring ``k`` it has not reached before in this episode (each ring pays once; 0 while the herd stays)."""
         ring = int(np.ceil(self.herd_pen_distance() / PROGRESS_RING))

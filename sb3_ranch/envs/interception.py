@@ -108,7 +108,7 @@ distance / size, and with `obs_role_direction` the unit vector toward it) are ap
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -141,7 +141,14 @@ SUCCESS_BONUS = 2.0
 FAILURE_PENALTY = 2.0  # an animal escaped
 
 
-class InterceptionEnv(RanchParallelEnv):
+class InterceptionEvents(NamedTuple):
+    """What one control step did, for the reward terms of the same step."""
+
+    credit: np.ndarray  # (n_robots, n_runaways) bool: the robot turned that runaway back in this step
+    loose_time: np.ndarray  # (n_runaways,) s the runaway had been loose when turned (0 otherwise)
+
+
+class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
     metadata = {**RanchParallelEnv.metadata, "name": "interception_v0"}
 
     def __init__(
@@ -206,9 +213,11 @@ class InterceptionEnv(RanchParallelEnv):
         self.reward_config = reward or InterceptionRewardConfig()
         self.task_obs_dim = 3 + 5 * n_runaways
 
+    def _place_landmarks(self) -> None:
+        self.area_centre = np.full(2, self.world.size / 2.0)
+
     def _initial_positions(self) -> tuple[np.ndarray, np.ndarray]:
-        rng, size = self.np_random, self.world.size
-        self.area_centre = np.full(2, size / 2.0)
+        rng = self.np_random
         herd_centre = self.area_centre + rng.uniform(-4.0, 4.0, 2)
         angle = rng.uniform(0, 2 * np.pi)
         outward = np.array([np.cos(angle), np.sin(angle)])
@@ -225,10 +234,8 @@ class InterceptionEnv(RanchParallelEnv):
         self.runaway_animal = np.full(r, -1, dtype=np.int64)
         self.loose = np.zeros(r, dtype=bool)
         self.turned = np.zeros(r, dtype=bool)
-        self.credit = np.zeros((self.n_robots, r), dtype=bool)
-        self.loose_time = np.zeros(r)
         self.escaped = np.zeros(self.n_cattle, dtype=bool)
-        self._no_credit = np.zeros((self.n_robots, r), dtype=bool)
+        self._nothing_turned = InterceptionEvents(np.zeros((self.n_robots, r), dtype=bool), np.zeros(r))
         self._next_break = 0
         self._update_runaway_mask()
         self._role_cache_key: tuple | None = None
@@ -261,21 +268,22 @@ class InterceptionEnv(RanchParallelEnv):
         self._start_breakaways()
         return self._runaway_mask, self._runaway_dir
 
-    def _update_task(self) -> None:
+    def _update_task(self) -> InterceptionEvents:
         p = self.pasture
+        events = self._nothing_turned
         if self.loose.any():  # a robot ahead of a loose runaway's shoulder turns it back
-            self.credit = np.empty((self.n_robots, self.n_runaways), dtype=bool)
-            self.loose_time = np.empty(self.n_runaways)
+            events = InterceptionEvents(
+                np.empty((self.n_robots, self.n_runaways), dtype=bool), np.empty(self.n_runaways)
+            )
             if turn_back_kernel(
                 self.herd.robot_ahead, self.runaway_animal, self.loose, self.time, self.break_time,
-                self.turned, self.credit, self.loose_time,
+                self.turned, events.credit, events.loose_time,
             ):  # fmt: skip
                 self._update_runaway_mask()
-        else:
-            self.credit = self._no_credit
         outside_kernel(p.cattle_pos, self.area_centre, self.area_radius, self.escaped)
         self.failed = bool(self.escaped.any())
         self.succeeded = bool(not self.failed and self.turned.all())
+        return events
 
     def interception_points(self) -> np.ndarray:
         """``(n_runaways, 2)``: the point ``LEAD`` metres ahead of each runaway on its escape line."""
@@ -293,14 +301,16 @@ class InterceptionEnv(RanchParallelEnv):
             return out
         return np.abs(length(p.robot_pos - self.herd_centre) - GUARD_RADIUS)
 
-    def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+    def _reward_terms(
+        self, command: np.ndarray, step_length: np.ndarray, events: InterceptionEvents
+    ) -> dict[str, np.ndarray]:
         c, p = self.reward_config, self.pasture
         return {
             "decayed_distance": rewards.decayed_distance_term(
                 self._interception_distance(), c.distance, c.decay
             ),
             "interception": rewards.interception_term(
-                self.credit, self.loose_time, c.interception, c.interception_const
+                events.credit, events.loose_time, c.interception, c.interception_const
             ),
             "smoothness": rewards.action_smoothness_term(command, self.prev_action, c.smoothness),
             "cooperation": rewards.action_cooperation_term(command, c.cooperation),
@@ -367,7 +377,9 @@ class InterceptionEnv(RanchParallelEnv):
         d = np.minimum(length(self._role_targets() - self.pasture.robot_pos), SHAPING_RANGE)
         return SHAPING_SCALE * (1.0 - d / SHAPING_RANGE)
 
-    def _event_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+    def _event_terms(
+        self, command: np.ndarray, step_length: np.ndarray, events: InterceptionEvents
+    ) -> dict[str, np.ndarray]:
         m = self.n_robots
         targets = self._role_targets()  # also redoes the assignment when the loose set changed
         near = length(targets - self.pasture.robot_pos) <= GUARD_REACH
@@ -376,7 +388,7 @@ class InterceptionEnv(RanchParallelEnv):
         return {
             "guard": GUARD_BONUS * arrived.astype(np.float64),
             # eq. (9)'s KJ / (WX + CS) in shaped form: the robot(s) in front of the shoulder, more the sooner
-            "turned": self.credit @ (TURN_BONUS * TURN_TIME / (self.loose_time + TURN_TIME)),
+            "turned": events.credit @ (TURN_BONUS * TURN_TIME / (events.loose_time + TURN_TIME)),
             "success": np.full(m, SUCCESS_BONUS * self.succeeded),
             "failure": np.full(m, -FAILURE_PENALTY * self.failed),
         }

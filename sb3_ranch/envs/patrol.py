@@ -115,7 +115,7 @@ distance / size, and with `obs_role_direction` the unit vector toward it) are ap
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -153,7 +153,15 @@ def spaced_points(rng: np.random.Generator, n: int, low: float, high: float, spa
     return np.array(points)
 
 
-class PatrolEnv(RanchParallelEnv):
+class PatrolEvents(NamedTuple):
+    """What one control step did, for the reward terms of the same step (``(n_robots,)`` each)."""
+
+    progress: np.ndarray  # decrease of the distance to the nearest target open before the step (m)
+    new_waypoints: np.ndarray  # unvisited waypoints the robot reached
+    new_detections: np.ndarray  # predators the robot detected first
+
+
+class PatrolEnv(RanchParallelEnv[PatrolEvents]):
     metadata = {**RanchParallelEnv.metadata, "name": "patrol_v0"}
 
     def __init__(
@@ -212,9 +220,12 @@ class PatrolEnv(RanchParallelEnv):
         self.reward_config = reward or PatrolRewardConfig()
         self.task_obs_dim = 3 * n_waypoints + 3 * n_predators
 
+    def _place_landmarks(self) -> None:
+        size = self.world.size
+        self.waypoints = spaced_points(self.np_random, self.n_waypoints, 0.1 * size, 0.9 * size, 15.0)
+
     def _initial_positions(self) -> tuple[np.ndarray, np.ndarray]:
         rng, size = self.np_random, self.world.size
-        self.waypoints = spaced_points(rng, self.n_waypoints, 0.1 * size, 0.9 * size, 15.0)
         centre = rng.uniform(0.35 * size, 0.65 * size, 2)
         base = centre + rng.uniform(-1.0, 1.0, 2) * 0.1 * size
         robots = base + np.stack(
@@ -248,34 +259,37 @@ class PatrolEnv(RanchParallelEnv):
             return np.maximum(length(self.pasture.robot_pos - self.herd_centre) - GUARD_RADIUS, 0.0)
         return out
 
-    def _update_task(self) -> None:
+    def _update_task(self) -> PatrolEvents:
         p = self.pasture
         dist = self._target_distances()
         # progress toward the targets that were open before this step (a predator appearing is no progress)
-        self._progress = self._target_dist - self._open_target_distance(dist, self._open)
-        self.new_waypoints = np.empty(self.n_robots, dtype=np.int64)
-        reach_waypoints_kernel(dist, self.waypoint_radius, self.visited, self.new_waypoints)
-        self.new_detections = self.predators.detect(p, self.world.sensor_range)
-        self.detected_by += self.new_detections
+        progress = self._target_dist - self._open_target_distance(dist, self._open)
+        new_waypoints = np.empty(self.n_robots, dtype=np.int64)
+        reach_waypoints_kernel(dist, self.waypoint_radius, self.visited, new_waypoints)
+        new_detections = self.predators.detect(p, self.world.sensor_range)
+        self.detected_by += new_detections
         self.predators.check_reached(p.predator_pos, p.cattle_pos)
         self.failed = bool(self.predators.reached.any())
         self.succeeded = bool(not self.failed and self.visited.all() and self.predators.detected.all())
         self._open = self._open_targets()
         self._target_dist = self._open_target_distance(dist, self._open)
+        return PatrolEvents(progress, new_waypoints, new_detections)
 
-    def _reward_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+    def _reward_terms(
+        self, command: np.ndarray, step_length: np.ndarray, events: PatrolEvents
+    ) -> dict[str, np.ndarray]:
         c, p = self.reward_config, self.pasture
         wp_area = np.pi * self.waypoint_radius**2
         dist_to_herd = length(p.robot_pos - self.herd_centre)
         return {
             "coverage": rewards.coverage_term(
-                self.new_waypoints * wp_area, self.n_waypoints * wp_area, c.coverage
+                events.new_waypoints * wp_area, self.n_waypoints * wp_area, c.coverage
             ),
             "herd_closeness": rewards.herd_closeness_term(dist_to_herd, c.monitor_distance, c.herd_closeness),
             "collision": rewards.collision_term(p.step_collisions, c.collision),
-            "predator_detected": rewards.predator_detection_term(self.new_detections, c.predator_detected),
+            "predator_detected": rewards.predator_detection_term(events.new_detections, c.predator_detected),
             "unnecessary_movement": rewards.unnecessary_movement_term(
-                rewards.unnecessary_movement(step_length, self._progress), c.unnecessary_movement
+                rewards.unnecessary_movement(step_length, events.progress), c.unnecessary_movement
             ),
         }
 
@@ -311,10 +325,12 @@ class PatrolEnv(RanchParallelEnv):
         d = length(self._role_targets() - self.pasture.robot_pos)
         return SHAPING_SCALE * (1.0 - np.minimum(d, self.world.size) / self.world.size)
 
-    def _event_terms(self, command: np.ndarray, step_length: np.ndarray) -> dict[str, np.ndarray]:
+    def _event_terms(
+        self, command: np.ndarray, step_length: np.ndarray, events: PatrolEvents
+    ) -> dict[str, np.ndarray]:
         m = self.n_robots
         return {
-            "targets": TARGET_BONUS * (self.new_waypoints + self.new_detections),
+            "targets": TARGET_BONUS * (events.new_waypoints + events.new_detections),
             "success": np.full(m, SUCCESS_BONUS * self.succeeded),
             "failure": np.full(m, -FAILURE_PENALTY * self.failed),
         }

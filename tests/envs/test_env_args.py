@@ -164,3 +164,26 @@ def test_ezpickle_round_trip_rebuilds_from_arguments(task):
     b, _ = copy.reset(seed=5)
     for agent in a:
         np.testing.assert_array_equal(a[agent], b[agent])
+
+
+def test_a_scenario_must_implement_every_required_hook():
+    from sb3_ranch.envs.base import RanchParallelEnv
+    from sb3_ranch.envs.patrol import PatrolEnv
+
+    required = {
+        "_place_landmarks",
+        "_initial_positions",
+        "_reset_task",
+        "_update_task",
+        "_reward_terms",
+        "_task_observation",
+        "_task_metrics",
+        "_task_load",
+    }
+    assert RanchParallelEnv.__abstractmethods__ == required
+
+    class NoRewards(PatrolEnv):
+        _reward_terms = RanchParallelEnv._reward_terms
+
+    with pytest.raises(TypeError, match="_reward_terms"):
+        NoRewards()
