@@ -63,7 +63,9 @@ class Herd:
         self._no_direction = np.zeros((n_cattle, 2))
         values = {f.name: getattr(config, f.name) for f in fields(config)}
         values["blind_cos"] = np.cos(config.blind_spot / 2.0)
-        self.params = np.array([float(values[name]) for name in HERD_PARAMS])
+        self.params = np.zeros(1, dtype=HERD_PARAMS)  # the kernel's named parameters, one record
+        for name in HERD_PARAMS.names:
+            self.params[name] = values[name]
 
     def velocities(
         self,

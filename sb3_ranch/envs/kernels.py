@@ -10,33 +10,49 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-# Order of the herd parameter vector (built by ``Herd.params``).
-HERD_PARAMS = (
-    "walk_speed",
-    "flight_speed",
-    "blind_cos",
-    "blind_spot_factor",
-    "repulsion_radius",
-    "n_neighbours",
-    "inertia",
-    "attraction",
-    "repulsion",
-    "robot_repulsion",
-    "balance",
-    "noise",
-    "graze_move_prob",
-    "graze_speed",
-    "cohesion_radius",
-    "follow_radius",
-    "follow_gain",
-    "follow_threshold",
+#: The herd model's parameters by name: ``Herd`` packs one record of this dtype from its ``HerdConfig``
+#: (the fields of the same names, plus ``blind_cos``) and ``herd_kernel`` reads the fields by name. A numpy
+#: record reaches the compiled kernel like any array (~0.1 us per call more than a plain float vector; a
+#: NamedTuple argument costs ~1.5 us of boxing per call).
+HERD_PARAMS = np.dtype(
+    [
+        ("walk_speed", np.float64),  # m/s
+        ("flight_speed", np.float64),  # m/s
+        ("blind_cos", np.float64),  # cos(blind_spot / 2): behind the animal where cos(angle) < -blind_cos
+        ("blind_spot_factor", np.float64),
+        ("repulsion_radius", np.float64),  # r_a (m)
+        ("n_neighbours", np.int64),  # n of the local centre of mass
+        ("inertia", np.float64),  # h
+        ("attraction", np.float64),  # c
+        ("repulsion", np.float64),  # rho_a
+        ("robot_repulsion", np.float64),  # rho_s
+        ("balance", np.float64),
+        ("noise", np.float64),  # e
+        ("graze_move_prob", np.float64),
+        ("graze_speed", np.float64),  # m/s
+        ("cohesion_radius", np.float64),  # m
+        ("follow_radius", np.float64),  # m
+        ("follow_gain", np.float64),
+        ("follow_threshold", np.float64),  # m/s
+    ]
 )
+#: vectors shorter than this (m, or unitless for direction sums) have no direction
+MIN_LENGTH = 1e-9
+#: an undisturbed animal beyond ``cohesion_radius`` from the herd centre: weight of the pull toward its
+#: neighbours' local centre of mass (against 1 for the noise direction)
+STRAY_ATTRACTION = 3.0
+#: a follower's heading: its moving neighbours' mean direction (weight 1) plus these weights of the pull
+#: toward the local centre of mass and of the noise direction
+FOLLOW_ATTRACTION = 0.5
+FOLLOW_NOISE = 0.2
+#: a runaway walks its escape direction (weight 1) and still keeps this much of the neighbour repulsion
+RUNAWAY_REPULSION = 0.5
 
 
 @njit(cache=True, inline="always")
 def _unit(x: float, y: float) -> tuple[float, float]:
     n = np.sqrt(x * x + y * y)
-    if n < 1e-9:
+    if n < MIN_LENGTH:
         return 0.0, 0.0
     return x / n, y / n
 
@@ -70,25 +86,24 @@ def herd_kernel(
     graze_u: np.ndarray,
     runaway: np.ndarray,
     runaway_dir: np.ndarray,
-    p: np.ndarray,
+    params: np.ndarray,
     out_vel: np.ndarray,
     pressure: np.ndarray,
     ahead: np.ndarray,
     disturbed: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
-    """One step of the herd model (see ``herd.py``); writes ``out_vel``, ``heading`` and the robot senses."""
+    """One step of the herd model (see ``herd.py``); writes ``out_vel``, ``heading`` and the robot senses.
+
+    :param params: one record of dtype :data:`HERD_PARAMS`, shape ``(1,)``
+    """
     n, m = pos.shape[0], robots.shape[0]
-    walk, flight, blind_cos, blind_factor = p[0], p[1], p[2], p[3]
-    r_a, k = p[4], min(int(p[5]), n - 1)
-    w_inertia, w_attr, w_rep, w_robot, w_balance, w_noise = p[6], p[7], p[8], p[9], p[10], p[11]
-    graze_prob, graze_speed, cohesion, follow_r, follow_gain, follow_thr = (
-        p[12],
-        p[13],
-        p[14],
-        p[15],
-        p[16],
-        p[17],
-    )
+    p = params[0]
+    walk, flight, blind_cos, blind_factor = p.walk_speed, p.flight_speed, p.blind_cos, p.blind_spot_factor
+    r_a, k = p.repulsion_radius, min(p.n_neighbours, n - 1)
+    w_inertia, w_attr, w_rep, w_robot = p.inertia, p.attraction, p.repulsion, p.robot_repulsion
+    w_balance, w_noise = p.balance, p.noise
+    graze_prob, graze_speed, cohesion = p.graze_move_prob, p.graze_speed, p.cohesion_radius
+    follow_r, follow_gain, follow_thr = p.follow_radius, p.follow_gain, p.follow_threshold
     cx, cy = 0.0, 0.0
     for i in range(n):
         cx += pos[i, 0] / n
@@ -123,7 +138,7 @@ def herd_kernel(
             dx, dy = pos[i, 0] - pos[j, 0], pos[i, 1] - pos[j, 1]
             d = np.sqrt(dx * dx + dy * dy)
             dist[j] = d
-            if d < r_a and d > 1e-9:
+            if d < r_a and d > MIN_LENGTH:
                 rax += dx / d
                 ray += dy / d
             if d < follow_r:
@@ -168,17 +183,20 @@ def herd_kernel(
             speed = flight
         else:
             strayed = np.sqrt((pos[i, 0] - cx) ** 2 + (pos[i, 1] - cy) ** 2) > cohesion
-            bonus = 3.0 if strayed else 0.0
+            bonus = STRAY_ATTRACTION if strayed else 0.0
             dx, dy = _unit(nx + w_rep * rax + bonus * atx, ny + w_rep * ray + bonus * aty)
             speed = walk if strayed else (graze_speed if graze_u[i] < graze_prob else 0.0)
             if n_moving > 0:
                 ux, uy = _unit(mvx / n_moving, mvy / n_moving)
                 dx, dy = _unit(
-                    ux + 0.5 * atx + w_rep * rax + 0.2 * nx, uy + 0.5 * aty + w_rep * ray + 0.2 * ny
+                    ux + FOLLOW_ATTRACTION * atx + w_rep * rax + FOLLOW_NOISE * nx,
+                    uy + FOLLOW_ATTRACTION * aty + w_rep * ray + FOLLOW_NOISE * ny,
                 )
                 speed = max(speed, min(follow_gain * msp / n_moving, walk))
             if runaway[i]:
-                dx, dy = _unit(runaway_dir[i, 0] + 0.5 * rax, runaway_dir[i, 1] + 0.5 * ray)
+                dx, dy = _unit(
+                    runaway_dir[i, 0] + RUNAWAY_REPULSION * rax, runaway_dir[i, 1] + RUNAWAY_REPULSION * ray
+                )
                 speed = walk
         out_vel[i, 0] = dx * speed
         out_vel[i, 1] = dy * speed
