@@ -119,8 +119,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="train one algorithm on one task",
         epilog=EPILOG,
         description="Train one row on one task with one seed, save the model, evaluate "
-        "it greedily and write OUT/runs/<task>/<algo>/seed_<s>/result.json (readable by "
-        "`sb3-ranch report OUT`). Hyperparameters: zoo_hparams/<algo>.yml (or --hparams).",
+        "it greedily and write OUT/runs/<task>/<algo>/seed_<s>/result.json, the layout of `compare` "
+        "(readable by `sb3-ranch report OUT`). Hyperparameters: zoo_hparams/<algo>.yml (or --hparams).",
     )
     train.add_argument("--algo", choices=learners, required=True, metavar="ALGO", help="one of: %(choices)s")
     train.add_argument("--task", choices=TASKS, required=True, help="task: %(choices)s")
@@ -140,7 +140,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="SB3 timesteps = robot transitions (default: preset, else the YAML's n_timesteps)",
     )
-    train.add_argument("--out", type=Path, default=Path("runs"), help="output folder (default ./runs)")
+    train.add_argument(
+        "--out",
+        type=Path,
+        default=Path("."),
+        help="output folder (default: the current one, so the run goes to runs/<task>/<algo>/seed_<s>/ "
+        "and TensorBoard to tensorboard/)",
+    )
     train.add_argument(
         "--eval-episodes", type=_positive_int, default=None, help="final greedy episodes (default 10)"
     )

@@ -18,7 +18,13 @@ from sb3_ranch.experiments.evaluation import heuristic_policy, model_policy
 from sb3_ranch.experiments.hparams import algorithm_class, check_env_kwargs, load_entry
 from sb3_ranch.experiments.presets import grid_specs, load_preset
 from sb3_ranch.experiments.report import write_report
-from sb3_ranch.experiments.results import result_beside, result_path, write_json_atomic
+from sb3_ranch.experiments.results import (
+    check_output_folder,
+    result_beside,
+    result_path,
+    run_folder,
+    write_json_atomic,
+)
 from sb3_ranch.experiments.runner import resolve_grid, run_grid
 from sb3_ranch.experiments.spec import RunSpec, resolve_run
 from sb3_ranch.experiments.training import TrainOptions, execute_run, use_one_torch_thread
@@ -80,10 +86,12 @@ def train(args: argparse.Namespace) -> int:
     """``sb3-ranch train``: one run, its model, its result and TensorBoard logs."""
     spec = _train_spec(args)
     run = resolve_run(spec)  # bad overrides or env kwargs fail here, before any path is printed
-    use_one_torch_thread()
-    run_dir = args.out / "runs" / spec.run_id
-    print(f"training {spec.algorithm} on {spec.task} (seed {spec.seed}) for {spec.n_timesteps:,} timesteps")
     tensorboard = args.tensorboard_log or args.out / "tensorboard"
+    check_output_folder("--out", args.out)
+    check_output_folder("--tensorboard-log", tensorboard)
+    use_one_torch_thread()
+    run_dir = run_folder(args.out, spec)
+    print(f"training {spec.algorithm} on {spec.task} (seed {spec.seed}) for {spec.n_timesteps:,} timesteps")
     print(f"model and checkpoints: {run_dir}; TensorBoard: tensorboard --logdir {tensorboard}")
     try:
         options = TrainOptions(not args.no_progress_bar, args.verbose, args.tensorboard_log, args.device)
@@ -148,6 +156,7 @@ def compare(args: argparse.Namespace) -> int:
     if args.address is not None and args.backend != "ray":
         raise ValueError("--address needs --backend ray")
     runs = resolve_grid(grid_specs(preset))  # a bad preset fails here, before preset.json is replaced
+    check_output_folder("--out", args.out)
     print(f"preset {preset.name}: {len(runs)} runs, {args.jobs} job(s), {args.backend} backend -> {args.out}")
     write_json_atomic(args.out / "preset.json", preset.to_dict())
     run_grid(

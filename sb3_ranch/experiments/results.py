@@ -42,13 +42,33 @@ def write_json_atomic(path: Path, data: Any) -> None:
     os.replace(tmp.name, path)
 
 
-def result_path(out: str | Path, spec: RunSpec) -> Path:
-    """``OUT/runs/<task>/<row>/seed_<s>/result.json``.
+def run_folder(out: str | Path, spec: RunSpec) -> Path:
+    """``OUT/runs/<task>/<row>/seed_<s>``: the run's result, model and checkpoints.
 
     :param out: output folder of ``compare`` / ``train``
     :param spec: the run
     """
-    return Path(out) / "runs" / spec.run_id / "result.json"
+    return Path(out) / "runs" / spec.run_id
+
+
+def result_path(out: str | Path, spec: RunSpec) -> Path:
+    """``OUT/runs/<task>/<row>/seed_<s>/result.json`` (in :func:`run_folder`).
+
+    :param out: output folder of ``compare`` / ``train``
+    :param spec: the run
+    """
+    return run_folder(out, spec) / "result.json"
+
+
+def check_output_folder(option: str, path: Path) -> None:
+    """Raise ``ValueError`` naming ``option`` if ``path`` exists and is not a folder (checked before a
+    command prints or writes anything).
+
+    :param option: the command-line option that gave ``path``
+    :param path: a folder to be created or reused
+    """
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{option}: {path} exists and is not a folder")
 
 
 def _read(path: Path) -> Result | None:

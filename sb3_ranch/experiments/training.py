@@ -43,6 +43,7 @@ from sb3_ranch.experiments.evaluation import (
     summarize,
     timesteps_to_success,
 )
+from sb3_ranch.experiments.results import run_folder
 from sb3_ranch.experiments.spec import ResolvedRun
 
 
@@ -122,7 +123,7 @@ def train(
     :param options: progress bar, verbosity, TensorBoard folder, device
     """
     spec = run.spec
-    run_dir = out / "runs" / spec.run_id
+    run_dir = run_folder(out, spec)
     run_dir.mkdir(parents=True, exist_ok=True)
     tensorboard_log = Path(options.tensorboard_log or out / "tensorboard")
     model = build_model(run, tensorboard_log, options.verbose, options.device)

@@ -87,10 +87,23 @@ def test_bad_arguments_give_one_line_and_exit_2(argv, fragment, capsys, tmp_path
         code = main(argv)
     except SystemExit as exit_info:
         code = exit_info.code
-    err = capsys.readouterr().err
+    captured = capsys.readouterr()
+    err = captured.err
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and fragment in err, err
     assert err.startswith("sb3-ranch")
+    assert captured.out == ""  # validated before anything (a path, a plan) is printed
+
+
+@pytest.mark.parametrize("command", ["train", "compare"])
+def test_an_output_folder_that_is_a_file_fails_before_anything_is_printed(command, tmp_path, capsys):
+    taken = tmp_path / "taken"
+    taken.write_text("not a folder")
+    run = ["--algo", "MADQN", "--task", "patrol", "--timesteps", "10"] if command == "train" else []
+    preset = ["--preset", "smoke"] if command == "compare" else []
+    assert main([command, *run, *preset, "--out", str(taken)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and f"--out: {taken} exists and is not a folder" in captured.err
 
 
 def test_console_script_error_has_no_traceback(tmp_path):
@@ -129,8 +142,8 @@ def test_evaluate_heuristic_prints_metrics(tmp_path, capsys):
     assert 0.0 <= printed["success_rate"] <= 1.0
 
 
-def test_train_then_evaluate_and_report(tmp_path, capsys):
-    out = tmp_path / "runs"
+def test_train_then_evaluate_and_report(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the default --out: the current folder
     argv = [
         "train",
         "--algo",
@@ -139,8 +152,6 @@ def test_train_then_evaluate_and_report(tmp_path, capsys):
         "patrol",
         "--timesteps",
         "300",
-        "--out",
-        str(out),
         "--eval-episodes",
         "2",
         "--env-kwarg",
@@ -150,8 +161,10 @@ def test_train_then_evaluate_and_report(tmp_path, capsys):
         str(tmp_path / "tb"),
     ]
     assert main(argv) == 0
-    trained = json.loads(capsys.readouterr().out.split("\n", 2)[2])
-    model = out / "runs" / "patrol" / "MADQN" / "seed_0" / "model.zip"
+    _, paths, printed = capsys.readouterr().out.split("\n", 2)
+    trained = json.loads(printed)
+    assert paths.startswith("model and checkpoints: runs/patrol/MADQN/seed_0;")  # no runs/runs/
+    model = tmp_path / "runs" / "patrol" / "MADQN" / "seed_0" / "model.zip"
     assert model.is_file() and trained["n_episodes"] == 2
     assert list((tmp_path / "tb" / "patrol_MADQN_seed0_1").glob("events.out.tfevents.*"))
     # evaluate reads the env kwargs (max_cycles=40) and the first evaluation seed from the result.json
@@ -167,8 +180,8 @@ def test_train_then_evaluate_and_report(tmp_path, capsys):
     assert "was trained as MADQN" in capsys.readouterr().err
     assert main(["evaluate", "--model", str(model), "--task", "herding", "--algo", "MADQN"]) == 2
     assert "was trained on patrol" in capsys.readouterr().err
-    assert main(["report", str(out)]) == 0
-    assert "| MADQN |" in (out / "report.md").read_text()
+    assert main(["report", "."]) == 0
+    assert "| MADQN |" in (tmp_path / "report.md").read_text()
 
 
 @pytest.mark.parametrize("suffix", [".gif", ".mp4"])
