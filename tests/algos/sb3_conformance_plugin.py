@@ -56,6 +56,11 @@ EXCLUDED: dict[tuple[str, str], str] = {
     ("DDQN", "tests/test_her.py::test_performance_her[10]"): _HER_THRESHOLD,
     ("IDDQN", "tests/test_her.py::test_performance_her[10]"): _HER_THRESHOLD
     + "; IDDQN's paper defaults (tau 0.01, gamma 0.9, 32x32) are further from the test's DQN tuning",
+    ("IDDQN", "tests/test_save_load.py::test_warn_buffer[True-IDDQN]"): (
+        "IDDQN refuses optimize_memory_usage=True at construction with a ValueError (the TS buffer cannot "
+        "share next observations; silently swapping it for uniform replay would drop IDDQN's mechanisms); "
+        "the [False] case passes"
+    ),
 }
 
 

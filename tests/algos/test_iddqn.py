@@ -67,14 +67,6 @@ def test_ddqn_with_the_ts_buffer_is_iddqn_without_adaptive_target() -> None:
             NStepReplayBuffer,
             "ts_size",
         ),
-        (  # TS-only kwargs cannot reach SB3's memory-efficient buffer: said, not dropped silently
-            {
-                "optimize_memory_usage": True,
-                "replay_buffer_kwargs": {"handle_timeout_termination": False, "ts_size": 8},
-            },
-            ReplayBuffer,
-            r"optimize_memory_usage=True.*ignoring replay_buffer_kwargs \['ts_size'\]",
-        ),
     ],
 )
 def test_sb3_features_fall_back_to_sb3_buffers_with_a_warning(
@@ -86,20 +78,21 @@ def test_sb3_features_fall_back_to_sb3_buffers_with_a_warning(
     model.learn(150)
 
 
-def test_optimize_memory_usage_selects_sb3s_memory_efficient_buffer_without_a_warning(capsys) -> None:
+def test_optimize_memory_usage_is_refused_at_construction_unless_a_buffer_is_chosen() -> None:
+    with pytest.raises(ValueError, match="optimize_memory_usage=True is not supported by the TS value"):
+        IDDQN("MlpPolicy", "CartPole-v1", buffer_size=500, optimize_memory_usage=True)
     with warnings.catch_warnings():
-        warnings.simplefilter("error")  # SB3's own test_warn_buffer counts every warning
+        warnings.simplefilter("error")
         model = IDDQN(
             "MlpPolicy",
             "CartPole-v1",
             buffer_size=500,
             learning_starts=50,
             optimize_memory_usage=True,
+            replay_buffer_class=ReplayBuffer,
             replay_buffer_kwargs={"handle_timeout_termination": False},
-            verbose=1,
         )
     assert type(model.replay_buffer) is ReplayBuffer and model.replay_buffer.optimize_memory_usage
-    assert "optimize_memory_usage=True: SB3's memory-efficient ReplayBuffer" in capsys.readouterr().out
     model.learn(150)
     assert model.replay_buffer.pos > 0
 

@@ -43,13 +43,13 @@ SB3_TEST_FILES = [
 ]
 #: passed / skipped counts of a full run on a CPU-only machine. 59 DQN cases are selected; 5 of them skip
 #: without CUDA (SB3's own skips); the plugin's EXCLUDED table says which ones are excluded and why: the
-#: same two DQN-specific cases for both classes.
+#: same two DQN-specific cases for both classes, and for IDDQN the refused optimize_memory_usage=True.
 EXPECTED = {
     "DDQN": {"passed": 52, "skipped": 5},
-    "IDDQN": {"passed": 52, "skipped": 5},
+    "IDDQN": {"passed": 51, "skipped": 5},
 }
 if torch.cuda.is_available():  # SB3's CUDA cases run (not verified here: no GPU on the development box)
-    EXPECTED = {"DDQN": {"passed": 57, "skipped": 0}, "IDDQN": {"passed": 57, "skipped": 0}}
+    EXPECTED = {"DDQN": {"passed": 57, "skipped": 0}, "IDDQN": {"passed": 56, "skipped": 0}}
 
 
 def _unpack_sdist(target: Path) -> None:

@@ -34,9 +34,8 @@ class IDDQN(DDQN):
 
     - the temporary-storage (TS) value replay buffer :class:`~sb3_ranch.buffers.TSValueReplayBuffer`
       (eqs. (3)-(6)) as default replay buffer; it evaluates eq. (3) through :meth:`_td_errors`. Dict
-      observations and ``n_steps > 1`` fall back, with a warning, to the buffer SB3 would choose, and
-      ``optimize_memory_usage=True`` selects SB3's memory-efficient ``ReplayBuffer``, so those SB3 features
-      keep working;
+      observations and ``n_steps > 1`` fall back, with a warning, to the buffer SB3 would choose, so those
+      SB3 features keep working; ``optimize_memory_usage=True`` is refused at construction (see below);
     - the adaptive target update ("improved parameter update strategy",
       :class:`~sb3_ranch.algos.target_update.AdaptiveTargetUpdate`): the Polyak coefficient ``tau`` follows
       environment complexity and task difficulty within ``[tau_min, tau_max]``; the interval stays
@@ -68,8 +67,9 @@ class IDDQN(DDQN):
     :param replay_buffer_kwargs: Keyword arguments to pass to the replay buffer on creation (the TS buffer's
         hyperparameters and ablation switches ``use_ts_staging``, ``use_value_admission``,
         ``use_value_eviction``, ``use_balanced_sampling``, ``use_refresh``; see docs/replay_buffer.md).
-    :param optimize_memory_usage: Enable a memory efficient variant of the replay buffer: SB3's
-        ``ReplayBuffer`` with shared next observations (uniform replay; the TS buffer cannot share them)
+    :param optimize_memory_usage: Enable a memory efficient variant of the replay buffer. The TS buffer
+        cannot share next observations, so ``True`` raises ``ValueError`` unless ``replay_buffer_class`` is
+        given (e.g. SB3's ``ReplayBuffer``: uniform replay, i.e. DDQN with the adaptive target update)
     :param n_steps: When n_step > 1, uses n-step return (with SB3's NStepReplayBuffer, replacing the TS
         buffer) when updating the Q-value network.
     :param target_update_interval: update the target network every ``target_update_interval``
@@ -195,40 +195,33 @@ class IDDQN(DDQN):
         super()._setup_model()
 
     def _choose_default_buffer(self) -> None:
-        """Default buffer: the TS buffer, unless an SB3 feature it lacks is asked for (then SB3's choice).
-
-        Dict observations and ``n_steps > 1`` fall back with a warning. ``optimize_memory_usage=True`` is
-        itself the request for SB3's memory-efficient ``ReplayBuffer`` (the TS buffer writes admitted
-        transitions to arbitrary slots, so next observations cannot share the observation array): IDDQN
-        uses it as DQN does, without a warning (SB3's own tests count warnings), telling it at
-        ``verbose >= 1``; it warns only if TS-only ``replay_buffer_kwargs`` are dropped.
-        """
+        """Default buffer: the TS buffer, unless an SB3 feature it lacks is asked for (then SB3's choice,
+        with a warning). ``optimize_memory_usage=True`` is refused instead: silently replacing the TS buffer
+        by uniform replay would drop what makes IDDQN IDDQN for a memory saving."""
+        if self.optimize_memory_usage:
+            raise ValueError(
+                "IDDQN: optimize_memory_usage=True is not supported by the TS value replay buffer (it writes "
+                "admitted transitions to arbitrary slots, so next observations cannot share the observation "
+                "array). Use optimize_memory_usage=False, or pass replay_buffer_class=ReplayBuffer for "
+                "SB3's memory-efficient uniform replay (no TS mechanisms)."
+            )
         if isinstance(self.observation_space, spaces.Dict):
             reason = "Dict observation spaces"
         elif self.n_steps > 1:
             reason = f"n_steps={self.n_steps} > 1"
-        elif self.optimize_memory_usage:
-            reason = None
         else:
             self.replay_buffer_class = TSValueReplayBuffer
             return
-        # SB3 picks DictReplayBuffer / NStepReplayBuffer / ReplayBuffer, all taking ReplayBuffer's arguments
+        # SB3 picks DictReplayBuffer / NStepReplayBuffer, both taking ReplayBuffer's arguments
         accepted = set(inspect.signature(ReplayBuffer.__init__).parameters)
         dropped = sorted(set(self.replay_buffer_kwargs) - accepted)
         self.replay_buffer_kwargs = {k: v for k, v in self.replay_buffer_kwargs.items() if k not in dropped}
-        ignoring = f", ignoring replay_buffer_kwargs {dropped}" if dropped else ""
-        memory_efficient = "optimize_memory_usage=True: SB3's memory-efficient ReplayBuffer (uniform replay)"
-        if reason is not None:
-            warnings.warn(
-                f"IDDQN: the TS value replay buffer does not support {reason}; using SB3's default replay "
-                f"buffer (uniform replay) instead{ignoring}",
-                UserWarning,
-                stacklevel=3,
-            )
-        elif dropped:
-            warnings.warn(f"IDDQN: {memory_efficient}{ignoring}", UserWarning, stacklevel=3)
-        elif self.verbose >= 1:
-            print(f"IDDQN: {memory_efficient} instead of the TS value replay buffer")
+        warnings.warn(
+            f"IDDQN: the TS value replay buffer does not support {reason}; using SB3's default replay buffer "
+            f"(uniform replay) instead" + (f", ignoring replay_buffer_kwargs {dropped}" if dropped else ""),
+            UserWarning,
+            stacklevel=3,
+        )
 
     def _adapt_target_update(self, td_error_abs_mean: float) -> None:
         """Adaptive target update: set ``self.tau`` (used by ``_on_step``'s Polyak update) from the rule."""
