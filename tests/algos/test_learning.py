@@ -1,5 +1,6 @@
-"""Real learning check: DDQN and IDDQN solve CartPole-v1 (deterministic evaluation mean >= 195) in under two
-minutes of CPU time.
+"""Real learning check: DDQN and IDDQN solve CartPole-v1 (deterministic evaluation mean >= 195) within
+:data:`MAX_TIMESTEPS` timesteps. The check counts timesteps, not seconds (no timed unit test); the CPU time
+of the same setup is measured by ``benchmarks/bench_learning.py``.
 
 Training stops early once a deterministic evaluation (10 episodes) reaches :data:`STOP_AT`; the verdict is a
 separate 20-episode deterministic evaluation on other seeds. The hyperparameters are CartPole's (RL-Zoo-like:
@@ -38,7 +39,6 @@ N_ENVS = 4
 MAX_TIMESTEPS = 60_000
 STOP_AT = 250
 SOLVED = 195
-CPU_SECONDS = 120
 
 
 def train_and_evaluate(model_class: type, seed: int = 0) -> dict[str, float]:
@@ -68,18 +68,7 @@ def train_and_evaluate(model_class: type, seed: int = 0) -> dict[str, float]:
 
 @pytest.mark.timeout(900)
 @pytest.mark.parametrize("model_class", [DDQN, IDDQN])
-def test_solves_cartpole_in_under_two_minutes(model_class) -> None:
+def test_solves_cartpole_within_the_timestep_budget(model_class) -> None:
     result = train_and_evaluate(model_class, seed=0)
     assert result["mean_reward"] >= SOLVED, f"{model_class.__name__}: {result}"
-    assert result["cpu_s"] < CPU_SECONDS, f"{model_class.__name__}: {result}"
-
-
-if __name__ == "__main__":  # the figures of docs/algorithm.md: python tests/algos/test_learning.py 0 1 2
-    import sys
-
-    import torch
-
-    torch.set_num_threads(1)
-    for model_class in (DDQN, IDDQN):
-        for seed in map(int, sys.argv[1:] or ["0"]):
-            print(model_class.__name__, seed, train_and_evaluate(model_class, seed), flush=True)
+    assert result["steps"] <= MAX_TIMESTEPS, f"{model_class.__name__}: {result}"
