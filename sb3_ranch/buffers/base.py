@@ -137,9 +137,6 @@ class PriorityReplayBase(ReplayBuffer):
         state["_normalize_env"] = None
         return state
 
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__dict__.update(state)
-
     # ------------------------------------------------------------------ hooks
     def attach_td_error_fn(self, fn: TDErrorFn | None) -> None:
         """Attach ``fn(samples: ReplayBufferSamples) -> np.ndarray`` returning TD errors (eq. (3)), shape

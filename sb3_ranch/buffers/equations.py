@@ -2,6 +2,11 @@
 
 Symbols: ``e_i`` / ``sigma_i`` TD error (eq. (3), computed by the algorithm), ``y_i`` priority,
 ``m_i`` selection count, ``n`` mean priority of the ER.
+
+:func:`value_probabilities` and :func:`eviction_probabilities` are eqs. (4) and (5) as the paper writes them,
+normalised. The buffer never builds these vectors: it draws from the same distributions with the
+unnormalised weights (:func:`value_weights`, :func:`eviction_log_weights`), and the tests check its draws
+against these two.
 """
 
 from __future__ import annotations
