@@ -1,23 +1,15 @@
 """Shared ParallelEnv base of the three ranch scenarios: arguments, spaces, the step pipeline, infos.
 
-A scenario subclass implements the abstract hooks (``abc.abstractmethod``): ``_place_landmarks``,
-``_initial_positions``, ``_reset_task``, ``_update_task``, ``_reward_terms``, ``_task_observation``,
-``_task_metrics`` and ``_task_load``; optionally ``_configure_task``, ``_render_targets`` and, for
-``reward_mode="shaped"`` or ``obs_role_target``, ``_event_terms``, ``_potential`` and ``_role_targets``
-(these raise a clear error when a scenario lacks them). Everything else (physics, herd, predators,
-observations of the shared part, validation, infos, rendering) lives here.
-
-The hooks pass one control step's events on instead of leaving them behind: ``_update_task`` returns
-the scenario's ``TaskEvents`` (waypoints reached, runaways turned, ...), which the step hands to
-``_reward_terms`` or ``_event_terms`` of the same control step. What they keep on ``self`` is the
-episode's state (landmarks, visited waypoints, success), which observations and infos read too.
+A scenario subclasses ``RanchParallelEnv[TaskEvents]`` and implements the hooks of
+:class:`sb3_ranch.envs.hooks.ScenarioHooks` (landmarks, initial positions, task state, rewards, its
+observation block and metrics); actions are decoded by :mod:`sb3_ranch.envs.actions`. Everything else
+(physics, herd, predators, observations of the shared part, validation, infos, rendering) lives here.
 """
 
 from __future__ import annotations
 
-import abc
 from collections import deque
-from typing import Any, ClassVar, Generic, TypeVar
+from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
@@ -25,8 +17,10 @@ from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
 
 from sb3_ranch._validation import check_bool
+from sb3_ranch.envs.actions import decode_actions, robot_action_space
 from sb3_ranch.envs.config import HerdConfig, PredatorConfig, WorldConfig, check_int, check_range
 from sb3_ranch.envs.herd import Herd
+from sb3_ranch.envs.hooks import ScenarioHooks, TaskEvents
 from sb3_ranch.envs.kernels import observe_kernel
 from sb3_ranch.envs.pasture import Pasture
 from sb3_ranch.envs.predators import Predators
@@ -37,10 +31,6 @@ from sb3_ranch.envs.step_kernels import (
     target_obs_kernel,
 )
 
-N_DISCRETE_ACTIONS = 9
-# Discrete action k: 0 = stay, k = 1..8 = full speed toward heading (k - 1) * 45 deg (1 = east, 3 = north).
-_ANGLES = np.deg2rad(45.0 * np.arange(8))
-ACTION_HEADINGS = np.vstack([[0.0, 0.0], np.stack([np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)])
 RENDER_MODES = ("human", "rgb_array")
 REWARD_MODES = ("paper", "shaped")
 ROLE_OBS_DIM = 3  # assigned target: relative position (2) / world size, distance / world size
@@ -48,11 +38,8 @@ ROLE_DIRECTION_DIM = 2  # unit vector toward the assigned target (obs_role_direc
 SPEED_HISTORY = 64  # steps of robot speed kept for the speed-smoothness term
 HEADING_MIN_SPEED = 0.1  # m/s: slower robots have no heading (the smoothness metric skips them)
 
-#: what a scenario's ``_update_task`` returns for its reward hooks (a small NamedTuple, or None)
-TaskEvents = TypeVar("TaskEvents")
 
-
-class RanchParallelEnv(ParallelEnv, EzPickle, abc.ABC, Generic[TaskEvents]):
+class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
     """Base class; see a scenario module (``patrol.py``, ``interception.py``, ``herding.py``) for docs.
 
     :param n_robots: number of robots (1-10)
@@ -82,7 +69,6 @@ class RanchParallelEnv(ParallelEnv, EzPickle, abc.ABC, Generic[TaskEvents]):
         "is_parallelizable": True,
         "render_fps": 5,  # real time: one frame per 0.2 s control step
     }
-    task_obs_dim: int = 0
 
     def __init__(
         self,
@@ -153,12 +139,8 @@ class RanchParallelEnv(ParallelEnv, EzPickle, abc.ABC, Generic[TaskEvents]):
         if obs_agent_id:
             self._obs_buffer[:, dim - n_robots :] = np.eye(n_robots)  # constant: never overwritten
         obs_space = spaces.Box(-1.0, 1.0, (dim,), np.float32)
-        if continuous_actions:
-            act_space: spaces.Space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-        else:
-            act_space = spaces.Discrete(N_DISCRETE_ACTIONS)
         self.observation_spaces = dict.fromkeys(self.possible_agents, obs_space)
-        self.action_spaces = dict.fromkeys(self.possible_agents, act_space)
+        self.action_spaces = dict.fromkeys(self.possible_agents, robot_action_space(continuous_actions))
         self.np_random, self._np_random_seed = seeding.np_random(None)
         self.pasture: Pasture | None = None
         self._renderer = None
@@ -205,7 +187,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle, abc.ABC, Generic[TaskEvents]):
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
         if not self.agents or self.pasture is None:
             raise RuntimeError("step() called on a finished episode: call reset() first")
-        command = self._decode_actions(actions)
+        command = decode_actions(actions, self._agent_index, self.continuous_actions)
         shaped = self.reward_mode == "shaped"
         if shaped and self._potential_now is None:
             self._potential_now = self._potential()
@@ -321,34 +303,6 @@ class RanchParallelEnv(ParallelEnv, EzPickle, abc.ABC, Generic[TaskEvents]):
             self._centre, self._centre_step = self.pasture.cattle_pos.sum(axis=0) / self.n_cattle, self.steps
         return self._centre
 
-    def _decode_actions(self, actions: dict[str, Any]) -> np.ndarray:
-        """Velocity commands ``(n_robots, 2)`` in units of top speed; raise ValueError on bad actions."""
-        command = np.zeros((self.n_robots, 2))
-        for agent, action in actions.items():
-            i = self._agent_index.get(agent)
-            if i is None:
-                raise ValueError(f"unknown agent {agent!r}; agents are {self.possible_agents}")
-            if not self.continuous_actions and type(action) is int and 0 <= action < N_DISCRETE_ACTIONS:
-                command[i] = ACTION_HEADINGS[action]  # fast path for plain ints
-            else:
-                command[i] = self._decode_one(agent, action)
-        return command
-
-    def _decode_one(self, agent: str, action: Any) -> np.ndarray:
-        if self.continuous_actions:
-            a = np.asarray(action, dtype=np.float64)
-            if a.shape != (2,) or not np.all(np.isfinite(a)) or np.any(np.abs(a) > 1.0 + 1e-6):
-                raise ValueError(
-                    f"action for {agent} must be a finite array of shape (2,) in [-1, 1] (Box(-1, 1, (2,))), "
-                    f"got {action!r}"
-                )
-            norm = np.linalg.norm(a)
-            return a / norm if norm > 1.0 else a
-        a = np.asarray(action)
-        if a.shape != () or not np.issubdtype(a.dtype, np.integer) or not 0 <= int(a) < N_DISCRETE_ACTIONS:
-            raise ValueError(f"action for {agent} must be an integer in [0, 8] (Discrete(9)), got {action!r}")
-        return ACTION_HEADINGS[int(a)]
-
     def _observations(self) -> dict[str, np.ndarray]:
         """Shared observation part + the scenario block, clipped to [-1, 1] (layout: see module docs)."""
         p, out = self.pasture, self._obs_buffer
@@ -390,10 +344,6 @@ class RanchParallelEnv(ParallelEnv, EzPickle, abc.ABC, Generic[TaskEvents]):
             **self._task_metrics(),
         }
 
-    def _runaways(self) -> tuple[np.ndarray | None, np.ndarray | None]:
-        """Runaway mask and escape directions for the herd model (interception only)."""
-        return None, None
-
     @property
     def complexity(self) -> float:
         """Scene complexity in [0, 1] that IDDQN's adaptive target update reads: ``L / (L + n_robots)`` with
@@ -402,76 +352,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle, abc.ABC, Generic[TaskEvents]):
         load = float(self._task_load())
         return load / (load + self.n_robots)
 
-    # ------------------------------------------------------------------ scenario hooks
-    n_predators: int = 0
-
-    @abc.abstractmethod
-    def _task_load(self) -> float:
-        """Targets the team must serve at once (waypoints and predators, runaways, groups of animals)."""
-
-    def _configure_task(self, **task_kwargs: Any) -> None:
-        """Validate and store the scenario's own arguments."""
-        if task_kwargs:
-            raise TypeError(f"unexpected arguments {sorted(task_kwargs)}")
-
-    @abc.abstractmethod
-    def _place_landmarks(self) -> None:
-        """Draw the episode's landmarks (waypoints, pen, intrusion area) from ``np_random``; first in
-        ``reset``, before the bodies are placed."""
-
-    @abc.abstractmethod
-    def _initial_positions(self) -> tuple[np.ndarray, np.ndarray]:
-        """Initial robot ``(n_robots, 2)`` and cattle ``(n_cattle, 2)`` positions (m), from ``np_random``."""
-
-    @abc.abstractmethod
-    def _reset_task(self) -> None:
-        """Reset the scenario's episode state; the pasture, herd and predators exist already."""
-
-    @abc.abstractmethod
-    def _update_task(self) -> TaskEvents:
-        """Advance the task after a control step (targets reached, success, failure) and return the step's
-        events, which the step passes to :meth:`_reward_terms` or :meth:`_event_terms`."""
-
-    @abc.abstractmethod
-    def _reward_terms(
-        self, command: np.ndarray, step_length: np.ndarray, events: TaskEvents
-    ) -> dict[str, np.ndarray]:
-        """``reward_mode="paper"``: the scenario's reward terms of one control step, ``(n_robots,)`` each.
-
-        :param command: the velocity commands ``(n_robots, 2)`` of the step
-        :param step_length: each robot's distance moved in the step (m)
-        :param events: what :meth:`_update_task` returned for the step
-        """
-
-    def _event_terms(
-        self, command: np.ndarray, step_length: np.ndarray, events: TaskEvents
-    ) -> dict[str, np.ndarray]:
-        """``reward_mode="shaped"``: the task events of one control step (targets reached, success,
-        failure), ``(n_robots,)`` each; zero for a robot that idles in a state where nothing happens.
-        Arguments as :meth:`_reward_terms`."""
-        raise NotImplementedError(f"{type(self).__name__} has no reward_mode='shaped'")
-
-    def _potential(self) -> np.ndarray:
-        """``reward_mode="shaped"``: ``Phi(s) >= 0`` per robot ``(n_robots,)``, so that an idle robot's
-        shaping ``(gamma - 1) * Phi`` is never positive."""
-        raise NotImplementedError(f"{type(self).__name__} has no reward_mode='shaped'")
-
-    def _role_targets(self) -> np.ndarray:
-        """``(n_robots, 2)``: the point each robot is assigned to now (``obs_role_target``, shaping)."""
-        raise NotImplementedError(f"{type(self).__name__} has no role targets")
-
-    @abc.abstractmethod
-    def _task_observation(self, out: np.ndarray) -> None:
-        """Write the scenario block of the observations into ``out`` ``(n_robots, task_obs_dim)``."""
-
-    @abc.abstractmethod
-    def _task_metrics(self) -> dict[str, Any]:
-        """The scenario's end-of-episode infos (``coverage``, ``animals_escaped``, ...)."""
-
-    def _render_targets(self) -> list[tuple]:
-        """Scenario drawing primitives: ``("circle", centre, radius, rgb, width)`` or ``("rect", ...)``."""
-        return []
-
+    # ------------------------------------------------------------------ the scene (plots), herd placement
     def scene(self) -> list[tuple]:
         """The scenario's landmarks now (waypoints, intrusion area, runaway markers, pen) as primitives
         ``("circle", centre, radius, rgb, width)`` / ``("rect", low, high, rgb, width)``, metres and 0-255
