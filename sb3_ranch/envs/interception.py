@@ -116,27 +116,23 @@ from sb3_ranch.envs import rewards
 from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import InterceptionRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length
-from sb3_ranch.envs.roles import greedy_assignment, ring_offsets, ring_points
+from sb3_ranch.envs.interception_roles import LEAD, InterceptionRoles
 from sb3_ranch.envs.step_kernels import (
     area_obs_kernel,
     nearest_lead_point_kernel,
     outside_kernel,
-    role_points_kernel,
     runaway_slots_kernel,
     turn_back_kernel,
 )
 
-LEAD = 6.0  # the interception point lies this far ahead of a loose runaway (m)
 ROBOT_START_DISTANCE = 14.0  # the robots start side by side this far from the herd centre (m)
 GUARD_RADIUS = 12.0  # with no runaway loose, robots are drawn to this ring around the herd (m)
-# reward_mode="shaped" (docs/environments.md, "Shaped rewards")
-ROLE_GUARD_RADIUS = 16.0  # free robots guard evenly spaced points on this ring around the herd (m)
+# reward_mode="shaped" (docs/environments.md, "Shaped rewards"); the role targets: interception_roles.py
 SHAPING_SCALE = 2.0  # Phi_i = SHAPING_SCALE * (1 - min(d_i, SHAPING_RANGE) / SHAPING_RANGE)
 SHAPING_RANGE = 60.0  # m
 TURN_BONUS = 5.0  # paid to the robot that turns a runaway back (it stands in front of the shoulder) ...
 TURN_TIME = 10.0  # ... times TURN_TIME / (seconds loose + TURN_TIME)
-GUARD_BONUS = 1.0  # paid once per role assignment to a free robot that reaches its ring slot ...
-GUARD_REACH = 2.0  # ... i.e. comes this close to it (m)
+GUARD_BONUS = 1.0  # paid once per role assignment to a free robot that reaches its ring slot (GUARD_REACH)
 SUCCESS_BONUS = 2.0
 FAILURE_PENALTY = 2.0  # an animal escaped
 
@@ -238,9 +234,7 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
         self._nothing_turned = InterceptionEvents(np.zeros((self.n_robots, r), dtype=bool), np.zeros(r))
         self._next_break = 0
         self._update_runaway_mask()
-        self._role_cache_key: tuple | None = None
-        self._role_loose: np.ndarray | None = None  # loose set of the last role assignment
-        self._ring_offsets: dict[int, np.ndarray] = {}  # guard slots around the herd centre per n_free
+        self._roles = InterceptionRoles(self.n_robots)
 
     def _start_breakaways(self) -> None:
         """Runaways whose time has come pick the animal at the herd's edge toward their escape direction."""
@@ -285,15 +279,10 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
         self.succeeded = bool(not self.failed and self.turned.all())
         return events
 
-    def interception_points(self) -> np.ndarray:
-        """``(n_runaways, 2)``: the point ``LEAD`` metres ahead of each runaway on its escape line."""
-        pos = self.pasture.cattle_pos[np.maximum(self.runaway_animal, 0)]
-        return pos + LEAD * self.escape_dir
-
     def _interception_distance(self) -> np.ndarray:
         """d_ijl: robot to the nearest loose runaway's interception point (or to the herd's guard ring)."""
         p = self.pasture
-        if self.loose.any():  # the nearest of the loose runaways' interception_points()
+        if self.loose.any():  # the nearest of the loose runaways' interception_roles.lead_points()
             out = np.empty(self.n_robots)
             nearest_lead_point_kernel(
                 p.robot_pos, p.cattle_pos, self.runaway_animal, self.escape_dir, LEAD, self.loose, out
@@ -322,56 +311,17 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
         """Loose runaways' interception points go to the robots nearest to them (greedy, one robot each);
         the other robots take evenly spaced guard points on a ring around the herd (greedy). Cached per
         control step: the shaping and the observation read it up to three times per decision."""
-        key = (self.steps, id(self.pasture))
-        if self._role_cache_key != key:
-            self._role_cache = self._compute_role_targets()
-            self._role_cache_key = key
-        return self._role_cache
-
-    def _compute_role_targets(self) -> np.ndarray:
-        fresh = self._role_loose is None or self._role_loose.tobytes() != self.loose.tobytes()
-        if fresh:
-            self._assign_roles()
-            n_free = int((self._role_runaway < 0).sum())
-            if n_free not in self._ring_offsets:  # the guard slots relative to the herd centre
-                self._ring_offsets[n_free] = ring_offsets(ROLE_GUARD_RADIUS, n_free, np.pi / max(n_free, 1))
-            self._role_ring = self._ring_offsets[n_free]
-        targets = np.empty((self.n_robots, 2))  # interception_points() / ring_points(herd_centre, ...)
-        role_points_kernel(
-            self._role_runaway, self._role_guard, self.pasture.cattle_pos, self.runaway_animal,
-            self.escape_dir, LEAD, self.herd_centre, self._role_ring, targets,
+        p = self.pasture
+        return self._roles.targets(
+            (self.steps, id(p)), p.robot_pos, p.cattle_pos, self.runaway_animal, self.escape_dir, self.loose,
+            self.herd_centre,
         )  # fmt: skip
-        if fresh:  # a robot that already stands on its new slot has earned nothing
-            self._guard_reached = length(targets - self.pasture.robot_pos) <= GUARD_REACH
-        return targets
-
-    def _assign_roles(self) -> None:
-        """Greedy assignment, redone only when the set of loose runaways changes (a break-away, a turn)."""
-        p, m = self.pasture, self.n_robots
-        self._role_runaway = np.full(m, -1, dtype=np.int64)
-        self._role_guard = np.zeros(m, dtype=np.int64)
-        free = list(range(m))
-        loose = np.flatnonzero(self.loose)
-        if len(loose):
-            points = self.interception_points()[loose]
-            cost = length(p.robot_pos[:, None, :] - points[None, :, :])
-            pairs = greedy_assignment(cost)
-            for r, k in pairs:
-                self._role_runaway[r] = loose[k]
-            taken = {r for r, _ in pairs}
-            free = [r for r in free if r not in taken]
-        if free:
-            guards = ring_points(self.herd_centre, ROLE_GUARD_RADIUS, len(free), np.pi / len(free))
-            cost = length(p.robot_pos[free][:, None, :] - guards[None, :, :])
-            for r, g in greedy_assignment(cost):
-                self._role_guard[free[r]] = g
-        self._role_loose = self.loose.copy()
 
     def set_positions(
         self, robot_pos: np.ndarray | None = None, cattle_pos: np.ndarray | None = None
     ) -> None:
         super().set_positions(robot_pos, cattle_pos)
-        self._role_cache_key = self._role_loose = None  # a teleport redoes the role assignment
+        self._roles.invalidate()  # a teleport redoes the role assignment
 
     def _potential(self) -> np.ndarray:
         d = np.minimum(length(self._role_targets() - self.pasture.robot_pos), SHAPING_RANGE)
@@ -382,9 +332,7 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
     ) -> dict[str, np.ndarray]:
         m = self.n_robots
         targets = self._role_targets()  # also redoes the assignment when the loose set changed
-        near = length(targets - self.pasture.robot_pos) <= GUARD_REACH
-        arrived = near & (self._role_runaway < 0) & ~self._guard_reached
-        self._guard_reached |= arrived
+        arrived = self._roles.guard_arrivals(targets, self.pasture.robot_pos)
         return {
             "guard": GUARD_BONUS * arrived.astype(np.float64),
             # eq. (9)'s KJ / (WX + CS) in shaped form: the robot(s) in front of the shoulder, more the sooner

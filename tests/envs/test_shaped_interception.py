@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from sb3_ranch.envs import interception as it
+from sb3_ranch.envs import interception_roles as roles
 from sb3_ranch.envs import make_parallel_env
 
 GAMMA = 0.95
@@ -41,7 +42,7 @@ def test_guard_targets_before_any_breakaway():
     (phase pi / 3 robots), each robot taking the nearest free one (greedy)."""
     env = _env()
     c = env.herd_centre.copy()
-    r = it.ROLE_GUARD_RADIUS
+    r = roles.ROLE_GUARD_RADIUS
     ring = [c + r * np.array([np.cos(a), np.sin(a)]) for a in np.pi / 3 + 2 * np.pi / 3 * np.arange(3)]
     # robot 0 next to ring point 1 (angle pi), robot 1 next to point 2 (5 pi / 3), robot 2 next to point 0
     robots = np.array([ring[1] + [0.5, 0.0], ring[2] + [0.0, -0.5], ring[0] + [0.3, 0.3]])
@@ -59,7 +60,7 @@ def test_loose_runaway_goes_to_the_nearest_robot():
     pos = env.pasture.cattle_pos[animal].copy()
     point = pos + it.LEAD * env.escape_dir[0]
     c = env.herd_centre.copy()
-    r = it.ROLE_GUARD_RADIUS
+    r = roles.ROLE_GUARD_RADIUS
     up, down = c + [0.0, r], c - [0.0, r]  # ring points at angles pi/2 and 3 pi/2
     robots = np.array([down + [1.0, 0.0], point + [2.0, 0.0], up + [0.0, 1.0]])
     env.set_positions(robot_pos=robots)
@@ -99,7 +100,7 @@ def test_guard_event_pays_once_on_reaching_the_slot():
         d = np.linalg.norm(env._role_targets()[0] - env.pasture.robot_pos[0])
         paid.append((infos["robot_0"]["reward_terms"]["guard"], d))
         assert infos["robot_1"]["reward_terms"]["guard"] == 0.0
-    first = next(k for k, (_, d) in enumerate(paid) if d <= it.GUARD_REACH)
+    first = next(k for k, (_, d) in enumerate(paid) if d <= roles.GUARD_REACH)
     assert [g for g, _ in paid] == [it.GUARD_BONUS * (k == first) for k in range(len(paid))]
 
 
