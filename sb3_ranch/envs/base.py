@@ -8,6 +8,7 @@ observation block and metrics); actions are decoded by :mod:`sb3_ranch.envs.acti
 
 from __future__ import annotations
 
+import warnings
 from collections import deque
 from typing import Any, ClassVar
 
@@ -256,13 +257,12 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
-            import warnings
-
             warnings.warn("render() called without a render_mode; pass render_mode=...", stacklevel=2)
             return None
         if self.pasture is None:
             raise RuntimeError("render() needs reset() first")
         if self._renderer is None:
+            # lazy: render.py imports pygame, which an env without a render_mode never needs
             from sb3_ranch.envs.render import Renderer
 
             self._renderer = Renderer(self.world.size, self.render_mode, self.metadata["render_fps"])

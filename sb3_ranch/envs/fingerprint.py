@@ -23,6 +23,7 @@ import numpy as np
 
 from sb3_ranch.envs import TASKS, make_parallel_env
 from sb3_ranch.envs.heuristics import RandomPolicy, make_heuristic
+from sb3_ranch.envs.vector import make_vec_env
 
 __all__ = ["SETTINGS", "episode_fingerprints", "vector_fingerprint"]
 
@@ -94,8 +95,6 @@ def vector_fingerprint(setting: str, n_envs: int = 2, n_steps: int = 400, seed: 
 
     :return: ``{"<task>/vector": hex digest}``
     """
-    from sb3_ranch.envs.vector import make_vec_env
-
     out = {}
     for task, kwargs in SETTINGS[setting].items():
         vec_env = make_vec_env(task, n_envs=n_envs, seed=seed, monitor=False, **kwargs)

@@ -44,6 +44,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
 from sb3_ranch._validation import is_bool, is_integer
+from sb3_ranch.envs import make_parallel_env
 from sb3_ranch.envs.concat import FlatConcatVecEnv
 
 __all__ = ["SharedPolicyVecEnv", "make_vec_env"]
@@ -198,8 +199,6 @@ def _build_parallel_env(
     task: str | ParallelEnvFactory, continuous_actions: bool, env_kwargs: dict[str, Any]
 ) -> ParallelEnv:
     if isinstance(task, str):
-        from sb3_ranch.envs import make_parallel_env
-
         return make_parallel_env(task, continuous_actions=continuous_actions, **env_kwargs)
     parallel_env = task(continuous_actions=continuous_actions, **env_kwargs)
     if not isinstance(parallel_env, ParallelEnv):
