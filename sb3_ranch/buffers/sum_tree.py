@@ -16,6 +16,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from sb3_ranch._validation import is_integer
+
 
 @numba.njit(cache=True, nogil=True)
 def _update_kernel(tree: np.ndarray, n_leaves: int, indices: np.ndarray, values: np.ndarray) -> None:
@@ -70,7 +72,7 @@ class SumTree:
     """
 
     def __init__(self, capacity: int) -> None:
-        if isinstance(capacity, bool) or not isinstance(capacity, (int, np.integer)) or capacity < 1:
+        if not is_integer(capacity) or capacity < 1:
             raise ValueError(f"capacity must be an integer >= 1, got {capacity!r}")
         self.capacity = int(capacity)
         self.depth = max(self.capacity - 1, 0).bit_length()

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -39,8 +40,8 @@ class _Range:
 
     def check(self, name: str, value: Any) -> Any:
         _check_type(name, value, self.kind)
-        if value != value:  # NaN passes every comparison
-            raise HyperparamError(f"{name} must be {self.describe()}, got nan")
+        if not math.isfinite(value):  # NaN passes every comparison; a number is finite (_validation)
+            raise HyperparamError(f"{name} must be {self.describe()}, got {float(value)}")
         too_low = self.low is not None and (value <= self.low if self.low_open else value < self.low)
         if too_low or (self.high is not None and value > self.high):
             raise HyperparamError(f"{name} must be {self.describe()}, got {value!r}")

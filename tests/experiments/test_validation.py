@@ -50,6 +50,8 @@ def test_hyperparameters_follow_the_same_rule():
     assert type(entry.model_kwargs["learning_rate"]) is float
     with pytest.raises(HyperparamError, match="batch_size must be int"):
         load_entry("ddqn", "RanchPatrol-v0", overrides={"batch_size": np.bool_(True)})
+    with pytest.raises(HyperparamError, match=r"learning_rate must be float in \(0, inf\], got inf"):
+        load_entry("ddqn", "RanchPatrol-v0", overrides={"learning_rate": math.inf})  # finite, as check_range
 
 
 def test_env_kwarg_ranges_are_the_envs_own():
