@@ -9,6 +9,7 @@ is kept unchanged, and a transition's *flat index* is ``row * n_envs + env`` (C 
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from collections.abc import Callable
 from typing import Any, NamedTuple
 
@@ -156,9 +157,9 @@ class PriorityReplayBase(ReplayBuffer):
         return self.beta0 + (1.0 - self.beta0) * self._progress
 
     # ------------------------------------------------------------------ subclass interface
+    @abstractmethod  # SB3's BaseBuffer is an ABC, so a subclass without it cannot be built
     def _priority_from_td(self, td_errors: np.ndarray) -> np.ndarray:
         """Priority of a transition with TD error ``td_errors``."""
-        raise NotImplementedError
 
     def _sampling_weight(self, priority: np.ndarray, slots: np.ndarray) -> np.ndarray:
         """Sampling-tree leaf values of ``slots`` with ``priority`` (PER: the priority itself)."""

@@ -14,6 +14,7 @@ import pytest
 from buffer_helpers import ACTION_SPACE, OBS_SPACE, Feeder, make_ts_buffer
 
 from sb3_ranch.buffers import PrioritizedReplayBuffer
+from sb3_ranch.buffers.base import PriorityReplayBase
 
 BUFFERS = {
     "per": lambda feeder: PrioritizedReplayBuffer(
@@ -65,3 +66,9 @@ def test_stats_count_pending_rows_as_the_next_sample_records_them(kind, feeder3)
     assert {k: v for k, v in before[0].items() if k != "buffer/sample_age_mean"} == {
         k: v for k, v in after[0].items() if k != "buffer/sample_age_mean"
     }
+
+
+def test_priority_base_needs_its_priority_hook() -> None:
+    """``_priority_from_td`` is abstract: a buffer subclass that forgets it fails at construction."""
+    with pytest.raises(TypeError, match="_priority_from_td"):
+        PriorityReplayBase(10, OBS_SPACE, ACTION_SPACE)
