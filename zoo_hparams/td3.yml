@@ -3,12 +3,14 @@
 # RL-Zoo format, keyed by gymnasium ids (sb3_ranch/tasks.py). Read by
 # sb3_ranch/experiments/hparams.py with yaml.safe_load: no Python expressions anywhere.
 #
-# NOT tuned for TD3 itself (yet): it takes each task's shared values and env kwargs tuned on MADDQN
-# (n_envs, lr, buffer, learning_starts, batch, gamma, train_freq, gradient_steps, net, decision interval,
-# observation extras, shaped reward) and keeps tau 0.01 (TD3 has no hard target interval). Its own values
-# are the paper's: "TN update interval 2" -> policy_delay 2, "noise variance of the target action 0.01"
-# -> target_policy_noise = sqrt(0.01) = 0.1, "initial exploration variance 0.4" -> noise_std = 0.632.
-# docs/experiments.md says what this means for the comparison. The paper's literal values: `paper` preset.
+# Shared values and env kwargs: each task's, tuned on MADDQN (n_envs, lr, buffer, learning_starts, batch,
+# gamma, train_freq, gradient_steps, net, decision interval, observation extras, shaped reward), with
+# Polyak tau 0.01 every step (TD3 has no hard target interval). TD3's own values got their own tuning budget
+# (docs/tuning/matd3.md: 5 runs per task at the standard preset's 250k timesteps, fewer than MADDQN's 7-9):
+# exploration noise_std 0.2 (adopted: 100 / 100 / 95 % greedy success on seed 0 against 95 / 80 / 90 % with
+# the paper's 0.632), policy_delay 2 and target_policy_noise 0.1 from the paper ("TN update interval 2",
+# "noise variance of the target action 0.01" -> sqrt = 0.1; TD3's own 0.2 with tau 0.005 was worse). The
+# paper's "initial exploration variance 0.4" -> noise_std 0.632 stays selectable: the `paper` preset sets it.
 RanchPatrol-v0:
   n_timesteps: 200000
   n_envs: 4
@@ -25,7 +27,7 @@ RanchPatrol-v0:
   target_policy_noise: 0.1
   target_noise_clip: 0.5
   noise_type: normal
-  noise_std: 0.632
+  noise_std: 0.2
   policy_kwargs:
     net_arch: [64, 64]
   env_kwargs:
@@ -53,7 +55,7 @@ RanchInterception-v0:
   target_policy_noise: 0.1
   target_noise_clip: 0.5
   noise_type: normal
-  noise_std: 0.632
+  noise_std: 0.2
   policy_kwargs:
     net_arch: [64, 64]
   env_kwargs:
@@ -81,7 +83,7 @@ RanchHerding-v0:
   target_policy_noise: 0.1
   target_noise_clip: 0.5
   noise_type: normal
-  noise_std: 0.632
+  noise_std: 0.2
   policy_kwargs:
     net_arch: [64, 64]
   env_kwargs:

@@ -44,3 +44,8 @@ hyperparameters:
   maddqn: *paper_dqn
   madqn: *paper_dqn
   per-ddqn: *paper_dqn
+  matd3:  # TD3's own values as the paper gives them (td3.yml's tuned noise_std is 0.2)
+    <<: *paper
+    policy_delay: 2
+    target_policy_noise: 0.1
+    noise_std: 0.632
