@@ -81,7 +81,8 @@ class PriorityReplayBase(ReplayBuffer):
         if optimize_memory_usage:
             raise ValueError(
                 f"{type(self).__name__} does not support optimize_memory_usage=True (it writes transitions "
-                "to arbitrary slots, so next observations cannot share the observation array); use False"
+                "to arbitrary slots, so next observations cannot share the observation array); use False, or "
+                "SB3's ReplayBuffer (replay_buffer_class) for memory-efficient uniform replay"
             )
         if isinstance(observation_space, spaces.Dict):
             raise ValueError(

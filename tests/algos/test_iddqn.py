@@ -79,7 +79,7 @@ def test_sb3_features_fall_back_to_sb3_buffers_with_a_warning(
 
 
 def test_optimize_memory_usage_is_refused_at_construction_unless_a_buffer_is_chosen() -> None:
-    with pytest.raises(ValueError, match="optimize_memory_usage=True is not supported by the TS value"):
+    with pytest.raises(ValueError, match="TSValueReplayBuffer does not support optimize_memory_usage=True"):
         IDDQN("MlpPolicy", "CartPole-v1", buffer_size=500, optimize_memory_usage=True)
     with warnings.catch_warnings():
         warnings.simplefilter("error")

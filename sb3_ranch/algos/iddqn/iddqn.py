@@ -68,8 +68,8 @@ class IDDQN(DDQN):
         hyperparameters and ablation switches ``use_ts_staging``, ``use_value_admission``,
         ``use_value_eviction``, ``use_balanced_sampling``, ``use_refresh``; see docs/replay_buffer.md).
     :param optimize_memory_usage: Enable a memory efficient variant of the replay buffer. The TS buffer
-        cannot share next observations, so ``True`` raises ``ValueError`` unless ``replay_buffer_class`` is
-        given (e.g. SB3's ``ReplayBuffer``: uniform replay, i.e. DDQN with the adaptive target update)
+        cannot share next observations and raises ``ValueError`` for ``True``; pass
+        ``replay_buffer_class`` (e.g. SB3's ``ReplayBuffer``: uniform replay) to use it anyway
     :param n_steps: When n_step > 1, uses n-step return (with SB3's NStepReplayBuffer, replacing the TS
         buffer) when updating the Q-value network.
     :param target_update_interval: update the target network every ``target_update_interval``
@@ -196,15 +196,9 @@ class IDDQN(DDQN):
 
     def _choose_default_buffer(self) -> None:
         """Default buffer: the TS buffer, unless an SB3 feature it lacks is asked for (then SB3's choice,
-        with a warning). ``optimize_memory_usage=True`` is refused instead: silently replacing the TS buffer
-        by uniform replay would drop what makes IDDQN IDDQN for a memory saving."""
-        if self.optimize_memory_usage:
-            raise ValueError(
-                "IDDQN: optimize_memory_usage=True is not supported by the TS value replay buffer (it writes "
-                "admitted transitions to arbitrary slots, so next observations cannot share the observation "
-                "array). Use optimize_memory_usage=False, or pass replay_buffer_class=ReplayBuffer for "
-                "SB3's memory-efficient uniform replay (no TS mechanisms)."
-            )
+        with a warning). ``optimize_memory_usage=True`` is not such a case: the TS buffer itself refuses it
+        with a ``ValueError`` at construction, since silently replacing it by uniform replay would drop
+        what makes IDDQN IDDQN for a memory saving."""
         if isinstance(self.observation_space, spaces.Dict):
             reason = "Dict observation spaces"
         elif self.n_steps > 1:
