@@ -2,7 +2,8 @@
 # preset's budget (250k timesteps, tuned files):
 # `sb3-ranch compare --preset ablations --out results/ablations --jobs 2`. The switches
 # are in sb3_ranch/experiments/algorithms.py (replay_buffer_kwargs use_* and adaptive_target_update).
-# 7 rows x 3 tasks x 5 seeds = 105 runs: about 3.5 hours on the 2-core CPU with --jobs 2 (a rerun resumes).
+# 7 rows x 3 tasks x 5 seeds = 105 runs: about 2.6 hours on the 2-core CPU with --jobs 2 (estimated from
+# standard's IDDQN runs, ~3 CPU-min each; a rerun resumes).
 # Buffer 1e5 (the paper's size) instead of the files' 2e5, so that eq. (5) eviction acts: with admission
 # 0.7 the ER fills at ~143k of the 250k timesteps and eq. (5) then picks what is overwritten (about 75 % of it
 # by the end); IDDQN-no-value-admission fills at 100k. With 2e5 the buffer never filled at this budget and
