@@ -47,7 +47,7 @@ from sb3_ranch.experiments.spec import RunSpec
 from sb3_ranch.tasks import TASKS
 
 PRESET_DIR = HPARAMS_DIR / "presets"
-PRESET_NAMES = ("smoke", "quick", "standard", "paper", "ablations")
+PRESET_NAMES = ("smoke", "quick", "standard", "paper", "ablations", "variants")
 
 
 def _frozen(mapping: Mapping[str, Any] | None) -> Mapping[str, Any]:

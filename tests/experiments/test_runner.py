@@ -238,7 +238,11 @@ def test_shipped_presets():
     assert len(ablations.algorithms) == 7 and all(row.startswith("IDDQN") for row in ablations.algorithms)
     assert ablations.n_timesteps == standard.n_timesteps  # the ablations run at the comparison's budget
     assert {"IDDQN", "MADDQN"} <= set(quick.algorithms) and quick.tasks == SMOKE.tasks
-    for preset in (SMOKE, quick, standard, paper, ablations):  # every run's hyperparameters load and validate
+    variants = load_preset("variants")
+    assert {"IDDQN", "MADDQN", "PER-DDQN"} <= set(variants.algorithms) and variants.tasks == SMOKE.tasks
+    iddqn_runs = [spec for spec in grid_specs(variants) if spec.algorithm == "IDDQN"]
+    assert iddqn_runs and all(spec in grid_specs(ablations) for spec in iddqn_runs)  # reusable, equal specs
+    for preset in (SMOKE, quick, standard, paper, ablations, variants):  # hyperparameters validate
         resolve_grid(grid_specs(preset)[: len(preset.algorithms) * len(preset.tasks)])  # raises if one fails
 
 

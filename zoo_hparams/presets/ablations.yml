@@ -8,7 +8,7 @@
 # 0.7 the ER fills at ~143k of the 250k timesteps and eq. (5) then picks what is overwritten (about 75 % of it
 # by the end); IDDQN-no-value-admission fills at 100k. With 2e5 the buffer never filled at this budget and
 # IDDQN-no-value-eviction was the same run as IDDQN (issue 9). The variants of issue 9 (IDDQN-thinning,
-# -unbiased, -diversified) are rows too; add them with --algo or a preset of your own.
+# -unbiased, -diversified) are rows of variants.yml, at this budget and buffer.
 name: ablations
 description: IDDQN and its six one-switch-off ablations, 5 seeds, 250k timesteps per run (tuned files)
 algorithms: [IDDQN, IDDQN-no-ts-staging, IDDQN-no-value-admission, IDDQN-no-value-eviction,
