@@ -6,7 +6,8 @@
 - ``report.md``: per task, the paper's table layout (rows algorithms, columns SR / reward / TCT / PL) with
   our IQM over seeds, its 95 % stratified bootstrap CI and the Holm-adjusted rank-sum p-value against
   IDDQN, beside the paper's own numbers; then the statistics table (U, raw and adjusted p, probability of
-  improvement), the aggregate over tasks, the figures, the timing and the notes on interpretation;
+  improvement), the aggregate over tasks, the timing, the target network's tau over the runs
+  (:mod:`sb3_ranch.experiments.target_schedule`), the figures and the notes on interpretation;
 - ``results.csv`` / ``results.json``: one record per run (row, task, seed, metrics; JSON adds episodes
   and the learning curve);
 - ``figures/*.png``: reward curves, SR bars, PL + TCT bars, trajectories per task
@@ -33,6 +34,7 @@ from sb3_ranch.experiments.algorithms import ALGORITHMS, REFERENCE_ROW
 from sb3_ranch.experiments.figures import write_figures
 from sb3_ranch.experiments.paper import paper_value
 from sb3_ranch.experiments.results import load_results, read_preset, write_raw
+from sb3_ranch.experiments.target_schedule import schedule_lines
 from sb3_ranch.tasks import TASKS
 
 
@@ -300,6 +302,7 @@ def write_report(out: str | Path) -> Path:
         poi_text = "–" if poi is None else _ci_text(poi, digits=2)
         lines.append(f"| {row} | {_ci_text(agg, 100.0)} | {poi_text} |")
     lines += ["", *_timing_lines(records, rows)]
+    lines += ["", *schedule_lines(out, results, rows, tasks)]
     lines += ["", "## Figures", ""]
     lines += [f"![{name}]({path.relative_to(out).as_posix()})" + "\n" for name, path in figures.items()]
     lines += [

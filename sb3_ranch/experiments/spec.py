@@ -80,6 +80,11 @@ class RunSpec:
         return f"{self.task}/{self.algorithm}/seed_{self.seed}"
 
     @property
+    def tensorboard_name(self) -> str:
+        """TensorBoard run name ``<task>_<row>_seed<s>``; SB3 appends ``_<n>`` to its folder."""
+        return f"{self.task}_{self.algorithm}_seed{self.seed}"
+
+    @property
     def eval_seed(self) -> int:
         """Seed of the first evaluation episode."""
         return EVAL_SEED_OFFSET + 1000 * self.seed

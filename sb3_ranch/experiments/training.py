@@ -102,14 +102,6 @@ def build_model(
     )
 
 
-def tb_log_name(run: ResolvedRun) -> str:
-    """TensorBoard run name: ``<task>_<row>_seed<s>`` (SB3 appends ``_<n>``).
-
-    :param run: the run
-    """
-    return f"{run.spec.task}_{run.spec.algorithm}_seed{run.spec.seed}"
-
-
 def train(
     run: ResolvedRun, out: Path, options: TrainOptions = TrainOptions()
 ) -> tuple[BaseAlgorithm, list[dict[str, float]]]:
@@ -144,7 +136,7 @@ def train(
         run_dir / "interrupted.zip",
         total_timesteps=spec.n_timesteps,
         callback=CallbackList(callbacks),
-        tb_log_name=tb_log_name(run),
+        tb_log_name=run.spec.tensorboard_name,
         progress_bar=options.progress_bar,
     )
     model.save(run_dir / "model.zip")
