@@ -1,11 +1,65 @@
-"""Policies of :class:`~sb3_ranch.algos.ddqn.DDQN`: SB3's DQN Q-networks, unchanged.
+"""Policies of :class:`~sb3_ranch.algos.ddqn.DDQN`: SB3's DQN Q-networks with a cheaper mode switch.
 
 Double DQN (van Hasselt et al. 2016) changes only how the target is computed (eq. (7) of the paper), not
-the network, so the policies are SB3's own, re-exported here so that ``DDQN.policy_aliases`` and users
-import them from this package, as in sb3-contrib. Saved models still reference the classes where they are
-defined (``stable_baselines3.dqn.policies``), so a model loads wherever SB3 is installed.
+the network, so the networks are SB3's own. The one change is speed: SB3 calls ``set_training_mode`` before
+every ``predict`` and every ``train``, and torch's ``Module.train`` walks the module tree recursively and
+sets ``training`` through ``Module.__setattr__``, about a tenth of a small-network DQN step on CartPole
+(issue 10, ``docs/benchmarks.md``). Here the Q-network's modules are listed once and their flag is set
+directly: the same modules end in the same mode as with SB3 (``q_net`` and the policy; the target network
+stays in evaluation mode), and nothing numeric changes. A tree with a module that overrides ``train()``
+(or a Q-network that overrides ``set_training_mode``) keeps SB3's own path, so its override still runs.
+
+Saved models reference these classes, so loading a DDQN or IDDQN model needs ``sb3_ranch`` (which its
+algorithm class needs anyway); models saved with SB3's ``DQNPolicy`` classes load and run unchanged.
 """
 
-from stable_baselines3.dqn.policies import CnnPolicy, DQNPolicy, MlpPolicy, MultiInputPolicy, QNetwork
+from __future__ import annotations
+
+from stable_baselines3.common.policies import BaseModel
+from stable_baselines3.dqn import policies as sb3_policies
+from stable_baselines3.dqn.policies import QNetwork
+from torch import nn
 
 __all__ = ["CnnPolicy", "DQNPolicy", "MlpPolicy", "MultiInputPolicy", "QNetwork"]
+
+
+def _plain_modules(q_net: nn.Module) -> tuple[nn.Module, ...]:
+    """``q_net`` and its submodules, or () if one overrides torch's ``train`` (or q_net SB3's mode switch)."""
+    modules = tuple(q_net.modules())
+    plain = all(type(module).train is nn.Module.train for module in modules)
+    plain &= getattr(type(q_net), "set_training_mode", None) is BaseModel.set_training_mode
+    return modules if plain else ()
+
+
+class DQNPolicy(sb3_policies.DQNPolicy):
+    """SB3's :class:`~stable_baselines3.dqn.policies.DQNPolicy` with the cheaper ``set_training_mode``."""
+
+    def set_training_mode(self, mode: bool) -> None:
+        """Put the Q-network (and the policy) in training or evaluation mode, as SB3 does.
+
+        :param mode: True for training mode, False for evaluation mode
+        """
+        if not isinstance(mode, bool):
+            raise ValueError("training mode is expected to be boolean")  # torch's own message
+        cache = self.__dict__.get("_mode_modules")
+        if cache is None or cache[0] is not self.q_net:  # built once; rebuilt if q_net was replaced
+            cache = (self.q_net, _plain_modules(self.q_net))
+            self.__dict__["_mode_modules"] = cache
+        if not cache[1]:
+            super().set_training_mode(mode)
+            return
+        for module in cache[1]:
+            module.__dict__["training"] = mode  # what Module.__setattr__ does for a plain attribute
+        self.training = mode
+
+
+class MlpPolicy(DQNPolicy):
+    """SB3's DQN ``MlpPolicy`` (a flat observation, an MLP Q-network), cheaper mode switch."""
+
+
+class CnnPolicy(DQNPolicy, sb3_policies.CnnPolicy):
+    """SB3's DQN ``CnnPolicy`` (image observations, NatureCNN features), cheaper mode switch."""
+
+
+class MultiInputPolicy(DQNPolicy, sb3_policies.MultiInputPolicy):
+    """SB3's DQN ``MultiInputPolicy`` (dict observations, combined extractor), cheaper mode switch."""
