@@ -28,7 +28,8 @@ import numpy as np
 import torch
 from mpe2 import simple_tag_v4
 
-from sb3_ranch.experiments.training import RunSpec, build_model, hyperparameter_entry
+from sb3_ranch.experiments.spec import RunSpec, resolve_run
+from sb3_ranch.experiments.training import build_model
 
 
 def simple_tag_rate(n_steps: int = 3000, seed: int = 0) -> float:
@@ -68,7 +69,7 @@ def cumulative_share(stats: pstats.Stats, total: float, needle: str) -> float:
 def time_run(algo: str, task: str, timesteps: int, profile: bool) -> tuple[float, str, dict[str, float]]:
     """(SB3 timesteps per CPU-second of ``learn``, parameter digest, profile shares)."""
     spec = RunSpec(algorithm=algo, task=task, seed=0, n_timesteps=timesteps, eval_episodes=0)
-    model = build_model(spec, hyperparameter_entry(spec), device="cpu")
+    model = build_model(resolve_run(spec), device="cpu")
     profiler = cProfile.Profile() if profile else None
     start = time.process_time()
     if profiler is not None:

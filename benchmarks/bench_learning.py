@@ -7,6 +7,7 @@ Usage: ``python benchmarks/bench_learning.py [SEED ...]`` (default seed 0); figu
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -29,4 +30,6 @@ def main(seeds: list[int]) -> None:
 
 
 if __name__ == "__main__":
-    main([int(s) for s in sys.argv[1:]] or [0])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("seeds", type=int, nargs="*", default=[0], help="training seeds (default 0)")
+    main(parser.parse_args().seeds)
