@@ -4,11 +4,17 @@ Every algorithm gets the paper's hyperparameters (gamma 0.9, batch 128, lr 0.006
 hidden 32 x 32, buffer 1e5) and SB3's train_freq 4 / gradient_steps 1; the only differences are the target
 (DDQN, eq. (7)), the replay buffer (IDDQN: TS value buffer, eqs. (3)-(6)) and the adaptive target update;
 DDQN and IDDQN also apply the target's Polyak update fused (``fused_polyak_update``, bit-identical to SB3's).
-Runs are interleaved (DQN, DDQN, IDDQN, DQN, ...) so a load change on the machine hits all of them; the
-median over repeats of CPU-time throughput (``time.process_time``, immune to other processes) and of wall
-time are printed with the ratios to DQN.
+``IDDQN (SB3 policy)`` is IDDQN with SB3's own ``DQNPolicy`` instead of ours
+(``sb3_ranch.algos.ddqn.policies``: the same networks with a cheaper ``set_training_mode``), so the effect
+of that change is measured in the same run.
 
-Usage: ``python benchmarks/bench_training.py [--env cartpole|patrol] [--steps 20000] [--repeats 3]``
+This box's speed drifts by 10-20 % over tens of seconds, more than the differences measured, so the models
+are built and warmed up once and then trained round robin in short chunks (``--chunk`` transitions each,
+the order rotated every round); a round's ratio compares chunks run seconds apart. Printed: total
+transitions per CPU-second (``time.process_time``) and wall second of each row, and the median and quartiles
+over rounds of each row's per-round CPU ratio to DQN.
+
+Usage: ``python benchmarks/bench_training.py [--env cartpole|patrol] [--chunk 1000] [--rounds 20]``
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ import torch
 from stable_baselines3 import DQN
 from stable_baselines3.common.env_util import make_vec_env as make_gym_vec_env
 from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.dqn import policies as sb3_policies
 
 from sb3_ranch import DDQN, IDDQN
 
@@ -37,7 +44,12 @@ PAPER = {
     "train_freq": 4,
     "gradient_steps": 1,
 }
-ALGORITHMS: dict[str, type[DQN]] = {"DQN": DQN, "DDQN": DDQN, "IDDQN": IDDQN}
+ROWS: dict[str, tuple[type[DQN], str | type]] = {
+    "DQN": (DQN, "MlpPolicy"),
+    "DDQN": (DDQN, "MlpPolicy"),
+    "IDDQN": (IDDQN, "MlpPolicy"),
+    "IDDQN (SB3 policy)": (IDDQN, sb3_policies.MlpPolicy),
+}
 
 
 def env_factory(name: str) -> Callable[[int], VecEnv]:
@@ -48,13 +60,24 @@ def env_factory(name: str) -> Callable[[int], VecEnv]:
     return lambda seed: make_vec_env(name, n_envs=1, seed=seed)
 
 
-def measure(algo: type[DQN], make_env: Callable[[int], VecEnv], steps: int, seed: int) -> tuple[float, float]:
-    """Transitions per second (CPU time, wall time) of ``learn(steps)`` after ``learning_starts``."""
-    model = algo("MlpPolicy", make_env(seed), seed=seed, **PAPER)
-    model.learn(PAPER["learning_starts"] + 500)  # warm-up: buffer filled, training running
-    cpu, wall = time.process_time(), time.perf_counter()
-    model.learn(steps, reset_num_timesteps=False)
-    return steps / (time.process_time() - cpu), steps / (time.perf_counter() - wall)
+def build(row: str, make_env: Callable[[int], VecEnv], seed: int) -> DQN:
+    """A row's model, warmed up: buffer past ``learning_starts`` and training running."""
+    algo, policy = ROWS[row]
+    model = algo(policy, make_env(seed), seed=seed, **PAPER)
+    model.learn(PAPER["learning_starts"] + 500)
+    return model
+
+
+def round_robin(models: dict[str, DQN], chunk: int, rounds: int) -> dict[str, list[tuple[float, float]]]:
+    """(CPU s, wall s) of every row's ``learn(chunk)`` per round, rows in a rotated order each round."""
+    names = list(models)
+    times: dict[str, list[tuple[float, float]]] = {name: [] for name in names}
+    for index in range(rounds):
+        for name in names[index % len(names) :] + names[: index % len(names)]:
+            cpu, wall = time.process_time(), time.perf_counter()
+            models[name].learn(chunk, reset_num_timesteps=False)
+            times[name].append((time.process_time() - cpu, time.perf_counter() - wall))
+    return times
 
 
 def main() -> None:
@@ -62,24 +85,22 @@ def main() -> None:
     parser.add_argument(
         "--env", default="cartpole", help="cartpole, or a ranch task: patrol/interception/herding"
     )
-    parser.add_argument("--steps", type=int, default=20_000, help="timed transitions per run")
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--chunk", type=int, default=1000, help="transitions per row and round")
+    parser.add_argument("--rounds", type=int, default=20)
+    parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     torch.set_num_threads(1)
     make_env = env_factory(args.env)
-    results: dict[str, list[tuple[float, float]]] = {name: [] for name in ALGORITHMS}
-    for repeat in range(args.repeats):
-        for name, algo in ALGORITHMS.items():
-            results[name].append(measure(algo, make_env, args.steps, seed=repeat))
-    cpu = {name: statistics.median(r[0] for r in runs) for name, runs in results.items()}
-    wall = {name: statistics.median(r[1] for r in runs) for name, runs in results.items()}
-    print(f"env={args.env} steps={args.steps} repeats={args.repeats} (median transitions/s)")
-    print(f"{'algorithm':<8} {'cpu/s':>9} {'ratio':>6} {'wall/s':>9} {'ratio':>6}")
-    for name in ALGORITHMS:
-        print(
-            f"{name:<8} {cpu[name]:9.0f} {cpu[name] / cpu['DQN']:6.2f} "
-            f"{wall[name]:9.0f} {wall[name] / wall['DQN']:6.2f}"
-        )
+    models = {row: build(row, make_env, args.seed) for row in ROWS}
+    times = round_robin(models, args.chunk, args.rounds)
+    steps = args.chunk * args.rounds
+    print(f"env={args.env} chunk={args.chunk} rounds={args.rounds} seed={args.seed}")
+    print(f"{'row':<20} {'cpu/s':>7} {'wall/s':>7} {'ratio to DQN per round (CPU): median [q1, q3]':>48}")
+    for row, runs in times.items():
+        ratios = [dqn[0] / mine[0] for mine, dqn in zip(runs, times["DQN"], strict=True)]
+        q1, median, q3 = statistics.quantiles(ratios, n=4)
+        cpu, wall = steps / sum(r[0] for r in runs), steps / sum(r[1] for r in runs)
+        print(f"{row:<20} {cpu:7.0f} {wall:7.0f} {median:30.3f} [{q1:.3f}, {q3:.3f}]")
 
 
 if __name__ == "__main__":
