@@ -12,7 +12,7 @@ run), the folder with the largest ``<n>`` is the finished run's.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -38,7 +38,7 @@ def run_log_folder(out: Path, spec: RunSpec) -> Path | None:
     return max(candidates, key=lambda path: int(path.name[len(prefix) :]), default=None)
 
 
-def _records(path: Path):
+def _records(path: Path) -> Iterator[bytes]:
     """The serialized events of one TFRecord event file (a truncated last record, still being written, is
     left out)."""
     data = path.read_bytes()
