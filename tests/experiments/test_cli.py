@@ -58,6 +58,9 @@ def test_top_level_help_lists_every_command(capsys):
         (["evaluate", "--task", "patrol", "--model", "missing.zip"], "--algo is required"),
         (["record", "--task", "patrol", "--heuristic", "--out", "video.txt"], "must end in .gif or .mp4"),
         (["report", "no/such/folder"], "no such folder"),
+        (["report", "--out", "no/such/folder"], "no such folder"),
+        (["report"], "give the output folder"),
+        (["report", "a", "--out", "b"], "two different folders"),
         (["evaluate", "--heuristic", "--task", "herding", "--env-kwarg", "foo=1"], "env_kwargs: foo"),
         (
             ["record", "--heuristic", "--task", "patrol", "--out", "a.gif", "--env-kwarg", "n_cattle=x"],
@@ -181,6 +184,9 @@ def test_train_then_evaluate_and_report(tmp_path, capsys, monkeypatch):
     assert main(["evaluate", "--model", str(model), "--task", "herding", "--algo", "MADQN"]) == 2
     assert "was trained on patrol" in capsys.readouterr().err
     assert main(["report", "."]) == 0
+    assert "| MADQN |" in (tmp_path / "report.md").read_text()
+    (tmp_path / "report.md").unlink()
+    assert main(["report", "--out", "."]) == 0  # compare's and train's name for the folder works too
     assert "| MADQN |" in (tmp_path / "report.md").read_text()
 
 
