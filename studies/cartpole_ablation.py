@@ -13,6 +13,7 @@ ROW: one of ROWS, or ``IDDQN[key=value]`` for a numeric ``replay_buffer_kwargs``
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import time
 
@@ -22,6 +23,7 @@ from stable_baselines3.common.evaluation import evaluate_policy
 
 from sb3_ranch import DDQN, IDDQN
 from sb3_ranch.buffers import PrioritizedReplayBuffer
+from sb3_ranch.experiments.algorithms import ALGORITHMS
 
 N_TIMESTEPS = 50_000
 ZOO = dict(
@@ -29,22 +31,18 @@ ZOO = dict(
     target_update_interval=10, train_freq=256, gradient_steps=128, exploration_fraction=0.16,
     exploration_final_eps=0.04, policy_kwargs=dict(net_arch=[64, 64]),
 )  # fmt: skip
-SWITCHES = ("ts_staging", "value_admission", "value_eviction", "balanced_sampling", "refresh")
+#: the comparison's IDDQN rows (ablations and variants) with their own overrides, plus the CartPole-only
+#: references; IDDQN rows run with the fixed target schedule unless their overrides say otherwise, so
+#: "IDDQN" and "IDDQN-no-adaptive-target" are the same run here and "IDDQN+adaptive" switches it on.
 ROWS = {
     "DDQN": (DDQN, {}),
     "PER-DDQN": (DDQN, {"replay_buffer_class": PrioritizedReplayBuffer}),
-    "IDDQN": (IDDQN, {}),
     "IDDQN+adaptive": (IDDQN, {"adaptive_target_update": True}),
     **{
-        f"IDDQN-no-{switch.replace('_', '-')}": (IDDQN, {"replay_buffer_kwargs": {f"use_{switch}": False}})
-        for switch in SWITCHES
+        name: (IDDQN, copy.deepcopy(dict(spec.overrides)))
+        for name, spec in ALGORITHMS.items()
+        if spec.model_class == "IDDQN" and not name.endswith("-paper")
     },
-    "IDDQN-thinning": (IDDQN, {"replay_buffer_kwargs": {"admission_mode": "thinning"}}),
-    "IDDQN-diversified": (IDDQN, {"replay_buffer_kwargs": {"count_diversified_sampling": True}}),
-    "IDDQN-unbiased": (
-        IDDQN,
-        {"replay_buffer_kwargs": {"admission_mode": "thinning", "importance_sampling": True}},
-    ),
 }
 
 
@@ -57,7 +55,7 @@ def row_kwargs(row: str) -> tuple[type, dict]:
         cls, extra = ROWS[row]
     else:
         raise SystemExit(f"unknown row {row!r}: one of {sorted(ROWS)} or IDDQN[key=value]")
-    kwargs = {**ZOO, **extra}
+    kwargs = {**ZOO, **copy.deepcopy(extra)}
     if cls is IDDQN:
         kwargs.setdefault("adaptive_target_update", False)
     return cls, kwargs

@@ -213,10 +213,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Write DIR/report.md, results.csv, results.json and figures/ from "
         "DIR/runs/**/result.json.",
     )
-    report.add_argument("dir", type=Path, nargs="?", help="output folder of compare or train")
-    report.add_argument(
-        "--out", type=Path, default=None, help="the same folder, named as compare's and train's --out"
-    )
+    folder = report.add_mutually_exclusive_group(required=True)
+    folder.add_argument("dir", type=Path, nargs="?", help="output folder of compare or train")
+    folder.add_argument("--out", type=Path, help="the same folder, named as compare's and train's --out")
 
     record = sub.add_parser(
         "record",

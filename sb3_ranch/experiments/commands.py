@@ -174,11 +174,7 @@ def compare(args: argparse.Namespace) -> int:
 
 def report(args: argparse.Namespace) -> int:
     """``sb3-ranch report``: tables and figures from saved results."""
-    if args.dir is None and args.out is None:
-        raise ValueError("give the output folder: sb3-ranch report DIR (or --out DIR)")
-    if args.dir is not None and args.out is not None and args.dir != args.out:
-        raise ValueError(f"two different folders given: {args.dir} and --out {args.out}")
-    folder = args.dir if args.dir is not None else args.out
+    folder = args.dir or args.out  # exactly one of them (a required mutually exclusive group)
     if not folder.is_dir():
         raise FileNotFoundError(f"no such folder: {folder}")
     print(f"report: {write_report(folder)}")

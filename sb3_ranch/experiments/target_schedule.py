@@ -55,8 +55,10 @@ def _records(path: Path) -> Iterator[bytes]:
 def scalar_trace(folder: Path, tag: str = TAU_TAG) -> tuple[np.ndarray, np.ndarray]:
     """Timesteps and values of one scalar in a TensorBoard folder (empty arrays if it was never logged).
 
-    Only the records that contain the tag's bytes are parsed: a run's file holds ~10^4 events of other
-    scalars, and parsing them all (TensorBoard's ``EventAccumulator``) takes ~1 s per run.
+    Only the records that contain the tag's bytes are parsed: a run's file holds ~3 x 10^4 events of other
+    scalars, and parsing them all (TensorBoard's ``EventAccumulator``) takes ~1 s per run. TensorBoard's
+    ``RawEventFileLoader`` yields the same records but checks each CRC in Python (0.6 s per run against
+    0.015 s here); the files are our own runs', so :func:`_records` skips the CRCs.
     """
     needle = tag.encode()
     steps, values = [], []

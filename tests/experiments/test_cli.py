@@ -59,8 +59,8 @@ def test_top_level_help_lists_every_command(capsys):
         (["record", "--task", "patrol", "--heuristic", "--out", "video.txt"], "must end in .gif or .mp4"),
         (["report", "no/such/folder"], "no such folder"),
         (["report", "--out", "no/such/folder"], "no such folder"),
-        (["report"], "give the output folder"),
-        (["report", "a", "--out", "b"], "two different folders"),
+        (["report"], "one of the arguments dir --out is required"),
+        (["report", "a", "--out", "b"], "argument --out: not allowed with argument dir"),
         (["evaluate", "--heuristic", "--task", "herding", "--env-kwarg", "foo=1"], "env_kwargs: foo"),
         (
             ["record", "--heuristic", "--task", "patrol", "--out", "a.gif", "--env-kwarg", "n_cattle=x"],
