@@ -14,6 +14,8 @@
 
 from __future__ import annotations
 
+import signal
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -99,22 +101,56 @@ def checkpoint_callback(
     return CheckpointCallback(max(1, checkpoint_freq // num_envs), str(save_path), name_prefix=name_prefix)
 
 
+class _StopRequest(BaseCallback):
+    """Ends ``learn`` at the next step once :attr:`requested` is set (by the SIGINT handler)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.requested = False
+
+    def _on_step(self) -> bool:
+        return not self.requested
+
+
 def learn_saving_on_interrupt(
     model: BaseAlgorithm, interrupt_path: Path, **learn_kwargs: Any
 ) -> BaseAlgorithm:
-    """``model.learn(**learn_kwargs)``; on ``KeyboardInterrupt`` save the model to ``interrupt_path``
-    (a zip SB3's ``load`` reads) and, for off-policy models, the replay buffer beside it
-    (``<stem>_replay_buffer.pkl``, for ``load_replay_buffer``), then re-raise so the caller decides how
-    to exit. ``model.load(path)`` + ``load_replay_buffer`` + ``learn(..., reset_num_timesteps=False)``
-    continues the run.
+    """``model.learn(**learn_kwargs)``; on Ctrl-C save the model to ``interrupt_path`` (a zip SB3's
+    ``load`` reads) and, for off-policy models, the replay buffer beside it (``<stem>_replay_buffer.pkl``,
+    for ``load_replay_buffer``), then raise ``KeyboardInterrupt`` so the caller decides how to exit.
+    ``model.load(path)`` + ``load_replay_buffer`` + ``learn(..., reset_num_timesteps=False)`` continues
+    the run.
+
+    In the main thread the first Ctrl-C only asks ``learn`` to stop after the current step: a
+    ``KeyboardInterrupt`` raised wherever the signal lands can be lost (Python ignores exceptions in
+    weakref callbacks and ``__del__``, e.g. the import machinery's), and then training would go on. A
+    second Ctrl-C interrupts at once and is saved in the same way.
     """
+    stop = _StopRequest()
+    previous = None
+
+    def request_stop(signum: int, frame: Any) -> None:
+        stop.requested = True
+        signal.signal(signal.SIGINT, previous)  # a second Ctrl-C raises KeyboardInterrupt at once
+
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, request_stop)
+    callback = learn_kwargs.pop("callback", None)
+    callbacks = [*(callback if isinstance(callback, list) else [callback] if callback else []), stop]
+    interrupt: KeyboardInterrupt | None = None
     try:
-        return model.learn(**learn_kwargs)
-    except KeyboardInterrupt:
-        model.save(interrupt_path)
-        if getattr(model, "replay_buffer", None) is not None:
-            model.save_replay_buffer(replay_buffer_path(interrupt_path))
-        raise
+        model.learn(callback=callbacks, **learn_kwargs)
+    except KeyboardInterrupt as raised:
+        interrupt = raised
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+    if interrupt is None and not stop.requested:
+        return model
+    model.save(interrupt_path)
+    if getattr(model, "replay_buffer", None) is not None:
+        model.save_replay_buffer(replay_buffer_path(interrupt_path))
+    raise interrupt or KeyboardInterrupt()
 
 
 def replay_buffer_path(model_path: Path) -> Path:

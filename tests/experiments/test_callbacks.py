@@ -1,5 +1,8 @@
 """Callbacks on real training runs: TensorBoard tags, learning curve, checkpoints, save on interrupt."""
 
+import os
+import signal
+
 import numpy as np
 import pytest
 from stable_baselines3 import DQN
@@ -12,6 +15,7 @@ from sb3_ranch.experiments.callbacks import (
     TaskMetricsCallback,
     checkpoint_callback,
     learn_saving_on_interrupt,
+    replay_buffer_path,
 )
 
 ENV_KWARGS = {"max_cycles": 25}  # 8 episodes in 600 timesteps of 3 robots: SB3 dumps its logs twice
@@ -103,6 +107,40 @@ def test_interrupt_saves_a_loadable_model(tmp_path):
     assert np.array_equal(
         loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0]
     )
+
+
+class _CtrlCInFinalizer:
+    """Sends this process a real SIGINT from ``__del__``, where Python ignores exceptions (the case that
+    made CI's Ctrl-C test hang: the interrupt landed in the import machinery's weakref callback)."""
+
+    def __del__(self) -> None:
+        os.kill(os.getpid(), signal.SIGINT)
+        sum(range(1000))  # the handler runs here, inside the finalizer
+
+
+class _SignalAt(BaseCallback):
+    """Ctrl-C once ``timesteps`` is reached, delivered where a ``KeyboardInterrupt`` would be lost."""
+
+    def __init__(self, timesteps: int):
+        super().__init__()
+        self.timesteps, self.sent = timesteps, False
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self.timesteps and not self.sent:
+            self.sent = True
+            _CtrlCInFinalizer()  # dropped at once: __del__ runs now
+        return True
+
+
+def test_ctrl_c_stops_learn_at_the_next_step_and_saves(tmp_path):
+    model = _model(tmp_path)
+    path = tmp_path / "interrupted.zip"
+    handler = signal.getsignal(signal.SIGINT)
+    with pytest.raises(KeyboardInterrupt):
+        learn_saving_on_interrupt(model, path, total_timesteps=10_000, callback=_SignalAt(210))
+    assert signal.getsignal(signal.SIGINT) is handler  # the caller's handler is back
+    assert DQN.load(path).num_timesteps == model.num_timesteps == 210  # stopped in the step it came
+    assert replay_buffer_path(path).is_file()
 
 
 def test_frequencies_are_validated():
