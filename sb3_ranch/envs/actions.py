@@ -17,6 +17,11 @@ N_DISCRETE_ACTIONS = 9
 _ANGLES = np.deg2rad(45.0 * np.arange(8))
 #: ``(9, 2)``: the command of each discrete action, in units of top speed
 ACTION_HEADINGS = np.vstack([[0.0, 0.0], np.stack([np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)])
+#: what a ``Discrete`` action usually is: a Python int (SB3/SuperSuit rows) or a numpy integer scalar
+#: (``action_space.sample()``); these skip the checks of :func:`decode_one` but its range test
+_INTEGER_SCALARS = frozenset(
+    {int, np.int64, np.int32, np.int16, np.int8, np.uint64, np.uint32, np.uint16, np.uint8}
+)
 
 
 def robot_action_space(continuous_actions: bool) -> spaces.Space:
@@ -41,8 +46,8 @@ def decode_actions(
         i = agent_index.get(agent)
         if i is None:
             raise ValueError(f"unknown agent {agent!r}; agents are {list(agent_index)}")
-        if not continuous_actions and type(action) is int and 0 <= action < N_DISCRETE_ACTIONS:
-            command[i] = ACTION_HEADINGS[action]  # fast path for plain ints
+        if not continuous_actions and type(action) in _INTEGER_SCALARS and 0 <= action < N_DISCRETE_ACTIONS:
+            command[i] = ACTION_HEADINGS[action]  # fast path: a plain or numpy integer in range
         else:
             command[i] = decode_one(agent, action, continuous_actions)
     return command

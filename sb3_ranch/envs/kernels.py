@@ -110,6 +110,8 @@ def herd_kernel(
         cy += pos[i, 1] / n
     dist = np.empty(n)
     best_i, best_d = np.empty(max(k, 1), np.int64), np.empty(max(k, 1))
+    xs, ys = pos[:, 0].copy(), pos[:, 1].copy()  # contiguous coordinates: the distance loop vectorises
+    near = max(r_a, follow_r)  # the neighbours that repel or lead lie within this distance
     for i in range(n):
         hx, hy = heading[i, 0], heading[i, 1]
         # robots: flight zone, blind spot, point of balance
@@ -131,13 +133,16 @@ def herd_kernel(
         rsx, rsy = _unit(rsx, rsy)
         # neighbours: repulsion, followers
         rax, ray, n_moving, mvx, mvy, msp = 0.0, 0.0, 0, 0.0, 0.0, 0.0
+        # all distances first, in a branch-free loop (SIMD), then the few near neighbours in index order
         for j in range(n):
-            if j == i:
-                dist[j] = np.inf
+            dx, dy = xs[i] - xs[j], ys[i] - ys[j]
+            dist[j] = np.sqrt(dx * dx + dy * dy)
+        dist[i] = np.inf
+        for j in range(n):
+            d = dist[j]
+            if not d < near:
                 continue
-            dx, dy = pos[i, 0] - pos[j, 0], pos[i, 1] - pos[j, 1]
-            d = np.sqrt(dx * dx + dy * dy)
-            dist[j] = d
+            dx, dy = xs[i] - xs[j], ys[i] - ys[j]
             if d < r_a and d > MIN_LENGTH:
                 rax += dx / d
                 ray += dy / d

@@ -87,3 +87,13 @@ def test_algorithms_use_the_policies_and_models_reload(algo, tmp_path):
         model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0]
     )
     assert not loaded.policy.training and not loaded.policy.q_net.training
+
+
+def test_the_remembered_device_follows_a_move():
+    mine, reference = _pair(policies.MlpPolicy, sb3_policies.MlpPolicy, net_arch=[8, 8])
+    assert mine.device == reference.device == th.device("cpu")
+    assert mine.__dict__["_device"] == th.device("cpu")  # remembered
+    moved = mine.to(th.device("meta"))  # a device every torch build has, without storage
+    assert moved is mine and mine.device == th.device("meta") == next(mine.parameters()).device
+    mine.to_empty(device="cpu")  # to_empty passes through _apply too
+    assert mine.device == th.device("cpu") == next(mine.parameters()).device

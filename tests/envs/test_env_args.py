@@ -9,6 +9,7 @@ import pytest
 from gymnasium import spaces
 
 from sb3_ranch.envs import TASKS, herding_v0, interception_v0, make_parallel_env, patrol_v0
+from sb3_ranch.envs.actions import ACTION_HEADINGS, decode_actions
 from sb3_ranch.envs.config import HerdConfig, PatrolRewardConfig, PredatorConfig, WorldConfig
 
 MODULES = {"patrol": patrol_v0, "interception": interception_v0, "herding": herding_v0}
@@ -90,7 +91,7 @@ def test_config_validation(factory, field):
 def test_bad_actions_raise_clear_errors(task):
     env = make_parallel_env(task)
     env.reset(seed=0)
-    for bad in (9, -1, 2.5, "left", np.array([1, 2])):
+    for bad in (9, -1, 2.5, "left", np.array([1, 2]), np.int64(9), np.uint8(200), True, np.bool_(True)):
         with pytest.raises(ValueError, match=r"robot_0 must be an integer in \[0, 8\]"):
             env.step({"robot_0": bad})
     with pytest.raises(ValueError, match="unknown agent"):
@@ -187,3 +188,13 @@ def test_a_scenario_must_implement_every_required_hook():
 
     with pytest.raises(TypeError, match="_reward_terms"):
         NoRewards()
+
+
+def test_integer_action_types_give_the_same_command():
+    """A Discrete action as a Python int, any numpy integer scalar or a 0-d array is the same command."""
+    index = {"robot_0": 0, "robot_1": 1, "robot_2": 2}
+    expected = decode_actions({"robot_0": 3, "robot_2": 8}, index, False)
+    assert expected.tolist() == [ACTION_HEADINGS[3].tolist(), [0.0, 0.0], ACTION_HEADINGS[8].tolist()]
+    for kind in (np.int64, np.int32, np.int8, np.uint8, np.uint64, np.array):
+        command = decode_actions({"robot_0": kind(3), "robot_2": kind(8)}, index, False)
+        assert command.dtype == np.float64 and np.array_equal(command, expected), kind

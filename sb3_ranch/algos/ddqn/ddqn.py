@@ -103,14 +103,18 @@ class DDQN(DQN):
         self.logger.record("rollout/exploration_rate", self.exploration_rate)
 
     def _create_aliases(self) -> None:
-        """SB3's aliases, plus the parameter lists the fused Polyak update walks (built once per network
-        pair: ``_setup_model``, also on ``load``; loading parameters later copies into the same tensors)."""
+        """SB3's aliases, plus the parameter lists the fused Polyak update and the gradient clipping walk
+        (built once per network pair: ``_setup_model``, also on ``load``; loading parameters later copies
+        into the same tensors)."""
         super()._create_aliases()
         self._polyak_params = list(self.q_net.parameters())
         self._polyak_target_params = list(self.q_net_target.parameters())
+        # what SB3 clips (the target's parameters have no gradient and are skipped), listed once
+        self._clipped_params = list(self.policy.parameters())
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_polyak_params", "_polyak_target_params"]
+        aliases = ["_polyak_params", "_polyak_target_params", "_clipped_params"]
+        return [*super()._excluded_save_params(), *aliases]
 
     def _double_q_target(self, samples: ReplayBufferSamples) -> th.Tensor:
         """Double-DQN target, eq. (7): ``r + discount (1 - done) Q(s', argmax_a Q(s', a; theta); theta')``.
@@ -187,7 +191,7 @@ class DDQN(DQN):
             self.policy.optimizer.zero_grad()
             loss.backward()
             # Clip gradient norm
-            th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
+            th.nn.utils.clip_grad_norm_(self._clipped_params, self.max_grad_norm)
             self.policy.optimizer.step()
 
             # |sigma| of eq. (3) for this batch: new priorities of the sampled items

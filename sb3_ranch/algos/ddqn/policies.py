@@ -8,6 +8,8 @@ sets ``training`` through ``Module.__setattr__``, about a tenth of a small-netwo
 directly: the same modules end in the same mode as with SB3 (``q_net`` and the policy; the target network
 stays in evaluation mode), and nothing numeric changes. A tree with a module that overrides ``train()``
 (or a Q-network that overrides ``set_training_mode``) keeps SB3's own path, so its override still runs.
+``device`` is remembered until the policy is moved (SB3 walks the parameters to find it on every
+``predict``).
 
 Saved models reference these classes, so loading a DDQN or IDDQN model needs ``sb3_ranch`` (which its
 algorithm class needs anyway); models saved with SB3's ``DQNPolicy`` classes load and run unchanged.
@@ -15,6 +17,10 @@ algorithm class needs anyway); models saved with SB3's ``DQNPolicy`` classes loa
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
+import torch as th
 from stable_baselines3.common.policies import BaseModel
 from stable_baselines3.dqn import policies as sb3_policies
 from stable_baselines3.dqn.policies import QNetwork
@@ -32,7 +38,25 @@ def _plain_modules(q_net: nn.Module) -> tuple[nn.Module, ...]:
 
 
 class DQNPolicy(sb3_policies.DQNPolicy):
-    """SB3's :class:`~stable_baselines3.dqn.policies.DQNPolicy` with the cheaper ``set_training_mode``."""
+    """SB3's :class:`~stable_baselines3.dqn.policies.DQNPolicy` with the cheaper ``set_training_mode`` and
+    a remembered ``device``."""
+
+    @property
+    def device(self) -> th.device:
+        """The device of the parameters, as SB3's (which walks ``parameters()`` on every ``predict``), kept
+        until the module is moved: ``to``, ``cuda``, ``cpu`` and the like all pass through ``_apply``."""
+        device = self.__dict__.get("_device")
+        if device is None:
+            for param in self.parameters():
+                device = self.__dict__["_device"] = param.device
+                break
+            else:
+                return super().device  # no parameters yet (during construction): SB3's answer, not kept
+        return device
+
+    def _apply(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> DQNPolicy:
+        self.__dict__.pop("_device", None)
+        return super()._apply(fn, *args, **kwargs)
 
     def set_training_mode(self, mode: bool) -> None:
         """Put the Q-network (and the policy) in training or evaluation mode, as SB3 does.
