@@ -113,7 +113,7 @@ class DDQN(DQN):
         self._clipped_params = list(self.policy.parameters())
 
     def _excluded_save_params(self) -> list[str]:
-        aliases = ["_polyak_params", "_polyak_target_params", "_clipped_params"]
+        aliases = ["_polyak_params", "_polyak_target_params", "_clipped_params", "_feedback_check"]
         return [*super()._excluded_save_params(), *aliases]
 
     def _double_q_target(self, samples: ReplayBufferSamples) -> th.Tensor:
@@ -159,8 +159,9 @@ class DDQN(DQN):
         # Update learning rate according to schedule
         self._update_learning_rate(self.policy.optimizer)
         # Priority buffers: anneal IS weights, and take back |sigma| after each step
-        self._report_training_progress()
-        feedback = self.replay_buffer if isinstance(self.replay_buffer, PriorityFeedback) else None
+        feedback = self._priority_feedback()
+        if feedback is not None:  # IS beta annealing: the fraction of training done
+            feedback.set_training_progress(min(max(1.0 - self._current_progress_remaining, 0.0), 1.0))
 
         losses, td_error_abs_means = [], []
         for _ in range(gradient_steps):
@@ -230,12 +231,15 @@ class DDQN(DQN):
         """
         return max(self.target_update_interval // self.n_envs, 1) * self.n_envs
 
-    def _report_training_progress(self) -> None:
-        """Tell a buffer with ``set_training_progress`` the fraction of training done (IS beta annealing)."""
-        if isinstance(self.replay_buffer, PriorityFeedback):
-            self.replay_buffer.set_training_progress(
-                float(np.clip(1.0 - self._current_progress_remaining, 0.0, 1.0))
-            )
+    def _priority_feedback(self) -> PriorityFeedback | None:
+        """The replay buffer if it takes priority feedback (``PriorityFeedback``), else None; the protocol
+        check (~5-10 us) runs once per buffer object, not every training phase."""
+        buffer = self.replay_buffer
+        cached = self.__dict__.get("_feedback_check")
+        if cached is None or cached[0] is not buffer:
+            cached = (buffer, isinstance(buffer, PriorityFeedback))
+            self.__dict__["_feedback_check"] = cached
+        return buffer if cached[1] else None
 
     def _adapt_target_update(self, td_error_abs_mean: float) -> None:
         """Hook called after each training phase with the mean ``|sigma|``; DDQN keeps a fixed schedule.
