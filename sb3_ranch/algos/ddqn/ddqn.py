@@ -235,11 +235,9 @@ class DDQN(DQN):
         """The replay buffer if it takes priority feedback (``PriorityFeedback``), else None; the protocol
         check (~5-10 us) runs once per buffer object, not every training phase."""
         buffer = self.replay_buffer
-        cached = self.__dict__.get("_feedback_check")
-        if cached is None or cached[0] is not buffer:
-            cached = (buffer, isinstance(buffer, PriorityFeedback))
-            self.__dict__["_feedback_check"] = cached
-        return buffer if cached[1] else None
+        if getattr(self, "_feedback_check", (None,))[0] is not buffer:  # a new or reloaded buffer
+            self._feedback_check = (buffer, isinstance(buffer, PriorityFeedback))
+        return buffer if self._feedback_check[1] else None
 
     def _adapt_target_update(self, td_error_abs_mean: float) -> None:
         """Hook called after each training phase with the mean ``|sigma|``; DDQN keeps a fixed schedule.
