@@ -9,8 +9,8 @@
 # Buffer 1e5 for every row (the ablations preset's size), so IDDQN's runs are the same runs as there
 # (equal specs: copy results/ablations/runs/*/IDDQN into the out folder to reuse them) and the uniform and
 # PER rows fill their buffer at 100k of the 250k timesteps.
-# 6 rows x 3 tasks x 5 seeds = 90 runs, 75 without IDDQN's: ~3.5 CPU-h, ~1 h 50 min wall with --jobs 2
-# (from the ablations runs, ~2.8 CPU-min each).
+# 6 rows x 3 tasks x 5 seeds = 90 runs, 75 without IDDQN's: ~4.0 CPU-h, ~2 h wall with --jobs 2
+# (measured in sessions 7-8: 2.5-3.9 CPU-min per run).
 name: variants
 description: IDDQN, its three unbiased TS-buffer variants, MADDQN and PER-DDQN, 5 seeds, 250k timesteps (buffer 1e5)
 algorithms: [IDDQN, IDDQN-thinning, IDDQN-unbiased, IDDQN-diversified, MADDQN, PER-DDQN]
