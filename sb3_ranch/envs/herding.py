@@ -104,7 +104,7 @@ from sb3_ranch.envs.base import SPEED_HISTORY, RanchParallelEnv
 from sb3_ranch.envs.config import HerdingRewardConfig, check_range
 from sb3_ranch.envs.herd import length, unit
 from sb3_ranch.envs.roles import greedy_assignment
-from sb3_ranch.envs.step_kernels import box_distance_kernel, recent_std_kernel
+from sb3_ranch.envs.step_kernels import box_distance_kernel
 
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards"; module docs, "Shaped reward")
 DRIVE_SPACING = 5.0  # lateral distance between the drive points behind the herd (m)
@@ -208,28 +208,21 @@ class HerdingEnv(RanchParallelEnv[None]):
         self, command: np.ndarray, step_length: np.ndarray, events: None
     ) -> dict[str, np.ndarray]:
         c, p, m = self.reward_config, self.pasture, self.n_robots
-        centre = self.herd_centre
-        to_centroid = length(p.cattle_pos - centre)
-        avg_speed = self.path_length / max(self.time, 1e-9)
-        path_deviation = self.path_length - length(p.robot_pos - self.start_pos)
-        window = min(c.speed_window, self.steps, SPEED_HISTORY)
-        speed_std = np.empty(m)  # std of the last `window` speeds of every robot
-        recent_std_kernel(self.speed_history, self.steps % SPEED_HISTORY, window, speed_std)
-        t_max = self.max_cycles * self.world.dt
+        window = min(c.speed_window, self.steps, SPEED_HISTORY)  # delta_speed: std of the last `window`
+        terms, to_centroid, to_pen, avg_speed, path_deviation = rewards.herding_terms(
+            p.robot_pos, p.robot_vel, self.start_pos, self.path_length, self.speed_history,
+            self.steps % SPEED_HISTORY, window, p.cattle_pos, self.herd_centre, self.pen_centre, self.time,
+            self.succeeded, self.max_cycles * self.world.dt, self.world.robot_max_speed, c.cooperation,
+            c.speed_smoothness, c.time_bonus,
+        )  # fmt: skip
         return {
-            "target_proximity": rewards.target_proximity_term(
-                float(length(centre - self.pen_centre)), c.max_distance, c.target_proximity, m
-            ),
+            "target_proximity": rewards.target_proximity_term(to_pen, c.max_distance, c.target_proximity, m),
             "density": rewards.herd_density_term(to_centroid, c.density_scale, c.density, m),
             "pressure": rewards.pressure_term(
                 self.herd.pressure.sum(axis=0), avg_speed, c.pressure, c.pressure_beta
             ),
             "path": rewards.path_term(path_deviation, c.max_travel, c.path),
-            "cooperation": rewards.velocity_cooperation_term(p.robot_vel, c.cooperation),
-            "speed_smoothness": rewards.speed_smoothness_term(
-                speed_std, self.world.robot_max_speed, c.speed_smoothness
-            ),
-            "time_bonus": rewards.time_bonus_term(m, self.succeeded, self.time, t_max, c.time_bonus),
+            **dict(zip(rewards.HERDING_TERMS, terms, strict=True)),
         }
 
     def _role_targets(self) -> np.ndarray:

@@ -294,18 +294,13 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
         self, command: np.ndarray, step_length: np.ndarray, events: InterceptionEvents
     ) -> dict[str, np.ndarray]:
         c, p = self.reward_config, self.pasture
-        return {
-            "decayed_distance": rewards.decayed_distance_term(
-                self._interception_distance(), c.distance, c.decay
-            ),
-            "interception": rewards.interception_term(
-                events.credit, events.loose_time, c.interception, c.interception_const
-            ),
-            "smoothness": rewards.action_smoothness_term(command, self.prev_action, c.smoothness),
-            "cooperation": rewards.action_cooperation_term(command, c.cooperation),
-            "proximity": rewards.proximity_term(p.robot_pos, p.cattle_pos, c.proximity, c.proximity_beta),
-            "completion": rewards.completion_term(self.n_robots, self.succeeded, c.completion),
-        }
+        terms = rewards.interception_terms(
+            events.credit, events.loose_time, command, self.prev_action, p.robot_pos, p.cattle_pos,
+            self.succeeded, c.interception, c.interception_const, c.smoothness, c.cooperation, c.proximity,
+            c.proximity_beta, c.completion,
+        )  # fmt: skip
+        distance = rewards.decayed_distance_term(self._interception_distance(), c.distance, c.decay)
+        return {"decayed_distance": distance, **dict(zip(rewards.INTERCEPTION_TERMS, terms, strict=True))}
 
     def _role_targets(self) -> np.ndarray:
         """Loose runaways' interception points go to the robots nearest to them (greedy, one robot each);

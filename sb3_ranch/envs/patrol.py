@@ -279,19 +279,13 @@ class PatrolEnv(RanchParallelEnv[PatrolEvents]):
         self, command: np.ndarray, step_length: np.ndarray, events: PatrolEvents
     ) -> dict[str, np.ndarray]:
         c, p = self.reward_config, self.pasture
-        wp_area = np.pi * self.waypoint_radius**2
-        dist_to_herd = length(p.robot_pos - self.herd_centre)
-        return {
-            "coverage": rewards.coverage_term(
-                events.new_waypoints * wp_area, self.n_waypoints * wp_area, c.coverage
-            ),
-            "herd_closeness": rewards.herd_closeness_term(dist_to_herd, c.monitor_distance, c.herd_closeness),
-            "collision": rewards.collision_term(p.step_collisions, c.collision),
-            "predator_detected": rewards.predator_detection_term(events.new_detections, c.predator_detected),
-            "unnecessary_movement": rewards.unnecessary_movement_term(
-                rewards.unnecessary_movement(step_length, events.progress), c.unnecessary_movement
-            ),
-        }
+        terms = rewards.patrol_terms(
+            events.new_waypoints, np.pi * self.waypoint_radius**2, p.robot_pos, self.herd_centre,
+            p.step_collisions, events.new_detections, step_length, events.progress, self.n_waypoints,
+            c.coverage, c.monitor_distance, c.herd_closeness, c.collision, c.predator_detected,
+            c.unnecessary_movement,
+        )  # fmt: skip
+        return dict(zip(rewards.PATROL_TERMS, terms, strict=True))
 
     def _role_targets(self) -> np.ndarray:
         """Each robot's role target (module docs, "Shaped reward"). The assignment is redone only when the

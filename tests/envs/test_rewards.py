@@ -113,6 +113,66 @@ def test_time_bonus_only_on_success():
     np.testing.assert_allclose(rewards.time_bonus_term(2, False, 25.0, 100.0, 8.0), [0.0, 0.0])
 
 
+# ---------------------------------------------------------------------- one compiled call per step and task
+def test_fused_terms_equal_the_terms_one_by_one_bitwise():
+    """patrol_terms / interception_terms / herding_terms are the per-term functions in one call: the same
+    bits, row by row (numpy's hypot for the distances, the numpy terms' inputs included)."""
+    rng = np.random.default_rng(7)
+    m, n = 4, 9
+    robot_pos, centre, cattle = (
+        rng.uniform(0, 100, (m, 2)),
+        rng.uniform(0, 100, 2),
+        rng.uniform(0, 100, (n, 2)),
+    )
+    step, progress = rng.uniform(0, 0.4, m), rng.uniform(-0.4, 0.4, m)
+    waypoints, collisions, detected = (
+        rng.integers(0, 2, m),
+        rng.integers(0, 3, m),
+        rng.integers(0, 2, m) * 1.0,
+    )
+    rows = rewards.patrol_terms(waypoints, 28.3, robot_pos, centre, collisions, detected, step, progress, 6,
+                                10.0, 50.0, 0.005, -0.5, 2.0, 0.05)  # fmt: skip
+    dist = np.hypot(*(robot_pos - centre).T)
+    expected = [
+        rewards.coverage_term(waypoints * 28.3, 6 * 28.3, 10.0),
+        rewards.herd_closeness_term(dist, 50.0, 0.005),
+        rewards.collision_term(collisions, -0.5),
+        rewards.predator_detection_term(detected, 2.0),
+        rewards.unnecessary_movement_term(rewards.unnecessary_movement(step, progress), 0.05),
+    ]
+    assert rows.shape == (len(rewards.PATROL_TERMS), m)
+    np.testing.assert_array_equal(rows, expected)
+
+    credit, loose = rng.random((m, 3)) < 0.3, rng.uniform(0, 20, 3)
+    action, prev = rng.uniform(-1, 1, (m, 2)), rng.uniform(-1, 1, (m, 2))
+    rows = rewards.interception_terms(credit, loose, action, prev, robot_pos, cattle, True,
+                                      5.0, 1.0, 0.01, 0.005, 0.002, 1.0, 10.0)  # fmt: skip
+    expected = [
+        5.0 * (credit.astype(np.float64) @ (1.0 / (loose + 1.0))),
+        -0.01 * np.sum((action - prev) ** 2, axis=-1),
+        0.005 * rewards.mean_pairwise_cosine(action),
+        rewards.proximity_term(robot_pos, cattle, 0.002, 1.0),
+        np.full(m, 10.0),
+    ]
+    np.testing.assert_array_equal(rows, expected)
+
+    vel, start, path = rng.uniform(-2, 2, (m, 2)), rng.uniform(0, 100, (m, 2)), rng.uniform(0, 50, m)
+    history, pen = rng.uniform(0, 2, (64, m)), rng.uniform(0, 100, 2)
+    rows, to_centroid, to_pen, avg_speed, deviation = rewards.herding_terms(
+        robot_pos, vel, start, path, history, 5, 10, cattle, centre, pen, 12.4, False, 100.0, 2.0,
+        0.002, 0.002, 20.0,
+    )  # fmt: skip
+    np.testing.assert_array_equal(to_centroid, np.hypot(*(cattle - centre).T))
+    assert to_pen == float(np.hypot(*(centre - pen)))
+    np.testing.assert_array_equal(avg_speed, path / 12.4)
+    np.testing.assert_array_equal(deviation, path - np.hypot(*(robot_pos - start).T))
+    window = history[[(5 - q) % 64 for q in range(10)]]
+    speed_std = np.sqrt(np.maximum((window**2).sum(0) / 10 - (window.sum(0) / 10) ** 2, 0.0))
+    np.testing.assert_allclose(rows[1], rewards.speed_smoothness_term(speed_std, 2.0, 0.002), rtol=1e-12)
+    np.testing.assert_array_equal(rows[0], 0.002 * np.abs(rewards.mean_pairwise_cosine(vel)))
+    np.testing.assert_array_equal(rows[2], np.zeros(m))  # no success: no time bonus
+
+
 # ------------------------------------------------------------------------------ terms as the envs use them
 TERMS = {
     "patrol": {"coverage", "herd_closeness", "collision", "predator_detected", "unnecessary_movement"},
