@@ -16,6 +16,7 @@ action arrives as a Python ``int`` instead of SuperSuit's ``np.int64`` (the ranc
 
 from __future__ import annotations
 
+from operator import or_
 from typing import Any
 
 import numpy as np
@@ -78,7 +79,7 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         for copy, env in enumerate(self.par_envs):
             row, end = copy * self.n_agents, (copy + 1) * self.n_agents
             if len(env.agents) == self.n_agents:  # every agent alive: the usual case
-                act_dict = dict(zip(agents, per_agent[row:end], strict=True))
+                act_dict = dict(zip(agents, per_agent[row:end], strict=False))  # n_agents items each
             else:
                 act_dict = {
                     agent: per_agent[row + i] for i, agent in enumerate(agents) if agent in env.agents
@@ -87,7 +88,7 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
             rewards += [rew.get(agent, 0) for agent in agents]
             terminations += [term.get(agent, False) for agent in agents]
             truncations += [trunc.get(agent, False) for agent in agents]
-            if all(t or u for t, u in zip(term.values(), trunc.values(), strict=True)):
+            if all(map(or_, term.values(), trunc.values())):  # every agent terminated or truncated
                 for agent, agent_obs in obs.items():
                     info[agent]["terminal_observation"] = agent_obs
                 obs, reset_infos = env.reset()
