@@ -44,6 +44,21 @@ def test_drive_points_by_index(order):
     np.testing.assert_allclose(_scene()._role_targets(), SLOTS)
 
 
+def test_drive_points_cached_per_step_and_moved_by_a_teleport(order):
+    """The cached drive points are the fresh ones at every step, and a teleport moves them at once."""
+    H.ROLE_ORDER = "index"
+    env = _scene()
+    np.testing.assert_array_equal(env._role_targets(), SLOTS)
+    env.set_positions(cattle_pos=HERD + [0.0, 20.0])  # the herd 20 m north, at the same step
+    moved = env._role_targets()
+    assert np.abs(moved - SLOTS).max() > 5.0
+    np.testing.assert_array_equal(moved, env._drive_points())
+    rng = np.random.default_rng(0)
+    for _ in range(15):
+        env.step({a: int(rng.integers(9)) for a in env.agents})
+        np.testing.assert_array_equal(env._role_targets(), env._drive_points())
+
+
 def test_potential_by_hand(order):
     """Pen distances x - 20 = 26, 28, 30, 32, 34 (4 animals each); the 18 nearest: (4 (26 + 28 + 30 + 32) +
     2 * 34) / 18 = 29.5556 m. Robot 0 is sqrt(1.5^2 + 1^2) = 1.8028 m from its greedy point, robot 1 1.5 m."""
