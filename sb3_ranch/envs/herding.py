@@ -188,7 +188,7 @@ class HerdingEnv(RanchParallelEnv[None]):
         return np.clip(robots, 2.0, size - 2.0), self.herd_disc(herd_centre)
 
     def _reset_task(self) -> None:
-        self._role_key: tuple | None = None  # drive point cache (_role_targets)
+        self._role_version = -1  # the drive point cache (_role_targets) is empty
         self._update_task()
         if self.reward_mode == "shaped":
             self._best_ring = int(np.ceil(self.herd_pen_distance() / PROGRESS_RING))
@@ -227,18 +227,11 @@ class HerdingEnv(RanchParallelEnv[None]):
         }
 
     def _role_targets(self) -> np.ndarray:
-        """The drive points of :meth:`_drive_points`, cached per control step: the shaping and the
-        observation read them at the same state, once each per decision."""
-        key = (self.steps, id(self.pasture))
-        if self._role_key != key:
-            self._role_points, self._role_key = self._drive_points(), key
+        """The drive points of :meth:`_drive_points`, cached per :attr:`state_version`: the shaping and
+        the observation read them at the same state, once each per decision."""
+        if self._role_version != self.state_version:
+            self._role_points, self._role_version = self._drive_points(), self.state_version
         return self._role_points
-
-    def set_positions(
-        self, robot_pos: np.ndarray | None = None, cattle_pos: np.ndarray | None = None
-    ) -> None:
-        super().set_positions(robot_pos, cattle_pos)
-        self._role_key = None  # a teleport moves the drive points
 
     def _drive_points(self) -> np.ndarray:
         """Drive points (module docs, "Shaped reward"): a line across the herd's pen-to-herd axis,

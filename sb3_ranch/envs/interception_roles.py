@@ -43,12 +43,12 @@ class InterceptionRoles:
 
     def invalidate(self) -> None:
         """Redo the assignment at the next :meth:`targets` (at reset, and after a teleport)."""
-        self._cache_key: tuple | None = None
+        self._cache_key: int | None = None
         self._loose: np.ndarray | None = None  # loose set of the last assignment
 
     def targets(
         self,
-        key: tuple,
+        key: int,
         robot_pos: np.ndarray,
         cattle_pos: np.ndarray,
         runaway_animal: np.ndarray,
@@ -58,7 +58,7 @@ class InterceptionRoles:
     ) -> np.ndarray:
         """``(n_robots, 2)``: each robot's runaway interception point or guard slot now.
 
-        :param key: identifies the state (control step, pasture): the same key returns the cached targets
+        :param key: the env's ``state_version``: the same key returns the cached targets
         :param robot_pos: ``(n_robots, 2)`` (m)
         :param cattle_pos: ``(n_cattle, 2)`` (m)
         :param runaway_animal: ``(n_runaways,)`` the animal of each runaway (-1 before it breaks away)

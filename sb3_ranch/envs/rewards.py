@@ -24,9 +24,11 @@ from sb3_ranch.envs.step_kernels import recent_std_kernel
 PATROL_TERMS = ("coverage", "herd_closeness", "collision", "predator_detected", "unnecessary_movement")
 INTERCEPTION_TERMS = ("interception", "smoothness", "cooperation", "proximity", "completion")
 HERDING_TERMS = ("cooperation", "speed_smoothness", "time_bonus")
+#: vectors shorter than this have no direction (their cosine with any other is 0)
+COSINE_EPS = 1e-9
 
 
-def mean_pairwise_cosine(vectors: np.ndarray, eps: float = 1e-9) -> np.ndarray:
+def mean_pairwise_cosine(vectors: np.ndarray, eps: float = COSINE_EPS) -> np.ndarray:
     """For every row ``i``: the mean over ``j != i`` of ``cos(v_i, v_j)`` (0 for zero vectors or one row).
 
     :param vectors: ``(n, 2)``
@@ -97,7 +99,7 @@ def patrol_terms(
     """Eq. (8)'s five terms of one step, rows in :data:`PATROL_TERMS` order: ``(5, n_robots)``.
 
     ``new_waypoints`` counts the waypoints robot i reached first this step (each covers ``waypoint_area``
-    of the ``n_waypoints * waypoint_area`` target area); ``dist_to_herd`` is the robot's distance to
+    of the ``n_waypoints * waypoint_area`` target area); b_i,cattle is robot i's distance to
     ``herd_centre``.
     """
     m = robot_pos.shape[0]
@@ -147,7 +149,7 @@ def action_smoothness_term(action: np.ndarray, prev_action: np.ndarray, px: floa
 @njit(cache=True)
 def action_cooperation_term(actions: np.ndarray, nu: float) -> np.ndarray:
     """``nu * sum_{j != i} cos(a_i, a_j)``, eq. (9), as a mean over the other robots."""
-    return nu * mean_pairwise_cosine_kernel(actions, 1e-9)
+    return nu * mean_pairwise_cosine_kernel(actions, COSINE_EPS)
 
 
 @njit(cache=True)
@@ -220,7 +222,7 @@ def path_term(path_deviation: np.ndarray, max_travel: float, coef: float) -> np.
 @njit(cache=True)
 def velocity_cooperation_term(velocities: np.ndarray, h_qg: float) -> np.ndarray:
     """``h_qg * |sum_{j != i} cos(v_i, v_j)|``, eq. (10), as a mean over the other robots."""
-    return h_qg * np.abs(mean_pairwise_cosine_kernel(velocities, 1e-9))
+    return h_qg * np.abs(mean_pairwise_cosine_kernel(velocities, COSINE_EPS))
 
 
 @njit(cache=True)
