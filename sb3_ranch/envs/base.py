@@ -146,7 +146,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         self.pasture: Pasture | None = None
         self._renderer = None
         # bumped whenever the bodies move (reset, each control step, a teleport): per-state caches key on it
-        self.state_version, self._centre_version = 0, -1
+        self._state_version, self._centre_version = 0, -1
 
     # ------------------------------------------------------------------ PettingZoo API
     def observation_space(self, agent: str) -> spaces.Space:
@@ -163,7 +163,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         rng = self.np_random
         self.agents = self.possible_agents[:]
         self.steps = 0
-        self.state_version += 1
+        self._state_version += 1
         self._place_landmarks()
         robot_pos, cattle_pos = self._initial_positions()
         self.pasture = Pasture(self.world, robot_pos, cattle_pos, self.n_predators)
@@ -244,7 +244,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         prev_pos = p.robot_pos  # the pasture reads the new state into new arrays
         p.step(robot_vel, cattle_vel, predator_vel)
         self.steps += 1
-        self.state_version += 1
+        self._state_version += 1
         step_length = np.empty(self.n_robots)
         # path smoothness: the turn of each moving robot since its last heading (a stop and a turn count
         # too) adds to heading_change (Figs. 4-6 of the paper compare path smoothness)
@@ -289,7 +289,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
     ) -> None:
         """Teleport robots and/or animals after ``reset()`` (tests and scripted scenes)."""
         self.pasture.set_positions(robot_pos, cattle_pos)
-        self.state_version += 1
+        self._state_version += 1
         self._potential_now = None
 
     # ------------------------------------------------------------------ shared pieces
@@ -300,11 +300,11 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
 
     @property
     def herd_centre(self) -> np.ndarray:
-        """Centre of mass of the herd (cached per :attr:`state_version`)."""
-        if self._centre_version != self.state_version:
+        """Centre of mass of the herd (cached per ``_state_version``)."""
+        if self._centre_version != self._state_version:
             # = cattle_pos.mean(axis=0) (numpy's mean is this sum and division), without its overhead
             self._centre = self.pasture.cattle_pos.sum(axis=0) / self.n_cattle
-            self._centre_version = self.state_version
+            self._centre_version = self._state_version
         return self._centre
 
     def _observations(self) -> dict[str, np.ndarray]:

@@ -227,10 +227,10 @@ class HerdingEnv(RanchParallelEnv[None]):
         }
 
     def _role_targets(self) -> np.ndarray:
-        """The drive points of :meth:`_drive_points`, cached per :attr:`state_version`: the shaping and
+        """The drive points of :meth:`_drive_points`, cached per ``_state_version``: the shaping and
         the observation read them at the same state, once each per decision."""
-        if self._role_version != self.state_version:
-            self._role_points, self._role_version = self._drive_points(), self.state_version
+        if self._role_version != self._state_version:
+            self._role_points, self._role_version = self._drive_points(), self._state_version
         return self._role_points
 
     def _drive_points(self) -> np.ndarray:

@@ -305,11 +305,11 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
     def _role_targets(self) -> np.ndarray:
         """Loose runaways' interception points go to the robots nearest to them (greedy, one robot each);
         the other robots take evenly spaced guard points on a ring around the herd (greedy). Cached per
-        ``state_version`` (each control step, a teleport): the shaping and the observation read it up to
+        ``_state_version`` (each control step, a teleport): the shaping and the observation read it up to
         three times per decision."""
         p = self.pasture
         return self._roles.targets(
-            self.state_version, p.robot_pos, p.cattle_pos, self.runaway_animal, self.escape_dir, self.loose,
+            self._state_version, p.robot_pos, p.cattle_pos, self.runaway_animal, self.escape_dir, self.loose,
             self.herd_centre,
         )  # fmt: skip
 

@@ -58,7 +58,7 @@ class InterceptionRoles:
     ) -> np.ndarray:
         """``(n_robots, 2)``: each robot's runaway interception point or guard slot now.
 
-        :param key: the env's ``state_version``: the same key returns the cached targets
+        :param key: the env's ``_state_version``: the same key returns the cached targets
         :param robot_pos: ``(n_robots, 2)`` (m)
         :param cattle_pos: ``(n_cattle, 2)`` (m)
         :param runaway_animal: ``(n_runaways,)`` the animal of each runaway (-1 before it breaks away)
