@@ -97,3 +97,67 @@ def test_the_remembered_device_follows_a_move():
     assert moved is mine and mine.device == th.device("meta") == next(mine.parameters()).device
     mine.to_empty(device="cpu")  # to_empty passes through _apply too
     assert mine.device == th.device("cpu") == next(mine.parameters()).device
+
+
+def _forward_and_grads(policy, obs: th.Tensor) -> tuple[th.Tensor, list[th.Tensor]]:
+    policy.q_net.zero_grad(set_to_none=True)
+    q_values = policy.q_net(obs)
+    (q_values**2).sum().backward()
+    return q_values.detach(), [p.grad.clone() for p in policy.q_net.parameters()]
+
+
+@pytest.mark.parametrize("activation", [th.nn.ReLU, th.nn.Tanh])
+def test_the_direct_forward_gives_sb3s_values_and_gradients_bit_for_bit(activation):
+    th.manual_seed(0)
+    mine, reference = _pair(
+        policies.MlpPolicy, sb3_policies.MlpPolicy, net_arch=[64, 64], activation_fn=activation
+    )
+    reference.load_state_dict(mine.state_dict())
+    assert type(mine.q_net) is policies.QNetwork and type(mine.q_net_target) is policies.QNetwork
+    obs = th.randn(128, 4) * 3
+    values, grads = _forward_and_grads(mine, obs)
+    expected_values, expected_grads = _forward_and_grads(reference, obs)
+    assert th.equal(values, expected_values)
+    assert all(th.equal(a, b) for a, b in zip(grads, expected_grads, strict=True))
+    assert len(mine.q_net.__dict__["_layers"][2]) == 6  # flatten + 3 Linear + 2 activations: the direct path
+
+
+def test_a_hook_on_any_layer_or_a_global_hook_is_called():
+    mine, _ = _pair(policies.MlpPolicy, sb3_policies.MlpPolicy, net_arch=[8, 8])
+    obs = th.randn(5, 4)
+    seen: list[tuple[int, ...]] = []
+    handle = mine.q_net.q_net[1].register_forward_hook(lambda module, inp, out: seen.append(tuple(out.shape)))
+    with th.no_grad():
+        mine.q_net(obs)
+    handle.remove()
+    assert seen == [(5, 8)]
+    handle = th.nn.modules.module.register_module_forward_pre_hook(lambda module, inp: seen.append((0,)))
+    try:
+        with th.no_grad():
+            mine.q_net(obs)
+    finally:
+        handle.remove()
+    assert seen.count((0,)) == 9  # QNetwork, extractor, flatten, Sequential and its 5 layers: __call__ ran
+    with th.no_grad():
+        mine.q_net(obs)
+    assert len(seen) == 10  # both hooks removed: nothing called any more
+
+
+class DoublingExtractor(FlattenExtractor):
+    def forward(self, observations: th.Tensor) -> th.Tensor:
+        return 2 * super().forward(observations)
+
+
+def test_other_extractors_and_a_replaced_q_net_keep_sb3s_forward():
+    mine, reference = _pair(
+        policies.MlpPolicy, sb3_policies.MlpPolicy, net_arch=[8], features_extractor_class=DoublingExtractor
+    )
+    reference.load_state_dict(mine.state_dict())
+    obs = th.randn(3, 4)
+    with th.no_grad():
+        assert th.equal(mine.q_net(obs), reference.q_net(obs))  # the extractor's own forward ran
+        assert mine.q_net.__dict__["_layers"][2] == ()
+        mine, _ = _pair(policies.MlpPolicy, sb3_policies.MlpPolicy, net_arch=[8])
+        mine.q_net(obs)
+        mine.q_net.q_net = th.nn.Sequential(th.nn.Linear(4, 3))  # replaced: the cache follows
+        assert th.equal(mine.q_net(obs), mine.q_net.q_net(obs))

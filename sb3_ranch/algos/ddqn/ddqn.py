@@ -13,6 +13,7 @@ from stable_baselines3.common.type_aliases import MaybeCallback, ReplayBufferSam
 from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
+from sb3_ranch.algos.clipping import clip_grad_norm
 from sb3_ranch.algos.ddqn.policies import CnnPolicy, MlpPolicy, MultiInputPolicy
 from sb3_ranch.algos.target_update import fused_polyak_update
 from sb3_ranch.buffers.contract import BufferStatistics, PriorityFeedback, TDErrorConsumer
@@ -191,8 +192,8 @@ class DDQN(DQN):
             # Optimize the policy
             self.policy.optimizer.zero_grad()
             loss.backward()
-            # Clip gradient norm
-            th.nn.utils.clip_grad_norm_(self._clipped_params, self.max_grad_norm)
+            # Clip gradient norm (torch's arithmetic, bit-identical; sb3_ranch.algos.clipping)
+            clip_grad_norm(self._clipped_params, self.max_grad_norm)
             self.policy.optimizer.step()
 
             # |sigma| of eq. (3) for this batch: new priorities of the sampled items

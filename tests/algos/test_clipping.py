@@ -1,0 +1,51 @@
+"""``clip_grad_norm`` changes gradients exactly as ``torch.nn.utils.clip_grad_norm_`` does, bit for bit."""
+
+import pytest
+import torch as th
+
+from sb3_ranch.algos.clipping import clip_grad_norm
+
+
+def _parameters(scale: float, dtypes=(th.float32,)) -> list[th.nn.Parameter]:
+    generator = th.Generator().manual_seed(0)
+    shapes = [(64, 40), (64,), (64, 64), (64,), (5, 64), (5,)]
+    params = []
+    for k, shape in enumerate(shapes):
+        dtype = dtypes[k % len(dtypes)]
+        param = th.nn.Parameter(th.randn(shape, generator=generator, dtype=dtype))
+        param.grad = scale * th.randn(shape, generator=generator, dtype=dtype)
+        params.append(param)
+    return params
+
+
+@pytest.mark.parametrize("scale", [1e-3, 0.1, 1.0, 30.0])
+@pytest.mark.parametrize("max_norm", [0.5, 10.0, float("inf")])
+@pytest.mark.parametrize("dtypes", [(th.float32,), (th.float64,), (th.float32, th.float64)])
+def test_clipping_equals_torchs_bit_for_bit(scale, max_norm, dtypes):
+    mine, theirs = _parameters(scale, dtypes), _parameters(scale, dtypes)
+    mine.append(th.nn.Parameter(th.zeros(3)))  # no gradient: skipped by both
+    theirs.append(th.nn.Parameter(th.zeros(3)))
+    clip_grad_norm(mine, max_norm)
+    th.nn.utils.clip_grad_norm_(theirs, max_norm)
+    for a, b in zip(mine, theirs, strict=True):
+        assert (a.grad is None) == (b.grad is None)
+        if a.grad is not None:
+            assert a.grad.dtype == b.grad.dtype and th.equal(a.grad, b.grad)
+
+
+def test_large_gradients_are_scaled_down_and_small_ones_kept():
+    params = _parameters(30.0)
+    before = [p.grad.clone() for p in params]
+    clip_grad_norm(params, 10.0)
+    total = th.linalg.vector_norm(th.stack([th.linalg.vector_norm(p.grad) for p in params]))
+    assert total == pytest.approx(10.0, rel=1e-5)
+    params = _parameters(1e-3)
+    before = [p.grad.clone() for p in params]
+    clip_grad_norm(params, 10.0)
+    assert all(th.equal(p.grad, b) for p, b in zip(params, before, strict=True))
+
+
+def test_no_gradients_is_a_no_op():
+    params = [th.nn.Parameter(th.ones(2))]
+    clip_grad_norm(params, 1.0)
+    assert params[0].grad is None
