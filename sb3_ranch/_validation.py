@@ -65,14 +65,14 @@ def check_range(
     :param high_open: exclude ``high``.
     :param integer: require an integer (:func:`is_integer`).
     """
-    interval = f"{'(' if low_open else '['}{_bound(low)}, {_bound(high)}{')' if high_open else ']'}"
-    kind = "an integer" if integer else "a number"
     ok = is_integer(value) if integer else is_number(value) and math.isfinite(value)  # type: ignore[arg-type]
     if ok:
         too_low = value <= low if low_open else value < low  # type: ignore[operator]
         too_high = value >= high if high_open else value > high  # type: ignore[operator]
         ok = not (too_low or too_high)
-    if not ok:
+    if not ok:  # the message is built only here: the check runs on hot paths (every buffer sample)
+        interval = f"{'(' if low_open else '['}{_bound(low)}, {_bound(high)}{')' if high_open else ']'}"
+        kind = "an integer" if integer else "a number"
         raise ValueError(f"{name} must be {kind} in {interval}, got {value!r}")
 
 

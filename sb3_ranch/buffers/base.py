@@ -118,6 +118,7 @@ class PriorityReplayBase(ReplayBuffer):
         self._priority_sum = 0.0
         self._progress = 0.0
         self._last_sample_age = 0.0
+        self._last_sampled: np.ndarray | None = None  # the indices the last sample returned
         self.n_admitted = 0
         self.n_evicted = 0
         if self._sample_tree is not None:
@@ -316,7 +317,8 @@ class PriorityReplayBase(ReplayBuffer):
         self._prepare_sampling()
         if self._count == 0:
             raise ValueError(f"cannot sample from an empty {type(self).__name__}: add transitions first")
-        indices = self._draw_indices(batch_size)
+        indices = self._last_sampled = self._draw_indices(batch_size)
+        indices.flags.writeable = False  # update_priorities trusts this very array without a range check
         samples = self._samples_at(self, indices, env)
         self._last_sample_age = float(self._n_adds - self._birth[indices].mean())
         return PrioritizedReplayBufferSamples(
@@ -331,6 +333,8 @@ class PriorityReplayBase(ReplayBuffer):
         :param indices: flat indices returned by :meth:`sample`.
         :param td_errors: new TD errors (sign ignored), same length.
         """
+        # the (read-only) array the last sample returned holds valid slots; _count shrinks only by reset
+        known_valid = indices is self._last_sampled
         indices = np.asarray(indices, dtype=np.int64).reshape(-1)
         td_errors = np.asarray(td_errors, dtype=np.float64).reshape(-1)
         if indices.shape != td_errors.shape:
@@ -340,7 +344,7 @@ class PriorityReplayBase(ReplayBuffer):
         if indices.size == 0:
             return
         self._apply_pending()
-        if indices.min() < 0 or indices.max() >= self._count:
+        if not known_valid and (indices.min() < 0 or indices.max() >= self._count):
             raise ValueError(f"indices must lie in [0, {self._count}) (stored transitions)")
         if not np.isfinite(td_errors).all():
             raise ValueError("td_errors must be finite")

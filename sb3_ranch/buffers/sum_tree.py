@@ -65,6 +65,13 @@ def assign_with_delta(array: np.ndarray, indices: np.ndarray, values: np.ndarray
     return delta
 
 
+@numba.njit(cache=True, nogil=True)
+def add_one_at(counts: np.ndarray, indices: np.ndarray) -> None:
+    """``np.add.at(counts, indices, 1)`` (repeated indices counted each time) as one compiled loop."""
+    for k in range(indices.shape[0]):
+        counts[indices[k]] += 1
+
+
 class SumTree:
     """Sum tree over ``capacity`` non-negative leaves.
 

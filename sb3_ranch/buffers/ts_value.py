@@ -35,7 +35,7 @@ from sb3_ranch.buffers.equations import (
     thinning_probabilities,
     value_weights,
 )
-from sb3_ranch.buffers.sum_tree import SumTree, assign_with_delta
+from sb3_ranch.buffers.sum_tree import SumTree, add_one_at, assign_with_delta
 
 _STORED_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
 
@@ -199,7 +199,7 @@ class TSValueReplayBuffer(PriorityReplayBase):
         self._write_slots(slots, priority)
 
     def _on_sampled(self, indices: np.ndarray) -> None:
-        np.add.at(self._counts, indices, 1)  # m_i, duplicates counted
+        add_one_at(self._counts, indices)  # m_i, duplicates counted
 
     # ------------------------------------------------------------------ add and flush
     def add(

@@ -141,3 +141,21 @@ def test_bad_hyperparameters(kwargs, name):
     kwargs.setdefault("buffer_size", 10)
     with pytest.raises(ValueError, match=name):
         PrioritizedReplayBuffer(observation_space=OBS_SPACE, action_space=ACTION_SPACE, **kwargs)
+
+
+def test_sampled_indices_are_trusted_read_only_and_others_still_checked(feeder):
+    buffer = make(feeder)
+    feeder.add_many(buffer, np.zeros(4))
+    samples = buffer.sample(6)
+    assert not samples.indices.flags.writeable  # so the unchecked array cannot be altered in place
+    with pytest.raises(ValueError, match="read-only"):
+        samples.indices[0] = 99
+    buffer.update_priorities(samples.indices, np.ones(6))  # the sampled array itself: no range check
+    out_of_range = samples.indices.copy()
+    out_of_range[0] = 99
+    with pytest.raises(ValueError, match=r"indices must lie in \[0, 4\)"):
+        buffer.update_priorities(out_of_range, np.ones(6))
+    buffer.reset()
+    feeder.add_many(buffer, np.zeros(2))
+    with pytest.raises(ValueError, match=r"indices must lie in \[0, 2\)"):  # reset forgets the array
+        buffer.update_priorities(samples.indices, np.ones(6))

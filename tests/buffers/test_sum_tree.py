@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 from scipy.stats import chisquare
 
 from sb3_ranch.buffers import SumTree
+from sb3_ranch.buffers.sum_tree import add_one_at
 
 PROPERTY = settings(max_examples=60, deadline=None, derandomize=True)
 
@@ -163,3 +164,13 @@ def test_bad_updates():
         tree.update(np.array([0]), np.array([np.nan]))
     with pytest.raises(ValueError, match="at most 4"):
         tree.rebuild(np.ones(5))
+
+
+def test_add_one_at_counts_repeats_as_numpy_does():
+    rng = np.random.default_rng(0)
+    indices = rng.integers(0, 50, size=500)
+    expected = np.zeros(50, dtype=np.int64)
+    np.add.at(expected, indices, 1)
+    counts = np.zeros(50, dtype=np.int64)
+    add_one_at(counts, indices)
+    np.testing.assert_array_equal(counts, expected)

@@ -13,8 +13,8 @@ from stable_baselines3.common.type_aliases import MaybeCallback, ReplayBufferSam
 from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
-from sb3_ranch.algos.clipping import clip_grad_norm
 from sb3_ranch.algos.ddqn.policies import CnnPolicy, MlpPolicy, MultiInputPolicy
+from sb3_ranch.algos.gradients import clip_grad_norm, drop_gradients
 from sb3_ranch.algos.target_update import fused_polyak_update
 from sb3_ranch.buffers.contract import BufferStatistics, PriorityFeedback, TDErrorConsumer
 
@@ -164,6 +164,11 @@ class DDQN(DQN):
         if feedback is not None:  # IS beta annealing: the fraction of training done
             feedback.set_training_progress(min(max(1.0 - self._current_progress_remaining, 0.0), 1.0))
 
+        optimizer = self.policy.optimizer
+        # torch's zero_grad (set_to_none) from a list: the same grads dropped, unless the class overrides it
+        plain_zero_grad = type(optimizer).zero_grad is th.optim.Optimizer.zero_grad
+        optimized = [param for group in optimizer.param_groups for param in group["params"]]
+
         losses, td_error_abs_means = [], []
         for _ in range(gradient_steps):
             # Sample replay buffer
@@ -190,11 +195,14 @@ class DDQN(DQN):
             losses.append(loss.item())
 
             # Optimize the policy
-            self.policy.optimizer.zero_grad()
+            if plain_zero_grad:
+                drop_gradients(optimized)
+            else:
+                optimizer.zero_grad()
             loss.backward()
-            # Clip gradient norm (torch's arithmetic, bit-identical; sb3_ranch.algos.clipping)
+            # Clip gradient norm (torch's arithmetic, bit-identical; sb3_ranch.algos.gradients)
             clip_grad_norm(self._clipped_params, self.max_grad_norm)
-            self.policy.optimizer.step()
+            optimizer.step()
 
             # |sigma| of eq. (3) for this batch: new priorities of the sampled items
             td_errors_abs = (target_q_values - current_q_values.detach()).abs().squeeze(1)

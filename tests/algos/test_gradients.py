@@ -1,9 +1,10 @@
-"""``clip_grad_norm`` changes gradients exactly as ``torch.nn.utils.clip_grad_norm_`` does, bit for bit."""
+"""``clip_grad_norm`` changes gradients exactly as ``torch.nn.utils.clip_grad_norm_`` does, bit for bit, and
+``drop_gradients`` as ``Optimizer.zero_grad``."""
 
 import pytest
 import torch as th
 
-from sb3_ranch.algos.clipping import clip_grad_norm
+from sb3_ranch.algos.gradients import clip_grad_norm, drop_gradients
 
 
 def _parameters(scale: float, dtypes=(th.float32,)) -> list[th.nn.Parameter]:
@@ -49,3 +50,12 @@ def test_no_gradients_is_a_no_op():
     params = [th.nn.Parameter(th.ones(2))]
     clip_grad_norm(params, 1.0)
     assert params[0].grad is None
+
+
+def test_drop_gradients_is_zero_grad():
+    params = _parameters(1.0)
+    drop_gradients(params)
+    assert all(p.grad is None for p in params)
+    params = _parameters(1.0)
+    th.optim.Adam(params).zero_grad()
+    assert all(p.grad is None for p in params)

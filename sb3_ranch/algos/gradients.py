@@ -1,4 +1,11 @@
-"""Gradient-norm clipping with torch's arithmetic and less of its Python around it.
+"""The gradient bookkeeping of a training step with torch's arithmetic and less of its Python around it.
+
+Both functions change nothing numeric; they exist because a gradient step of a small Q-network is bound
+by the number of small torch calls as much as by their arithmetic (docs/benchmarks.md, issue 10).
+
+``Optimizer.zero_grad`` (``set_to_none=True``) opens a profiler ``record_function`` and walks the
+parameter groups; :func:`drop_gradients` sets the same ``.grad`` attributes to ``None`` from a list built
+once (about 30 us less per gradient step inside the training loop).
 
 ``torch.nn.utils.clip_grad_norm_`` groups the gradients by device and dtype, wraps three functions in
 ``no_grad`` and multiplies every gradient by the clip coefficient even when that is 1 (to avoid a device
@@ -18,6 +25,16 @@ import torch as th
 
 #: what torch adds to the total norm before dividing (``torch.nn.utils.clip_grad``)
 NORM_EPS = 1e-6
+
+
+def drop_gradients(parameters: Sequence[th.Tensor]) -> None:
+    """``optimizer.zero_grad()`` (torch's default ``set_to_none=True``) for an optimizer over ``parameters``:
+    every ``.grad`` becomes ``None``, so the next backward pass writes fresh gradients.
+
+    :param parameters: the optimizer's parameters (all of its parameter groups).
+    """
+    for param in parameters:
+        param.grad = None
 
 
 def clip_grad_norm(parameters: Sequence[th.Tensor], max_norm: float) -> None:
