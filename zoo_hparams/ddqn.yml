@@ -13,6 +13,9 @@
 # tau 0.01, TN interval 2, 32x32, buffer 1e5, one decision per 0.2 s, eqs. (8)-(10) rewards) are the
 # rows IDDQN-paper / MADDQN-paper and the `paper` preset (sb3_ranch/experiments/algorithms.py).
 # One vec-env step of a ranch env is n_envs x n_robots SB3 timesteps (robot decisions).
+# optimizer_kwargs.fused: torch's fused Adam, the same Adam in one kernel per step (~12 % less CPU per
+# gradient step, other rounding than the default loop, so other bits: a declared change with its learning
+# check in docs/benchmarks.md, "Session 9"); needs torch >= 2.4 and CPU or CUDA tensors.
 RanchPatrol-v0:
   n_timesteps: 200000
   n_envs: 4
@@ -31,6 +34,8 @@ RanchPatrol-v0:
   exploration_final_eps: 0.05
   policy_kwargs:
     net_arch: [64, 64]
+    optimizer_kwargs:
+      fused: true
   env_kwargs:
     n_robots: 3
     decision_interval: 5
@@ -57,6 +62,8 @@ RanchInterception-v0:
   exploration_final_eps: 0.05
   policy_kwargs:
     net_arch: [64, 64]
+    optimizer_kwargs:
+      fused: true
   env_kwargs:
     n_robots: 3
     decision_interval: 5
@@ -83,6 +90,8 @@ RanchHerding-v0:
   exploration_final_eps: 0.05
   policy_kwargs:
     net_arch: [64, 64]
+    optimizer_kwargs:
+      fused: true
   env_kwargs:
     n_robots: 3
     decision_interval: 10

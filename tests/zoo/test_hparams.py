@@ -73,6 +73,21 @@ def test_dqn_family_shares_the_values_tuned_on_maddqn(env_id):
     assert reference.env_kwargs["shaping_gamma"] == reference.model_kwargs["gamma"]
 
 
+@pytest.mark.parametrize("algo", DQN_FAMILY)
+def test_the_tuned_dqn_family_trains_with_torchs_fused_adam(algo):
+    """The declared change of issue 10 (docs/benchmarks.md, "Session 9"): every task's tuned file asks
+    for fused Adam, and the built optimizer uses it."""
+    from sb3_ranch.envs import make_vec_env
+
+    for env_id in ENV_IDS:
+        kwargs = load_entry(algo, env_id).constructor_kwargs()
+        assert kwargs["policy_kwargs"]["optimizer_kwargs"] == {"fused": True}, env_id
+    env = make_vec_env("patrol", n_envs=1, seed=0, n_robots=1)
+    model = algorithm_class(algo)(env=env, seed=0, **load_entry(algo, "RanchPatrol-v0").constructor_kwargs())
+    assert all(group["fused"] for group in model.policy.optimizer.param_groups)
+    env.close()
+
+
 def test_paper_rows_and_preset_keep_the_papers_literal_values():
     from sb3_ranch.experiments.presets import grid_specs, load_preset
     from sb3_ranch.experiments.runner import resolve_grid
