@@ -19,6 +19,9 @@ from stable_baselines3.common.noise import NormalActionNoise
 
 #: optuna net architectures (the paper's 32 x 32 first)
 NET_ARCHS = {"tiny": [32, 32], "small": [64, 64], "medium": [256, 256]}
+#: the optimizer options of the DQN-family zoo_hparams files (torch's fused Adam; docs/benchmarks.md,
+#: "Session 9"), kept in a trial's ``policy_kwargs``, which replaces the file's as a whole in rl_zoo3
+DQN_OPTIMIZER_KWARGS = {"fused": True}
 #: sampled helper parameters that are not constructor arguments
 _HELPERS = ("one_minus_gamma", "batch_size_pow", "net_arch")
 
@@ -42,11 +45,14 @@ def _convert_common(params: dict[str, Any]) -> dict[str, Any]:
 
 
 def convert_ddqn_params(params: dict[str, Any]) -> dict[str, Any]:
-    """optuna trial params -> constructor kwargs (``HYPERPARAMS_CONVERTER`` for dqn/ddqn/per_ddqn).
+    """optuna trial params -> constructor kwargs (``HYPERPARAMS_CONVERTER`` for dqn/ddqn/per_ddqn), with
+    the files' fused Adam (:data:`DQN_OPTIMIZER_KWARGS`).
 
     :param params: ``trial.params`` as sampled by :func:`sample_ddqn_params`
     """
-    return _convert_common(params)
+    kwargs = _convert_common(params)
+    kwargs["policy_kwargs"]["optimizer_kwargs"] = dict(DQN_OPTIMIZER_KWARGS)
+    return kwargs
 
 
 def sample_ddqn_params(trial: Trial, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:

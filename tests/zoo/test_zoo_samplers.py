@@ -34,6 +34,8 @@ def test_registered_space_contains_the_papers_values(algo):
         assert distribution._contains(distribution.to_internal_repr(value)), (algo, name, distribution)
     assert kwargs["gamma"] == pytest.approx(1 - trial.params["one_minus_gamma"])
     assert kwargs["policy_kwargs"]["net_arch"] == NET_ARCHS[trial.params["net_arch"]]
+    file_optimizer = load_entry(algo, "RanchPatrol-v0").model_kwargs["policy_kwargs"].get("optimizer_kwargs")
+    assert kwargs["policy_kwargs"].get("optimizer_kwargs") == file_optimizer  # a trial keeps the file's
     assert not {"one_minus_gamma", "batch_size_pow", "net_arch", "noise_std"} & set(kwargs)
 
 
