@@ -147,6 +147,11 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         self._renderer = None
         # bumped whenever the bodies move (reset, each control step, a teleport): per-state caches key on it
         self._state_version, self._centre_version = 0, -1
+        # the last reset's / step's results in possible_agents order, for FlatConcatVecEnv (no dict round
+        # trip): the observation rows (the returned dict's values are views of them), and (rewards,
+        # terminated, truncated) of the last step, the same for every agent but the rewards
+        self.flat_observations: np.ndarray | None = None
+        self.flat_step: tuple[list[float], bool, bool] | None = None
 
     # ------------------------------------------------------------------ PettingZoo API
     def observation_space(self, agent: str) -> spaces.Space:
@@ -221,6 +226,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         infos = self._infos(terms_lists, done or truncated)
         agents = self.agents
         obs = self._observations()
+        self.flat_step = (total, done, truncated)
         rewards = dict(zip(agents, total, strict=True))
         terminations = dict.fromkeys(agents, done)
         truncations = dict.fromkeys(agents, truncated)
@@ -323,6 +329,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
             target_obs_kernel(self._role_targets(), p.robot_pos, self.world.size, out[:, task_end:role_end])
         obs = np.empty(out.shape, np.float32)
         clip_obs_kernel(out, obs)  # np.minimum(out, 1, out=out); np.maximum(out, -1, out=obs)
+        self.flat_observations = obs
         return dict(zip(self.possible_agents, obs, strict=True))
 
     def _infos(self, terms: dict[str, list[float]], episode_end: bool) -> dict[str, dict]:

@@ -12,6 +12,12 @@ SuperSuit's (dtypes, values, the info dicts with ``terminal_observation`` and th
 by ``tests/envs/test_concat.py``), and the actions each env receives are the same values: a ``Discrete``
 action arrives as a Python ``int`` instead of SuperSuit's ``np.int64`` (the ranch envs' fast path), a
 ``Box`` action as the same ``float32`` row (SuperSuit casts actions to the space's dtype; so does this).
+
+A ranch env (:class:`~sb3_ranch.envs.base.RanchParallelEnv`, not wrapped) also hands over its results as
+arrays: the observation rows its dict was split from (``flat_observations``) and the rewards and end flags
+in agent order (``flat_step``), so a copy's rows are one slice write and one list extension instead of a
+lookup per agent, and its info dicts, built fresh by every step, are passed on without SuperSuit's copy.
+Any other ``ParallelEnv`` goes through the dicts as SuperSuit does.
 """
 
 from __future__ import annotations
@@ -22,6 +28,8 @@ from typing import Any
 import numpy as np
 import supersuit as ss
 from gymnasium import spaces
+
+from sb3_ranch.envs.base import RanchParallelEnv
 
 __all__ = ["FlatConcatVecEnv"]
 
@@ -47,6 +55,7 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         space = self.action_space
         self._int_actions = isinstance(space, spaces.Discrete) and space.dtype == np.int64
         self._obs_shape, self._obs_dtype = self.observation_space.shape, self.observation_space.dtype
+        self._flat = [_hands_over_arrays(env) for env in self.par_envs]
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, list[dict]]:
         """Reset every copy (copy ``c`` with ``seed + c``); observations ``(num_envs, ...)`` and infos."""
@@ -85,19 +94,33 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
                     agent: per_agent[row + i] for i, agent in enumerate(agents) if agent in env.agents
                 }
             obs, rew, term, trunc, info = env.step(act_dict)
-            rewards += [rew.get(agent, 0) for agent in agents]
-            terminations += [term.get(agent, False) for agent in agents]
-            truncations += [trunc.get(agent, False) for agent in agents]
-            if all(map(or_, term.values(), trunc.values())):  # every agent terminated or truncated
+            flat = self._flat[copy]
+            if flat:  # a ranch env: every agent alive until the end, the same flags for all
+                step_rewards, terminated, truncated = env.flat_step
+                rewards += step_rewards
+                terminations += [terminated] * self.n_agents
+                truncations += [truncated] * self.n_agents
+                episode_end = terminated or truncated
+            else:
+                rewards += [rew.get(agent, 0) for agent in agents]
+                terminations += [term.get(agent, False) for agent in agents]
+                truncations += [trunc.get(agent, False) for agent in agents]
+                episode_end = all(map(or_, term.values(), trunc.values()))  # every agent ended
+            if episode_end:
                 for agent, agent_obs in obs.items():
                     info[agent]["terminal_observation"] = agent_obs
                 obs, reset_infos = env.reset()
                 infos += [{**info.get(agent, {}), **reset_infos.get(agent, {})} for agent in agents]
+            elif flat:
+                infos += info.values()  # fresh dicts of this step, in possible_agents order
             else:
                 infos += [{**info.get(agent, {})} for agent in agents]
             if env.agents != agents:
                 raise AssertionError("parameter sharing needs every agent alive until the episode ends")
-            self._write_obs(observations, copy, obs)
+            if flat:
+                observations[row:end] = env.flat_observations
+            else:
+                self._write_obs(observations, copy, obs)
         return (
             observations,
             np.array(rewards, dtype=np.float32),
@@ -105,3 +128,16 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
             np.array(truncations, dtype=np.uint8),
             infos,
         )
+
+
+def _hands_over_arrays(env: Any) -> bool:
+    """True for an unwrapped ranch env whose step, reset and observations are the base class's (which set
+    ``flat_step`` and ``flat_observations`` in agent order); wrappers and overrides take the dict path."""
+    cls = type(env)
+    return (
+        isinstance(env, RanchParallelEnv)
+        and cls.step is RanchParallelEnv.step
+        and cls.reset is RanchParallelEnv.reset
+        and cls._observations is RanchParallelEnv._observations
+        and cls._infos is RanchParallelEnv._infos
+    )

@@ -8,6 +8,7 @@ import supersuit as ss
 from gymnasium import spaces
 from gymnasium.utils.env_checker import data_equivalence
 from mpe2 import simple_spread_v4
+from pettingzoo.utils.wrappers import BaseParallelWrapper
 
 from sb3_ranch.envs import make_parallel_env
 from sb3_ranch.envs.concat import FlatConcatVecEnv
@@ -52,6 +53,31 @@ def test_flat_concat_equals_supersuit(name):
         assert data_equivalence(got[4], expected[4])
         n_ends += sum("terminal_observation" in info for info in got[4])
     assert n_ends >= 2 * flat.num_envs  # every copy went through automatic resets
+    assert flat._flat == [not name.startswith("mpe2")] * 3  # ranch envs hand over arrays, others dicts
+
+
+class DoubledRewards(BaseParallelWrapper):
+    """A wrapper between the ranch env and the vector layer: its rewards must be the ones that arrive."""
+
+    def step(self, actions):
+        obs, rewards, terminations, truncations, infos = super().step(actions)
+        return obs, {agent: 2 * r for agent, r in rewards.items()}, terminations, truncations, infos
+
+
+def test_a_wrapped_ranch_env_goes_through_the_dicts():
+    plain = FlatConcatVecEnv(supersuit_copies(lambda: make_parallel_env("patrol", max_cycles=20), 2))
+    wrapped = FlatConcatVecEnv(
+        supersuit_copies(lambda: DoubledRewards(make_parallel_env("patrol", max_cycles=20)), 2)
+    )
+    assert plain._flat == [True, True] and wrapped._flat == [False, False]
+    plain.reset(seed=3)
+    wrapped.reset(seed=3)
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        actions = rng.integers(9, size=plain.num_envs)
+        got, doubled = plain.step(actions), wrapped.step(actions)
+        np.testing.assert_array_equal(doubled[0], got[0])
+        np.testing.assert_array_equal(doubled[1], 2 * got[1])
 
 
 def test_refuses_black_death_copies():
