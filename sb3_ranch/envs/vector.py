@@ -100,9 +100,10 @@ class SharedPolicyVecEnv(VecEnv):
 
     def step_wait(self) -> VecEnvStepReturn:
         observations, rewards, terminations, truncations, infos = self.venv.step(self._actions)
-        self._team_returns += rewards.reshape(self.n_copies, self.n_robots).sum(axis=1)
-        dones = (terminations | truncations).astype(bool)
-        if dones.any():
+        # the ufuncs' reduce directly: ndarray.sum / .any add a Python wrapper per call (same values)
+        self._team_returns += np.add.reduce(rewards.reshape(self.n_copies, self.n_robots), axis=1)
+        dones = np.logical_or(terminations, truncations)
+        if np.logical_or.reduce(dones):
             self._end_episodes(dones, terminations.astype(bool), infos)
         return observations, rewards, dones, infos
 
