@@ -86,3 +86,23 @@ def test_refuses_black_death_copies():
     )
     with pytest.raises(ValueError, match="black_death"):
         FlatConcatVecEnv(venv)
+
+
+@pytest.mark.parametrize("task", ["patrol", "interception", "herding"])
+def test_ranch_envs_hand_over_what_their_dicts_hold(task):
+    """``flat_observations`` / ``flat_step`` are the returned dicts' values in ``possible_agents`` order."""
+    env = make_parallel_env(task, max_cycles=15)
+    obs, _ = env.reset(seed=2)
+    agents = env.possible_agents
+    np.testing.assert_array_equal(env.flat_observations, np.stack([obs[a] for a in agents]))
+    rng = np.random.default_rng(0)
+    while env.agents:
+        actions = dict(zip(agents, rng.integers(9, size=len(agents)).tolist(), strict=True))
+        obs, rewards, terms, truncs, _ = env.step(actions)
+        assert all(np.shares_memory(obs[a], env.flat_observations) for a in agents)
+        np.testing.assert_array_equal(env.flat_observations, np.stack([obs[a] for a in agents]))
+        step_rewards, terminated, truncated = env.flat_step
+        assert step_rewards == [rewards[a] for a in agents]
+        assert [terminated] * len(agents) == [terms[a] for a in agents]
+        assert [truncated] * len(agents) == [truncs[a] for a in agents]
+    assert truncated or terminated  # the loop ran to an episode end
