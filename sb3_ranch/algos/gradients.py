@@ -3,9 +3,10 @@
 Both functions change nothing numeric; they exist because a gradient step of a small Q-network is bound
 by the number of small torch calls as much as by their arithmetic (docs/benchmarks.md, issue 10).
 
-``Optimizer.zero_grad`` (``set_to_none=True``) opens a profiler ``record_function`` and walks the
-parameter groups; :func:`drop_gradients` sets the same ``.grad`` attributes to ``None`` from a list built
-once (about 30 us less per gradient step inside the training loop).
+``Optimizer.zero_grad`` (``set_to_none=True``) opens a profiler ``record_function`` around its walk of the
+parameter groups; :func:`zero_grad` sets the same ``.grad`` attributes to ``None`` without it (about 30 us
+less per gradient step inside the training loop), and calls an optimizer's own ``zero_grad`` if its class
+overrides torch's.
 
 ``torch.nn.utils.clip_grad_norm_`` groups the gradients by device and dtype, wraps three functions in
 ``no_grad`` and multiplies every gradient by the clip coefficient even when that is 1 (to avoid a device
@@ -27,14 +28,18 @@ import torch as th
 NORM_EPS = 1e-6
 
 
-def drop_gradients(parameters: Sequence[th.Tensor]) -> None:
-    """``optimizer.zero_grad()`` (torch's default ``set_to_none=True``) for an optimizer over ``parameters``:
-    every ``.grad`` becomes ``None``, so the next backward pass writes fresh gradients.
+def zero_grad(optimizer: th.optim.Optimizer) -> None:
+    """``optimizer.zero_grad()`` with torch's default ``set_to_none=True``: every ``.grad`` of its parameter
+    groups becomes ``None``, so the next backward pass writes fresh gradients.
 
-    :param parameters: the optimizer's parameters (all of its parameter groups).
+    :param optimizer: the optimizer (a class that overrides ``zero_grad`` gets its own method called).
     """
-    for param in parameters:
-        param.grad = None
+    if type(optimizer).zero_grad is not th.optim.Optimizer.zero_grad:
+        optimizer.zero_grad()
+        return
+    for group in optimizer.param_groups:
+        for param in group["params"]:
+            param.grad = None
 
 
 def clip_grad_norm(parameters: Sequence[th.Tensor], max_norm: float) -> None:

@@ -55,7 +55,7 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         space = self.action_space
         self._int_actions = isinstance(space, spaces.Discrete) and space.dtype == np.int64
         self._obs_shape, self._obs_dtype = self.observation_space.shape, self.observation_space.dtype
-        self._flat = [_hands_over_arrays(env) for env in self.par_envs]
+        self._ranch_arrays = all(map(_hands_over_arrays, self.par_envs))  # else every copy the dict path
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, list[dict]]:
         """Reset every copy (copy ``c`` with ``seed + c``); observations ``(num_envs, ...)`` and infos."""
@@ -85,6 +85,7 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         terminations: list[Any] = []
         truncations: list[Any] = []
         infos: list[dict] = []
+        flat = self._ranch_arrays
         for copy, env in enumerate(self.par_envs):
             row, end = copy * self.n_agents, (copy + 1) * self.n_agents
             if len(env.agents) == self.n_agents:  # every agent alive: the usual case
@@ -94,7 +95,6 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
                     agent: per_agent[row + i] for i, agent in enumerate(agents) if agent in env.agents
                 }
             obs, rew, term, trunc, info = env.step(act_dict)
-            flat = self._flat[copy]
             if flat:  # a ranch env: every agent alive until the end, the same flags for all
                 step_rewards, terminated, truncated = env.flat_step
                 rewards += step_rewards

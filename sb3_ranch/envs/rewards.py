@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 
 from sb3_ranch.envs.kernels import inverse_square_sum_kernel, mean_pairwise_cosine_kernel
-from sb3_ranch.envs.step_kernels import recent_std_kernel
+from sb3_ranch.envs.step_kernels import distances_to_point_kernel, recent_std_kernel
 
 #: the row order of :func:`patrol_terms`, :func:`interception_terms` and :func:`herding_terms`
 PATROL_TERMS = ("coverage", "herd_closeness", "collision", "predator_detected", "unnecessary_movement")
@@ -102,11 +102,8 @@ def patrol_terms(
     of the ``n_waypoints * waypoint_area`` target area); b_i,cattle is robot i's distance to
     ``herd_centre``.
     """
-    m = robot_pos.shape[0]
-    dist_to_herd = np.empty(m)
-    for i in range(m):
-        dist_to_herd[i] = np.hypot(robot_pos[i, 0] - herd_centre[0], robot_pos[i, 1] - herd_centre[1])
-    out = np.empty((5, m))
+    dist_to_herd = distances_to_point_kernel(robot_pos, herd_centre)
+    out = np.empty((5, robot_pos.shape[0]))
     out[0] = coverage_term(new_waypoints * waypoint_area, n_waypoints * waypoint_area, alpha)
     out[1] = herd_closeness_term(dist_to_herd, b_max, delta)
     out[2] = collision_term(collisions, psi)
@@ -264,10 +261,8 @@ def herding_terms(
         of the last ``speed_window`` rows
     :return: ``(terms, d_cattle_to_centroid, d_cent_to_target, v_avg, path_opti)``
     """
-    m, n = robot_pos.shape[0], cattle_pos.shape[0]
-    to_centroid = np.empty(n)
-    for j in range(n):
-        to_centroid[j] = np.hypot(cattle_pos[j, 0] - herd_centre[0], cattle_pos[j, 1] - herd_centre[1])
+    m = robot_pos.shape[0]
+    to_centroid = distances_to_point_kernel(cattle_pos, herd_centre)
     to_pen = np.hypot(herd_centre[0] - pen_centre[0], herd_centre[1] - pen_centre[1])
     avg_speed = path_length / max(time, 1e-9)
     path_deviation = np.empty(m)

@@ -132,6 +132,15 @@ def reached_kernel(
 
 
 @njit(cache=True)
+def distances_to_point_kernel(points: np.ndarray, point: np.ndarray) -> np.ndarray:  # pragma: no cover
+    """``|points_i - point|`` (``np.hypot``) for points ``(n, 2)`` and one point ``(2,)``: ``(n,)``."""
+    out = np.empty(points.shape[0])
+    for i in range(points.shape[0]):
+        out[i] = np.hypot(points[i, 0] - point[0], points[i, 1] - point[1])
+    return out
+
+
+@njit(cache=True)
 def distance_matrix_kernel(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
     """``out[i, j] = |a_i - b_j|`` (``np.hypot``) for points ``a`` ``(n, 2)`` and ``b`` ``(k, 2)``."""
     for i in range(a.shape[0]):

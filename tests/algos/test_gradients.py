@@ -1,10 +1,10 @@
 """``clip_grad_norm`` changes gradients exactly as ``torch.nn.utils.clip_grad_norm_`` does, bit for bit, and
-``drop_gradients`` as ``Optimizer.zero_grad``."""
+``zero_grad`` as ``Optimizer.zero_grad``."""
 
 import pytest
 import torch as th
 
-from sb3_ranch.algos.gradients import clip_grad_norm, drop_gradients
+from sb3_ranch.algos.gradients import clip_grad_norm, zero_grad
 
 
 def _parameters(scale: float, dtypes=(th.float32,)) -> list[th.nn.Parameter]:
@@ -52,10 +52,21 @@ def test_no_gradients_is_a_no_op():
     assert params[0].grad is None
 
 
-def test_drop_gradients_is_zero_grad():
+def test_zero_grad_is_optimizers_zero_grad():
     params = _parameters(1.0)
-    drop_gradients(params)
+    zero_grad(th.optim.Adam(params))
     assert all(p.grad is None for p in params)
     params = _parameters(1.0)
     th.optim.Adam(params).zero_grad()
     assert all(p.grad is None for p in params)
+
+
+class KeepingAdam(th.optim.Adam):
+    def zero_grad(self, set_to_none: bool = True) -> None:
+        super().zero_grad(set_to_none=False)  # an override: gradients zeroed in place, not dropped
+
+
+def test_an_overriding_optimizers_own_zero_grad_runs():
+    params = _parameters(1.0)
+    zero_grad(KeepingAdam(params))
+    assert all(p.grad is not None and not p.grad.any() for p in params)

@@ -53,7 +53,7 @@ def test_flat_concat_equals_supersuit(name):
         assert data_equivalence(got[4], expected[4])
         n_ends += sum("terminal_observation" in info for info in got[4])
     assert n_ends >= 2 * flat.num_envs  # every copy went through automatic resets
-    assert flat._flat == [not name.startswith("mpe2")] * 3  # ranch envs hand over arrays, others dicts
+    assert flat._ranch_arrays == (not name.startswith("mpe2"))  # ranch envs hand over arrays, others dicts
 
 
 class DoubledRewards(BaseParallelWrapper):
@@ -69,7 +69,7 @@ def test_a_wrapped_ranch_env_goes_through_the_dicts():
     wrapped = FlatConcatVecEnv(
         supersuit_copies(lambda: DoubledRewards(make_parallel_env("patrol", max_cycles=20)), 2)
     )
-    assert plain._flat == [True, True] and wrapped._flat == [False, False]
+    assert plain._ranch_arrays and not wrapped._ranch_arrays
     plain.reset(seed=3)
     wrapped.reset(seed=3)
     rng = np.random.default_rng(1)

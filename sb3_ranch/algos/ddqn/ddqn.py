@@ -14,7 +14,7 @@ from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
 from sb3_ranch.algos.ddqn.policies import CnnPolicy, MlpPolicy, MultiInputPolicy
-from sb3_ranch.algos.gradients import clip_grad_norm, drop_gradients
+from sb3_ranch.algos.gradients import clip_grad_norm, zero_grad
 from sb3_ranch.algos.target_update import fused_polyak_update
 from sb3_ranch.buffers.contract import BufferStatistics, PriorityFeedback, TDErrorConsumer
 
@@ -164,11 +164,6 @@ class DDQN(DQN):
         if feedback is not None:  # IS beta annealing: the fraction of training done
             feedback.set_training_progress(min(max(1.0 - self._current_progress_remaining, 0.0), 1.0))
 
-        optimizer = self.policy.optimizer
-        # torch's zero_grad (set_to_none) from a list: the same grads dropped, unless the class overrides it
-        plain_zero_grad = type(optimizer).zero_grad is th.optim.Optimizer.zero_grad
-        optimized = [param for group in optimizer.param_groups for param in group["params"]]
-
         losses, td_error_abs_means = [], []
         for _ in range(gradient_steps):
             # Sample replay buffer
@@ -195,14 +190,12 @@ class DDQN(DQN):
             losses.append(loss.item())
 
             # Optimize the policy
-            if plain_zero_grad:
-                drop_gradients(optimized)
-            else:
-                optimizer.zero_grad()
+            # zero_grad and clipping with torch's arithmetic, less of its Python (sb3_ranch.algos.gradients)
+            zero_grad(self.policy.optimizer)
             loss.backward()
-            # Clip gradient norm (torch's arithmetic, bit-identical; sb3_ranch.algos.gradients)
+            # Clip gradient norm
             clip_grad_norm(self._clipped_params, self.max_grad_norm)
-            optimizer.step()
+            self.policy.optimizer.step()
 
             # |sigma| of eq. (3) for this batch: new priorities of the sampled items
             td_errors_abs = (target_q_values - current_q_values.detach()).abs().squeeze(1)
