@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from sb3_ranch.envs.neighbours import MIN_LENGTH, k_nearest, neighbour_sums
+
 #: The herd model's parameters by name: ``Herd`` packs one record of this dtype from its ``HerdConfig``
 #: (the fields of the same names, plus ``blind_cos``) and ``herd_kernel`` reads the fields by name. A numpy
 #: record reaches the compiled kernel like any array (~0.1 us per call more than a plain float vector; a
@@ -36,8 +38,6 @@ HERD_PARAMS = np.dtype(
         ("follow_threshold", np.float64),  # m/s
     ]
 )
-#: vectors shorter than this (m, or unitless for direction sums) have no direction
-MIN_LENGTH = 1e-9
 #: an undisturbed animal beyond ``cohesion_radius`` from the herd centre: weight of the pull toward its
 #: neighbours' local centre of mass (against 1 for the noise direction)
 STRAY_ATTRACTION = 3.0
@@ -55,24 +55,6 @@ def _unit(x: float, y: float) -> tuple[float, float]:
     if n < MIN_LENGTH:
         return 0.0, 0.0
     return x / n, y / n
-
-
-@njit(cache=True)
-def _k_nearest(dist: np.ndarray, k: int, best_i: np.ndarray, best_d: np.ndarray) -> None:  # pragma: no cover
-    """Indices of the ``k`` smallest entries of ``dist`` in increasing order (ties: lower index first)."""
-    for q in range(k):
-        best_d[q] = np.inf
-        best_i[q] = -1
-    for j in range(dist.shape[0]):
-        d = dist[j]
-        if d < best_d[k - 1]:
-            q = k - 1
-            while q > 0 and best_d[q - 1] > d:
-                best_d[q] = best_d[q - 1]
-                best_i[q] = best_i[q - 1]
-                q -= 1
-            best_d[q] = d
-            best_i[q] = j
 
 
 @njit(cache=True)
@@ -108,10 +90,10 @@ def herd_kernel(
     for i in range(n):
         cx += pos[i, 0] / n
         cy += pos[i, 1] / n
-    dist = np.empty(n)
-    best_i, best_d = np.empty(max(k, 1), np.int64), np.empty(max(k, 1))
-    xs, ys = pos[:, 0].copy(), pos[:, 1].copy()  # contiguous coordinates: the distance loop vectorises
-    near = max(r_a, follow_r)  # the neighbours that repel or lead lie within this distance
+    sums, n_moving_all = np.empty((n, 5)), np.empty(n, np.int64)
+    nearest = np.empty((n, max(k, 1)), np.int64)
+    xs, ys = pos[:, 0].copy(), pos[:, 1].copy()  # contiguous coordinates: the distance loops vectorise
+    neighbour_sums(xs, ys, vel, (r_a, follow_r, follow_thr, k), sums, n_moving_all, nearest)
     for i in range(n):
         hx, hy = heading[i, 0], heading[i, 1]
         # robots: flight zone, blind spot, point of balance
@@ -120,7 +102,7 @@ def herd_kernel(
         for j in range(m):
             ax, ay = pos[i, 0] - robots[j, 0], pos[i, 1] - robots[j, 1]
             d = np.sqrt(ax * ax + ay * ay)
-            tx, ty = _unit(-ax, -ay)
+            tx, ty = (0.0, 0.0) if d < MIN_LENGTH else (-ax / d, -ay / d)  # = _unit(-ax, -ay): same norm
             c = hx * tx + hy * ty
             radius = flight_radius[i] * (blind_factor if c < -blind_cos else 1.0)
             pr = max(0.0, 1.0 - d / radius)
@@ -131,37 +113,16 @@ def herd_kernel(
             rsx -= pr * tx
             rsy -= pr * ty
         rsx, rsy = _unit(rsx, rsy)
-        # neighbours: repulsion, followers
-        rax, ray, n_moving, mvx, mvy, msp = 0.0, 0.0, 0, 0.0, 0.0, 0.0
-        # all distances first, in a branch-free loop (SIMD), then the few near neighbours in index order
-        for j in range(n):
-            dx, dy = xs[i] - xs[j], ys[i] - ys[j]
-            dist[j] = np.sqrt(dx * dx + dy * dy)
-        dist[i] = np.inf
-        for j in range(n):
-            d = dist[j]
-            if not d < near:
-                continue
-            dx, dy = xs[i] - xs[j], ys[i] - ys[j]
-            if d < r_a and d > MIN_LENGTH:
-                rax += dx / d
-                ray += dy / d
-            if d < follow_r:
-                sp = np.sqrt(vel[j, 0] ** 2 + vel[j, 1] ** 2)
-                if sp > follow_thr:
-                    n_moving += 1
-                    mvx += vel[j, 0]
-                    mvy += vel[j, 1]
-                    msp += sp
-        rax, ray = _unit(rax, ray)
+        # neighbours (neighbours.py): repulsion, followers
+        rax, ray = _unit(sums[i, 0], sums[i, 1])
+        n_moving, mvx, mvy, msp = n_moving_all[i], sums[i, 2], sums[i, 3], sums[i, 4]
         # attraction to the local centre of mass of the k nearest neighbours
         atx, aty = 0.0, 0.0
         if k > 0:
-            _k_nearest(dist, k, best_i, best_d)
             lx, ly = 0.0, 0.0
             for q in range(k):
-                lx += pos[best_i[q], 0] / k
-                ly += pos[best_i[q], 1] / k
+                lx += pos[nearest[i, q], 0] / k
+                ly += pos[nearest[i, q], 1] / k
             atx, aty = _unit(lx - pos[i, 0], ly - pos[i, 1])
         nx, ny = _unit(noise[i, 0], noise[i, 1])
         if disturbed[i]:
@@ -256,7 +217,7 @@ def observe_kernel(
         c += 5
         for j in range(n):
             d[j] = (cattle_pos[j, 0] - px) ** 2 + (cattle_pos[j, 1] - py) ** 2
-        _k_nearest(d, k, order, best_d)
+        k_nearest(d, k, order, best_d)
         for q in range(k):
             j = order[q]
             out[i, c + 2 * q] = (cattle_pos[j, 0] - px) / size
