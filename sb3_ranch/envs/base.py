@@ -171,7 +171,10 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         self._state_version += 1
         self._place_landmarks()
         robot_pos, cattle_pos = self._initial_positions()
-        self.pasture = Pasture(self.world, robot_pos, cattle_pos, self.n_predators)
+        if self.pasture is None:
+            self.pasture = Pasture(self.world, robot_pos, cattle_pos, self.n_predators)
+        else:
+            self.pasture.reset(robot_pos, cattle_pos)
         self.herd = Herd(self.herd_config, self.n_cattle, self.n_robots, rng)
         self.predators = Predators(self.predator_config, self.n_predators, self.world.size, rng)
         m = self.n_robots

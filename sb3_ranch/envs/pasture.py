@@ -43,17 +43,46 @@ class Pasture:
     ) -> None:
         self.world = world
         self.n_robots, self.n_cattle, self.n_predators = len(robot_pos), len(cattle_pos), n_predators
+        kinds = [ROBOT] * self.n_robots + [CATTLE] * self.n_cattle + [PREDATOR] * n_predators
+        self._bodies = [pymunk.Body(1.0, float("inf")) for _ in kinds]  # unit mass, never turn
+        self._circles = [self._make_circle(self._bodies[i], kind, i) for i, kind in enumerate(kinds)]
+        self._predator_bodies = self._bodies[self.n_robots + self.n_cattle :]
+        self.step_collisions = np.zeros(self.n_robots, dtype=np.int64)
+        self.space: pymunk.Space | None = None
+        self.reset(robot_pos, cattle_pos)
+
+    def reset(self, robot_pos: np.ndarray, cattle_pos: np.ndarray) -> None:
+        """Start over: the same bodies, at rest at these positions, in a new pymunk space.
+
+        The state is that of a newly built ``Pasture`` (a fresh space numbers its shapes from zero and
+        holds no contacts), so episodes do not depend on what came before; keeping the bodies saves
+        building them again and leaves no cyclic garbage for Python's collector (every pymunk body and
+        shape holds a handle to itself, so a dropped space lingers until a full collection, which then
+        walks all of them: at 200 animals that cost more than a step of the herd model per env step).
+
+        :param robot_pos: robot positions ``(n_robots, 2)``
+        :param cattle_pos: animal positions ``(n_cattle, 2)``
+        """
+        if len(robot_pos) != self.n_robots or len(cattle_pos) != self.n_cattle:
+            raise ValueError(
+                f"Pasture.reset needs {self.n_robots} robot and {self.n_cattle} animal positions, got "
+                f"{len(robot_pos)} and {len(cattle_pos)}"
+            )
+        if self.space is not None:
+            self.space.remove(*self._circles, *self._bodies)
         self.space = pymunk.Space()
         self._add_fences()
-        self._predator_bodies: list[pymunk.Body] = []
-        for i, pos in enumerate(robot_pos):
-            self._add_circle(pos, world.robot_radius, ROBOT, index=i)
-        for pos in cattle_pos:
-            self._add_circle(pos, world.cattle_radius, CATTLE)
-        for k in range(n_predators):
-            body = self._add_circle(parked_position(k), world.predator_radius, PREDATOR)
-            self._predator_bodies.append(body)
-        self.step_collisions = np.zeros(self.n_robots, dtype=np.int64)
+        positions = [*robot_pos, *cattle_pos, *(parked_position(k) for k in range(self.n_predators))]
+        for body, shape, pos in zip(self._bodies, self._circles, positions, strict=True):
+            body.velocity = body.force = (0.0, 0.0)
+            body.angular_velocity = body.torque = 0.0
+            # the contact solver leaves a position correction (v_bias, w_bias) for the next step: a zero
+            # time step applies nothing of it and clears it, as in a new body
+            pymunk.Body.update_position(body, 0.0)
+            body.angle = 0.0
+            body.position = (float(pos[0]), float(pos[1]))
+            self.space.add(body, shape)
+        self.step_collisions[:] = 0
         self.space.on_collision(ROBOT, ROBOT, begin=self._count_robot_robot)
         self.space.on_collision(ROBOT, CATTLE, begin=self._count_robot_other)
         self.space.on_collision(ROBOT, FENCE, begin=self._count_robot_other)
@@ -70,17 +99,18 @@ class Pasture:
             seg.elasticity, seg.friction = 0.0, 0.0
             self.space.add(seg)
 
-    def _add_circle(self, pos: np.ndarray, radius: float, kind: int, index: int = -1) -> pymunk.Body:
-        body = pymunk.Body(1.0, float("inf"))
-        body.position = (float(pos[0]), float(pos[1]))
+    def _make_circle(self, body: pymunk.Body, kind: int, index: int) -> pymunk.Circle:
+        """The circle of ``body`` (``index`` counts all circles; robots come first)."""
+        radius = {ROBOT: self.world.robot_radius, CATTLE: self.world.cattle_radius}.get(
+            kind, self.world.predator_radius
+        )
         shape = pymunk.Circle(body, radius)  # elasticity and friction stay at pymunk's default 0
         shape.collision_type = kind
         if kind == PREDATOR:
             shape.sensor = True
         if kind == ROBOT:
             shape.robot_index = index
-        self.space.add(body, shape)
-        return body
+        return shape
 
     def _count_robot_robot(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict) -> None:
         for shape in arbiter.shapes:
