@@ -19,13 +19,16 @@ one decision of 5 / 10 control steps, so the ratio to ``simple_tag`` is not the 
 prints the herding step (3 and 10 robots) for 20 / 50 / 100 / 200 cattle, in us per env step and relative
 to 20 cattle (target: 200 cattle <= ~3x 20), next to ``simple_tag_v4``. Each figure is the median over
 ``--repeats`` timed runs, timed in CPU time of this process (``time.process_time``), so other jobs on a
-shared machine do not enter it.
+shared machine do not enter it. Each timed run starts after ``gc.collect()``, so that the cyclic garbage of
+the envs built for earlier runs (every pymunk body is a reference cycle) is not collected on its clock;
+what the env under test leaves behind while it runs stays on it.
 """
 
 from __future__ import annotations
 
 import argparse
 import functools
+import gc
 import statistics
 import time
 from collections.abc import Callable
@@ -63,6 +66,7 @@ def time_parallel_env(env: ParallelEnv, n_steps: int, seed: int) -> float:
         for i, agent in enumerate(agents)
     ]
     env.reset(seed=seed)
+    gc.collect()  # not the garbage of envs built before this one
     start = time.process_time()
     for step in range(n_steps):
         _, _, terminations, truncations, _ = env.step(
@@ -80,6 +84,7 @@ def time_vec_env(
     vec_env = make_vec_env(task, n_envs=n_envs, seed=seed, monitor=False, **env_kwargs)
     actions = random_actions(vec_env.action_space, (n_steps, vec_env.num_envs), np.random.default_rng(seed))
     vec_env.reset()
+    gc.collect()
     start = time.process_time()
     for step in range(n_steps):
         vec_env.step(actions[step])

@@ -26,14 +26,14 @@ from numba import njit
 
 #: vectors shorter than this (m) have no direction (the same constant as in ``kernels.py``)
 MIN_LENGTH = 1e-9
-#: from this herd size on, ``neighbour_sums`` uses the cell lists (measured crossover, docs/benchmarks.md)
+#: from this herd size on, ``herd_kernel`` uses the cell lists (the measured crossover, docs/benchmarks.md)
 GRID_MIN_ANIMALS = 64
 #: cells are this much wider than ``near / 2`` so that rounding in the cell index can never put two animals
 #: closer than ``near`` more than two cells apart
 _CELL_MARGIN = 1.0 + 1e-6
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def k_nearest(dist: np.ndarray, k: int, best_i: np.ndarray, best_d: np.ndarray) -> None:  # pragma: no cover
     """Indices of the ``k`` smallest entries of ``dist`` in increasing order (ties: lower index first)."""
     for q in range(k):
@@ -63,7 +63,7 @@ def _distance_row(i: int, xs: np.ndarray, ys: np.ndarray, dist: np.ndarray) -> N
 @njit(cache=True, inline="always")
 def _animal_sums(
     i: int,
-    candidates: np.ndarray,
+    candidates: np.ndarray | None,
     dist: np.ndarray,
     count: int,
     xs: np.ndarray,
@@ -74,7 +74,7 @@ def _animal_sums(
     n_moving: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
     """Animal ``i``'s repulsion and following sums over those of ``candidates[:count]`` (in increasing
-    index) that lie within ``near``, at the distances ``dist[:count]``."""
+    index; ``None``: all animals) that lie within ``near``, at the distances ``dist[:count]``."""
     r_a, follow_r, follow_thr, _ = params
     near = max(r_a, follow_r)
     rax, ray, moving, mvx, mvy, msp = 0.0, 0.0, 0, 0.0, 0.0, 0.0
@@ -82,7 +82,7 @@ def _animal_sums(
         d = dist[q]
         if not d < near:
             continue
-        j = candidates[q]
+        j = q if candidates is None else candidates[q]
         dx, dy = xs[i] - xs[j], ys[i] - ys[j]
         if d < r_a and d > MIN_LENGTH:
             rax += dx / d
@@ -99,9 +99,8 @@ def _animal_sums(
 
 
 @njit(cache=True, inline="always")
-def _scan_animal(
+def scan_animal(
     i: int,
-    everyone: np.ndarray,
     xs: np.ndarray,
     ys: np.ndarray,
     vel: np.ndarray,
@@ -112,11 +111,11 @@ def _scan_animal(
     n_moving: np.ndarray,
     nearest: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
-    """Animal ``i``'s sums and k nearest from its distances to all animals (``everyone``: ``arange(n)``)."""
+    """Animal ``i``'s sums and k nearest from its distances to all animals."""
     k = params[3]
     # all distances first, in a branch-free loop (SIMD), then the few near neighbours in index order
     _distance_row(i, xs, ys, dist)
-    _animal_sums(i, everyone, dist, xs.shape[0], xs, ys, vel, params, sums, n_moving)
+    _animal_sums(i, None, dist, xs.shape[0], xs, ys, vel, params, sums, n_moving)
     if k > 0:
         k_nearest(dist, k, nearest[i], best_d)
 
@@ -144,9 +143,9 @@ def all_pairs_neighbours(
     :param nearest: out ``(n, k)``: the ``k`` nearest animals, nearest first
     """
     n = xs.shape[0]
-    everyone, dist, best_d = np.arange(n), np.empty(n), np.empty(max(params[3], 1))
+    dist, best_d = np.empty(n), np.empty(max(params[3], 1))
     for i in range(n):
-        _scan_animal(i, everyone, xs, ys, vel, params, dist, best_d, sums, n_moving, nearest)
+        scan_animal(i, xs, ys, vel, params, dist, best_d, sums, n_moving, nearest)
 
 
 @njit(cache=True)
@@ -182,7 +181,7 @@ def _k_nearest_beyond(
     xs: np.ndarray,
     ys: np.ndarray,
     block: int,
-    block_d: np.ndarray,
+    block_d2: np.ndarray,
     k: int,
     grid: tuple,
     found_j: np.ndarray,
@@ -191,26 +190,28 @@ def _k_nearest_beyond(
 ) -> None:  # pragma: no cover - compiled
     """Animal ``i``'s k nearest when fewer than k lie within ``near``.
 
-    The k-th smallest of the distances ``block_d[:block]`` to the animals of its square of cells bounds
-    the true k-th distance from above, so every animal that can be among the k nearest lies in the
+    The k-th smallest of the squared distances ``block_d2[:block]`` to the animals of its square of
+    cells bounds the true k-th from above, so every animal that can be among the k nearest lies in the
     square of cells reaching that far; from those no farther than the bound, the k nearest are taken by
     their rank in (distance, index) order, which is ``k_nearest``'s choice from a row in index order.
     """
     start, order, cx, cy, cell, width, height, sx, sy, scratch_i, best = grid
     bound = np.inf
     if block > k:  # itself is in the block, at infinity
-        k_nearest(block_d[:block], k, scratch_i, best)
-        bound = best[k - 1]
+        k_nearest(block_d2[:block], k, scratch_i, best)
+        bound = np.sqrt(best[k - 1])  # the k-th distance (sqrt keeps the order of the squares)
     reach = max(width, height) if bound == np.inf else int(bound / cell * _CELL_MARGIN) + 1
-    found = 0
+    limit2, found = bound * bound * _CELL_MARGIN, 0  # squares up to this: all animals within the bound
     lo_x, hi_x = max(cx[i] - reach, 0), min(cx[i] + reach, width - 1)
     for row in range(max(cy[i] - reach, 0), min(cy[i] + reach, height - 1) + 1):
         for p in range(start[row * width + lo_x], start[row * width + hi_x + 1]):
             dx, dy = xs[i] - sx[p], ys[i] - sy[p]
-            d = np.sqrt(dx * dx + dy * dy)
-            found_j[found], found_d[found] = order[p], d
-            found += (d <= bound) & (order[p] != i)
-    # the true k-th distance among them (values only), and the few animals no farther
+            d2 = dx * dx + dy * dy
+            found_j[found], found_d[found] = order[p], d2
+            found += (d2 <= limit2) & (order[p] != i)
+    # their distances, the true k-th among them (values only), and the few animals no farther
+    for q in range(found):
+        found_d[q] = np.sqrt(found_d[q])
     k_nearest(found_d[:found], k, scratch_i, best)
     bound, kept = best[k - 1], 0
     for q in range(found):
@@ -255,50 +256,45 @@ def grid_neighbours(
     start, order, cx, cy = _cell_lists(xs, ys, cell, width, width * height)
     sx, sy = xs[order], ys[order]  # coordinates in cell order: each row of cells is one contiguous run
     found_j, found_d = np.empty(n, np.int64), np.empty(n)  # the animals within near of i
-    block_d = np.empty(n)  # the distances to all animals of i's square of cells
+    block_d2 = np.empty(n)  # the squared distances to all animals of i's square of cells
     candidates, dist = np.empty(n, np.int64), np.empty(n)
     grid = (start, order, cx, cy, cell, width, height, sx, sy, np.empty(k, np.int64), np.empty(k))
+    near2 = near * near * _CELL_MARGIN  # a square below this: maybe within near (a superset)
     for i in range(n):
-        # the animals within near, from the runs of cells around i (kept branch-free: a store, then a step)
+        # the animals maybe within near, from the runs of cells around i (branch-free: a store, a step)
         found, block = 0, 0
         lo_x, hi_x = max(cx[i] - reach, 0), min(cx[i] + reach, width - 1)
         for row in range(max(cy[i] - reach, 0), min(cy[i] + reach, height - 1) + 1):
             for p in range(start[row * width + lo_x], start[row * width + hi_x + 1]):
                 dx, dy = xs[i] - sx[p], ys[i] - sy[p]
-                d = np.sqrt(dx * dx + dy * dy)
+                d2 = dx * dx + dy * dy
                 j = order[p]
-                found_j[found], found_d[found] = j, d
-                found += (d < near) & (j != i)
-                block_d[block] = d if j != i else np.inf
+                found_j[found], found_d[found] = j, d2
+                found += (d2 < near2) & (j != i)
+                block_d2[block] = d2 if j != i else np.inf
                 block += 1
-        # each one's rank by index (the order of every floating-point sum) and by (distance, index)
-        nearest_known = found >= k  # then the k nearest are all among them
+        within = 0  # the distances of those, and the ones truly within near
         for q in range(found):
+            d = np.sqrt(found_d[q])
+            found_j[within], found_d[within] = found_j[q], d
+            within += d < near
+        # each one's rank by index (the order of every floating-point sum) and by (distance, index)
+        nearest_known = within >= k  # then the k nearest are all among them
+        for q in range(within):
             j, d = found_j[q], found_d[q]
             by_index, by_distance = 0, 0
-            for r in range(found):
+            for r in range(within):
                 by_index += found_j[r] < j
                 by_distance += (found_d[r] < d) | ((found_d[r] == d) & (found_j[r] < j))
             candidates[by_index], dist[by_index] = j, d
             if nearest_known and by_distance < k:
                 nearest[i, by_distance] = j
-        _animal_sums(i, candidates, dist, found, xs, ys, vel, params, sums, n_moving)
+        _animal_sums(i, candidates, dist, within, xs, ys, vel, params, sums, n_moving)
         if k > 0 and not nearest_known:
-            _k_nearest_beyond(i, xs, ys, block, block_d, k, grid, found_j, found_d, nearest[i])
+            _k_nearest_beyond(i, xs, ys, block, block_d2, k, grid, found_j, found_d, nearest[i])
 
 
-@njit(cache=True)
-def neighbour_sums(
-    xs: np.ndarray,
-    ys: np.ndarray,
-    vel: np.ndarray,
-    params: tuple[float, float, float, int],
-    sums: np.ndarray,
-    n_moving: np.ndarray,
-    nearest: np.ndarray,
-) -> None:  # pragma: no cover - compiled
-    """The neighbour sums by the cheaper exact method for this herd size (arguments as in both)."""
-    if xs.shape[0] >= GRID_MIN_ANIMALS and np.isfinite(xs.sum() + ys.sum()):
-        grid_neighbours(xs, ys, vel, params, sums, n_moving, nearest)
-    else:
-        all_pairs_neighbours(xs, ys, vel, params, sums, n_moving, nearest)
+@njit(cache=True, inline="always")
+def uses_grid(xs: np.ndarray, ys: np.ndarray) -> bool:  # pragma: no cover - compiled
+    """Whether :func:`grid_neighbours` is the cheaper search here (else :func:`all_pairs_neighbours`)."""
+    return xs.shape[0] >= GRID_MIN_ANIMALS and np.isfinite(xs.sum() + ys.sum())

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from sb3_ranch.envs import make_parallel_env
-from sb3_ranch.envs.neighbours import GRID_MIN_ANIMALS, all_pairs_neighbours, grid_neighbours, neighbour_sums
+from sb3_ranch.envs.neighbours import GRID_MIN_ANIMALS, all_pairs_neighbours, grid_neighbours, uses_grid
 
 PARAMS = (2.0, 4.0, 0.3, 8)  # HerdConfig defaults: repulsion_radius, follow_radius, follow_threshold, k
 
@@ -76,12 +76,13 @@ def test_grid_search_equals_all_pairs_for_other_radii_and_k(params):
     np.testing.assert_array_equal(got[2][:, :k], expected[2][:, :k])
 
 
-def test_sums_match_a_plain_numpy_reference():
+@pytest.mark.parametrize("search", [all_pairs_neighbours, grid_neighbours])
+def test_sums_match_a_plain_numpy_reference(search):
     """Both searches are right, not only equal: against a numpy formulation of the same sums."""
     rng = np.random.default_rng(2)
     n = 120
     pos, vel = _herd("tight", n, rng), rng.normal(0.0, 0.6, (n, 2))
-    sums, moving, nearest = _sums(neighbour_sums, pos, vel, PARAMS)
+    sums, moving, nearest = _sums(search, pos, vel, PARAMS)
     diff = pos[:, None, :] - pos[None, :, :]
     dist = np.hypot(diff[..., 0], diff[..., 1])
     np.fill_diagonal(dist, np.inf)
@@ -91,6 +92,14 @@ def test_sums_match_a_plain_numpy_reference():
     np.testing.assert_array_equal(moving, is_moving.sum(axis=1))
     np.testing.assert_allclose(sums[:, 2:4], is_moving @ vel, atol=1e-12)
     np.testing.assert_array_equal(nearest, np.argsort(dist, axis=1, kind="stable")[:, :8])
+
+
+def test_the_grid_is_used_from_its_herd_size_and_for_finite_positions_only():
+    pos = np.random.default_rng(0).uniform(0.0, 50.0, (GRID_MIN_ANIMALS, 2))
+    assert uses_grid(pos[:, 0].copy(), pos[:, 1].copy())
+    assert not uses_grid(pos[1:, 0].copy(), pos[1:, 1].copy())
+    pos[5, 1] = np.nan
+    assert not uses_grid(pos[:, 0].copy(), pos[:, 1].copy())
 
 
 def test_a_large_herd_episode_runs_the_grid_path_and_is_seeded():
