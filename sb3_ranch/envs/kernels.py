@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from sb3_ranch.envs.neighbours import MIN_LENGTH, grid_neighbours, k_nearest, scan_animal, uses_grid
+from sb3_ranch.envs.neighbours import MIN_LENGTH, grid_neighbours, k_nearest, scan_animal, speeds, uses_grid
 
 #: The herd model's parameters by name: ``Herd`` packs one record of this dtype from its ``HerdConfig``
 #: (the fields of the same names, plus ``blind_cos``) and ``herd_kernel`` reads the fields by name. A numpy
@@ -94,12 +94,12 @@ def herd_kernel(
     nearest, dist, best_d = np.empty((n, max(k, 1)), np.int64), np.empty(n), np.empty(max(k, 1))
     xs, ys = pos[:, 0].copy(), pos[:, 1].copy()  # contiguous coordinates: the distance loops vectorise
     neighbours = (r_a, follow_r, follow_thr, k)
-    on_grid = uses_grid(xs, ys)
+    on_grid, animal_speed = uses_grid(xs, ys), speeds(vel)
     if on_grid:  # neighbours.py: both searches give the same bits
         grid_neighbours(xs, ys, vel, neighbours, sums, n_moving_all, nearest)
     for i in range(n):
         if not on_grid:  # all pairs, one animal at a time: its distance row is still in cache below
-            scan_animal(i, xs, ys, vel, neighbours, dist, best_d, sums, n_moving_all, nearest)
+            scan_animal(i, xs, ys, vel, animal_speed, neighbours, dist, best_d, sums, n_moving_all, nearest)
         hx, hy = heading[i, 0], heading[i, 1]
         # robots: flight zone, blind spot, point of balance
         rsx, rsy = 0.0, 0.0

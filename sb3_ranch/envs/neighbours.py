@@ -69,6 +69,7 @@ def _animal_sums(
     xs: np.ndarray,
     ys: np.ndarray,
     vel: np.ndarray,
+    speed: np.ndarray,
     params: tuple[float, float, float, int],
     sums: np.ndarray,
     n_moving: np.ndarray,
@@ -88,7 +89,7 @@ def _animal_sums(
             rax += dx / d
             ray += dy / d
         if d < follow_r:
-            sp = np.sqrt(vel[j, 0] ** 2 + vel[j, 1] ** 2)
+            sp = speed[j]
             if sp > follow_thr:
                 moving += 1
                 mvx += vel[j, 0]
@@ -98,12 +99,22 @@ def _animal_sums(
     n_moving[i] = moving
 
 
+@njit(cache=True)
+def speeds(vel: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    """``|vel_j|`` of every animal, once per step (a neighbour's speed decides whether it leads)."""
+    out = np.empty(vel.shape[0])
+    for j in range(vel.shape[0]):
+        out[j] = np.sqrt(vel[j, 0] ** 2 + vel[j, 1] ** 2)
+    return out
+
+
 @njit(cache=True, inline="always")
 def scan_animal(
     i: int,
     xs: np.ndarray,
     ys: np.ndarray,
     vel: np.ndarray,
+    speed: np.ndarray,
     params: tuple[float, float, float, int],
     dist: np.ndarray,
     best_d: np.ndarray,
@@ -115,7 +126,7 @@ def scan_animal(
     k = params[3]
     # all distances first, in a branch-free loop (SIMD), then the few near neighbours in index order
     _distance_row(i, xs, ys, dist)
-    _animal_sums(i, None, dist, xs.shape[0], xs, ys, vel, params, sums, n_moving)
+    _animal_sums(i, None, dist, xs.shape[0], xs, ys, vel, speed, params, sums, n_moving)
     if k > 0:
         k_nearest(dist, k, nearest[i], best_d)
 
@@ -143,9 +154,9 @@ def all_pairs_neighbours(
     :param nearest: out ``(n, k)``: the ``k`` nearest animals, nearest first
     """
     n = xs.shape[0]
-    dist, best_d = np.empty(n), np.empty(max(params[3], 1))
+    dist, best_d, speed = np.empty(n), np.empty(max(params[3], 1)), speeds(vel)
     for i in range(n):
-        scan_animal(i, xs, ys, vel, params, dist, best_d, sums, n_moving, nearest)
+        scan_animal(i, xs, ys, vel, speed, params, dist, best_d, sums, n_moving, nearest)
 
 
 @njit(cache=True)
@@ -260,6 +271,7 @@ def grid_neighbours(
     candidates, dist = np.empty(n, np.int64), np.empty(n)
     grid = (start, order, cx, cy, cell, width, height, sx, sy, np.empty(k, np.int64), np.empty(k))
     near2 = near * near * _CELL_MARGIN  # a square below this: maybe within near (a superset)
+    speed = speeds(vel)
     for i in range(n):
         # the animals maybe within near, from the runs of cells around i (branch-free: a store, a step)
         found, block = 0, 0
@@ -289,7 +301,7 @@ def grid_neighbours(
             candidates[by_index], dist[by_index] = j, d
             if nearest_known and by_distance < k:
                 nearest[i, by_distance] = j
-        _animal_sums(i, candidates, dist, within, xs, ys, vel, params, sums, n_moving)
+        _animal_sums(i, candidates, dist, within, xs, ys, vel, speed, params, sums, n_moving)
         if k > 0 and not nearest_known:
             _k_nearest_beyond(i, xs, ys, block, block_d2, k, grid, found_j, found_d, nearest[i])
 
