@@ -2,7 +2,8 @@
 
 A ranch step touches 20+ animals x (robots + neighbours); written as numpy expressions on such small arrays
 it costs ~100 numpy calls (~1 us each). These two kernels do the same arithmetic in one compiled call each.
-They draw no random numbers: the caller passes noise drawn from the env's ``np_random``.
+They draw no random numbers: the caller passes noise drawn from the env's ``np_random``. The herd model's
+neighbour search (all pairs for small herds, cell lists for large ones: the same bits) is ``neighbours.py``.
 """
 
 from __future__ import annotations
@@ -75,6 +76,9 @@ def herd_kernel(
     disturbed: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
     """One step of the herd model (see ``herd.py``); writes ``out_vel``, ``heading`` and the robot senses.
+
+    The neighbour sums and the k nearest come from ``neighbours.py``: ``grid_neighbours`` for the whole herd
+    first when ``uses_grid``, else ``scan_animal`` for each animal just before its own step.
 
     :param params: one record of dtype :data:`HERD_PARAMS`, shape ``(1,)``
     """
