@@ -30,8 +30,8 @@ from numba import njit
 
 #: vectors shorter than this (m) have no direction (the same constant as in ``kernels.py``)
 MIN_LENGTH = 1e-9
-#: from this herd size on, ``herd_kernel`` uses the cell lists (the measured crossover, docs/benchmarks.md)
-GRID_MIN_ANIMALS = 64
+#: from this herd size on, ``herd_kernel`` uses the cell lists (crossover: benchmarks/bench_neighbours.py)
+GRID_MIN_ANIMALS = 80
 #: cells are this much wider than ``near / 2`` so that rounding in the cell index can never put two animals
 #: closer than ``near`` more than two cells apart
 _CELL_MARGIN = 1.0 + 1e-6
