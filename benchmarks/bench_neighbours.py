@@ -3,14 +3,16 @@
 Usage::
 
     python benchmarks/bench_neighbours.py [--sizes 20 50 64 100 150 200] [--rounds 15] [--steps 600]
+                                          [--nearest 8]
 
 For every herd size, a seeded random-action herding episode (3 robots) records the animals' positions and
 velocities every sixth control step; then ``all_pairs_neighbours`` and ``grid_neighbours`` run over all
 recorded states, alternated for ``--rounds`` rounds, timed with ``time.perf_counter`` (one compiled call per
 state, no Python in between). Printed per size: us per call of each, the median and quartiles of the
 per-round ratio grid / all pairs (below 1: the grid is faster; ``herd_kernel`` switches to it from
-``GRID_MIN_ANIMALS``), how many animals have fewer than k others within reach (they take the grid's
-wider search), and whether both gave equal arrays on every state.
+``GRID_MIN_ANIMALS`` animals for at most ``GRID_MAX_NEAREST`` nearest), the share of animals with fewer
+than k others within reach (they take the grid's wider search), and whether both searches gave equal
+arrays on every state. ``--nearest`` sets k (the herd model's ``n_neighbours``, default 8).
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ def main() -> None:
     parser.add_argument("--sizes", type=int, nargs="+", default=[20, 50, 64, 100, 150, 200])
     parser.add_argument("--rounds", type=int, default=15, help="alternated timing rounds per size")
     parser.add_argument("--steps", type=int, default=600, help="control steps of the recorded play")
+    parser.add_argument("--nearest", type=int, default=HerdConfig().n_neighbours, help="k of the k nearest")
     args = parser.parse_args()
     torch.set_num_threads(1)
     config = HerdConfig()
@@ -53,7 +56,7 @@ def main() -> None:
     print("| animals | all pairs us/call | grid us/call | grid / all pairs [q1, q3] | < k near | equal |")
     print("|---|---|---|---|---|---|")
     for n in args.sizes:
-        k = min(config.n_neighbours, n - 1)
+        k = min(args.nearest, n - 1)
         params = (config.repulsion_radius, config.follow_radius, config.follow_threshold, k)
         calls = []
         for pos, vel in herd_states(n, args.steps):

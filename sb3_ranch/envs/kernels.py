@@ -98,7 +98,7 @@ def herd_kernel(
     nearest, dist, best_d = np.empty((n, max(k, 1)), np.int64), np.empty(n), np.empty(max(k, 1))
     xs, ys = pos[:, 0].copy(), pos[:, 1].copy()  # contiguous coordinates: the distance loops vectorise
     neighbours = (r_a, follow_r, follow_thr, k)
-    on_grid, animal_speed = uses_grid(xs, ys), speeds(vel)
+    on_grid, animal_speed = uses_grid(xs, ys, k), speeds(vel)
     if on_grid:  # neighbours.py: both searches give the same bits
         grid_neighbours(xs, ys, vel, neighbours, sums, n_moving_all, nearest)
     for i in range(n):

@@ -32,6 +32,10 @@ from numba import njit
 MIN_LENGTH = 1e-9
 #: from this herd size on, ``herd_kernel`` uses the cell lists (crossover: benchmarks/bench_neighbours.py)
 GRID_MIN_ANIMALS = 80
+#: ... and only up to this many nearest neighbours: with more, most animals have fewer than k within
+#: ``near`` and take the wider search (``bench_neighbours.py --nearest K``: grid / all pairs at 100 and 200
+#: animals 0.85 / 0.52 for k = 8, 0.95 / 0.66 for 10, 1.08 / 0.83 for 12, 1.49 / 1.19 for 16)
+GRID_MAX_NEAREST = 10
 #: cells are this much wider than ``near / 2`` so that rounding in the cell index can never put two animals
 #: closer than ``near`` more than two cells apart
 _CELL_MARGIN = 1.0 + 1e-6
@@ -311,6 +315,7 @@ def grid_neighbours(
 
 
 @njit(cache=True, inline="always")
-def uses_grid(xs: np.ndarray, ys: np.ndarray) -> bool:  # pragma: no cover - compiled
-    """Whether :func:`grid_neighbours` is the cheaper search here (else :func:`all_pairs_neighbours`)."""
-    return xs.shape[0] >= GRID_MIN_ANIMALS and np.isfinite(xs.sum() + ys.sum())
+def uses_grid(xs: np.ndarray, ys: np.ndarray, k: int) -> bool:  # pragma: no cover - compiled
+    """Whether :func:`grid_neighbours` is the cheaper search for this herd and ``k`` nearest (else
+    :func:`all_pairs_neighbours`)."""
+    return xs.shape[0] >= GRID_MIN_ANIMALS and k <= GRID_MAX_NEAREST and np.isfinite(xs.sum() + ys.sum())

@@ -13,7 +13,13 @@ import numpy as np
 import pytest
 
 from sb3_ranch.envs import make_parallel_env
-from sb3_ranch.envs.neighbours import GRID_MIN_ANIMALS, all_pairs_neighbours, grid_neighbours, uses_grid
+from sb3_ranch.envs.neighbours import (
+    GRID_MAX_NEAREST,
+    GRID_MIN_ANIMALS,
+    all_pairs_neighbours,
+    grid_neighbours,
+    uses_grid,
+)
 
 PARAMS = (2.0, 4.0, 0.3, 8)  # HerdConfig defaults: repulsion_radius, follow_radius, follow_threshold, k
 
@@ -94,12 +100,14 @@ def test_sums_match_a_plain_numpy_reference(search):
     np.testing.assert_array_equal(nearest, np.argsort(dist, axis=1, kind="stable")[:, :8])
 
 
-def test_the_grid_is_used_from_its_herd_size_and_for_finite_positions_only():
+def test_the_grid_is_used_from_its_herd_size_for_few_nearest_and_finite_positions_only():
     pos = np.random.default_rng(0).uniform(0.0, 50.0, (GRID_MIN_ANIMALS, 2))
-    assert uses_grid(pos[:, 0].copy(), pos[:, 1].copy())
-    assert not uses_grid(pos[1:, 0].copy(), pos[1:, 1].copy())
+    assert uses_grid(pos[:, 0].copy(), pos[:, 1].copy(), 8)
+    assert uses_grid(pos[:, 0].copy(), pos[:, 1].copy(), GRID_MAX_NEAREST)
+    assert not uses_grid(pos[:, 0].copy(), pos[:, 1].copy(), GRID_MAX_NEAREST + 1)
+    assert not uses_grid(pos[1:, 0].copy(), pos[1:, 1].copy(), 8)
     pos[5, 1] = np.nan
-    assert not uses_grid(pos[:, 0].copy(), pos[:, 1].copy())
+    assert not uses_grid(pos[:, 0].copy(), pos[:, 1].copy(), 8)
 
 
 def test_a_large_herd_episode_runs_the_grid_path_and_is_seeded():
