@@ -25,7 +25,7 @@ import torch
 
 from sb3_ranch.envs import make_parallel_env
 from sb3_ranch.envs.config import HerdConfig
-from sb3_ranch.envs.neighbours import GRID_MIN_ANIMALS, all_pairs_neighbours, grid_neighbours
+from sb3_ranch.envs.neighbours import GRID_MIN_ANIMALS, all_pairs_neighbours, grid_neighbours, speeds
 
 
 def herd_states(n_cattle: int, n_steps: int, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -64,11 +64,11 @@ def main() -> None:
             outs = [
                 (np.empty((n, 5)), np.empty(n, np.int64), np.empty((n, max(k, 1)), np.int64)) for _ in "ab"
             ]
-            calls.append((xs, ys, vel, outs))
+            calls.append((xs, ys, vel, speeds(vel), outs))
         equal, few = True, 0
-        for xs, ys, vel, (a, b) in calls:
-            all_pairs_neighbours(xs, ys, vel, params, *a)
-            grid_neighbours(xs, ys, vel, params, *b)
+        for xs, ys, vel, speed, (a, b) in calls:
+            all_pairs_neighbours(xs, ys, vel, speed, params, *a)
+            grid_neighbours(xs, ys, vel, speed, params, *b)
             equal &= all(np.array_equal(u, v) for u, v in zip(a, b, strict=True))
             dist = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
             few += int(((dist < max(params[0], params[1])).sum(axis=1) - 1 < k).sum())
@@ -76,8 +76,8 @@ def main() -> None:
         for _ in range(args.rounds):
             for name, search in (("all", all_pairs_neighbours), ("grid", grid_neighbours)):
                 start = time.perf_counter()
-                for xs, ys, vel, outs in calls:
-                    search(xs, ys, vel, params, *outs[0])
+                for xs, ys, vel, speed, outs in calls:
+                    search(xs, ys, vel, speed, params, *outs[0])
                 times[name].append((time.perf_counter() - start) / len(calls) * 1e6)
         ratios = np.array(times["grid"]) / np.array(times["all"])
         q1, median, q3 = np.quantile(ratios, [0.25, 0.5, 0.75])

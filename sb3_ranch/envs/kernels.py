@@ -100,7 +100,7 @@ def herd_kernel(
     neighbours = (r_a, follow_r, follow_thr, k)
     on_grid, animal_speed = uses_grid(xs, ys, k), speeds(vel)
     if on_grid:  # neighbours.py: both searches give the same bits
-        grid_neighbours(xs, ys, vel, neighbours, sums, n_moving_all, nearest)
+        grid_neighbours(xs, ys, vel, animal_speed, neighbours, sums, n_moving_all, nearest)
     for i in range(n):
         if not on_grid:  # all pairs, one animal at a time: its distance row is still in cache below
             scan_animal(i, xs, ys, vel, animal_speed, neighbours, dist, best_d, sums, n_moving_all, nearest)

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-#: vectors shorter than this (m) have no direction (the same constant as in ``kernels.py``)
+#: vectors shorter than this (m, or unitless for direction sums) have no direction (``kernels.py`` too)
 MIN_LENGTH = 1e-9
 #: from this herd size on, ``herd_kernel`` uses the cell lists (crossover: benchmarks/bench_neighbours.py)
 GRID_MIN_ANIMALS = 80
@@ -144,6 +144,7 @@ def all_pairs_neighbours(
     xs: np.ndarray,
     ys: np.ndarray,
     vel: np.ndarray,
+    speed: np.ndarray,
     params: tuple[float, float, float, int],
     sums: np.ndarray,
     n_moving: np.ndarray,
@@ -154,6 +155,7 @@ def all_pairs_neighbours(
     :param xs: x coordinates ``(n,)`` (contiguous)
     :param ys: y coordinates ``(n,)``
     :param vel: velocities ``(n, 2)``
+    :param speed: their lengths ``(n,)`` (:func:`speeds`)
     :param params: ``(repulsion_radius, follow_radius, follow_threshold, k)``
     :param sums: out ``(n, 5)``: the sum of ``(p_i - p_j) / d`` over ``MIN_LENGTH < d < repulsion_radius``
         (2), the sum of ``vel_j`` (2) and of ``|vel_j|`` over the moving neighbours (``d < follow_radius``,
@@ -162,7 +164,7 @@ def all_pairs_neighbours(
     :param nearest: out ``(n, k)``: the ``k`` nearest animals, nearest first
     """
     n = xs.shape[0]
-    dist, best_d, speed = np.empty(n), np.empty(max(params[3], 1)), speeds(vel)
+    dist, best_d = np.empty(n), np.empty(max(params[3], 1))
     for i in range(n):
         scan_animal(i, xs, ys, vel, speed, params, dist, best_d, sums, n_moving, nearest)
 
@@ -192,6 +194,19 @@ def _cell_lists(
         order[fill[c]] = i
         fill[c] += 1
     return start, order, cx, cy
+
+
+@njit(cache=True, inline="always")
+def _ranks(
+    q: int, count: int, found_j: np.ndarray, found_d: np.ndarray
+) -> tuple[int, int]:  # pragma: no cover
+    """Entry ``q``'s rank among ``found_*[:count]`` by index and by (distance, index), ``k_nearest``'s order
+    (counted in one branch-free pass: there are few entries)."""
+    d, j, by_index, by_distance = found_d[q], found_j[q], 0, 0
+    for r in range(count):
+        by_index += found_j[r] < j
+        by_distance += (found_d[r] < d) | ((found_d[r] == d) & (found_j[r] < j))
+    return by_index, by_distance
 
 
 @njit(cache=True)
@@ -237,12 +252,9 @@ def _k_nearest_beyond(
         found_j[kept], found_d[kept] = found_j[q], found_d[q]
         kept += found_d[q] <= bound
     for q in range(kept):
-        j, d = found_j[q], found_d[q]
-        rank = 0
-        for r in range(kept):
-            rank += (found_d[r] < d) | ((found_d[r] == d) & (found_j[r] < j))
+        rank = _ranks(q, kept, found_j, found_d)[1]
         if rank < k:
-            nearest[rank] = j
+            nearest[rank] = found_j[q]
 
 
 @njit(cache=True)
@@ -250,6 +262,7 @@ def grid_neighbours(
     xs: np.ndarray,
     ys: np.ndarray,
     vel: np.ndarray,
+    speed: np.ndarray,
     params: tuple[float, float, float, int],
     sums: np.ndarray,
     n_moving: np.ndarray,
@@ -279,7 +292,6 @@ def grid_neighbours(
     candidates, dist = np.empty(n, np.int64), np.empty(n)
     grid = (start, order, cx, cy, cell, width, height, sx, sy, np.empty(k, np.int64), np.empty(k))
     near2 = near * near * _CELL_MARGIN  # a square below this: maybe within near (a superset)
-    speed = speeds(vel)
     for i in range(n):
         # the animals maybe within near, from the runs of cells around i (branch-free: a store, a step)
         found, block = 0, 0
@@ -301,14 +313,10 @@ def grid_neighbours(
         # each one's rank by index (the order of every floating-point sum) and by (distance, index)
         nearest_known = within >= k  # then the k nearest are all among them
         for q in range(within):
-            j, d = found_j[q], found_d[q]
-            by_index, by_distance = 0, 0
-            for r in range(within):
-                by_index += found_j[r] < j
-                by_distance += (found_d[r] < d) | ((found_d[r] == d) & (found_j[r] < j))
-            candidates[by_index], dist[by_index] = j, d
+            by_index, by_distance = _ranks(q, within, found_j, found_d)
+            candidates[by_index], dist[by_index] = found_j[q], found_d[q]
             if nearest_known and by_distance < k:
-                nearest[i, by_distance] = j
+                nearest[i, by_distance] = found_j[q]
         _animal_sums(i, candidates, dist, within, xs, ys, vel, speed, params, sums, n_moving)
         if k > 0 and not nearest_known:
             _k_nearest_beyond(i, xs, ys, block, block_d2, k, grid, found_j, found_d, nearest[i])

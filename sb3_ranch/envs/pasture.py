@@ -46,10 +46,14 @@ class Pasture:
         kinds = [ROBOT] * self.n_robots + [CATTLE] * self.n_cattle + [PREDATOR] * n_predators
         self._bodies = [pymunk.Body(1.0, float("inf")) for _ in kinds]  # unit mass, never turn
         self._circles = [self._make_circle(self._bodies[i], kind, i) for i, kind in enumerate(kinds)]
-        self._predator_bodies = self._bodies[self.n_robots + self.n_cattle :]
         self.step_collisions = np.zeros(self.n_robots, dtype=np.int64)
+        self._read_buffer = batch.Buffer()
         self.space: pymunk.Space | None = None
         self.reset(robot_pos, cattle_pos)
+        # one velocity row per batch row; the rows are the same in every space reset() builds
+        self._velocity_out = np.zeros((self._batch_rows(), 2))
+        self._write_buffer = batch.Buffer()
+        self._write_buffer.set_float_buf(self._velocity_out)
 
     def reset(self, robot_pos: np.ndarray, cattle_pos: np.ndarray) -> None:
         """Start over: the same bodies, at rest at these positions, in a new pymunk space.
@@ -86,7 +90,7 @@ class Pasture:
         self.space.on_collision(ROBOT, ROBOT, begin=self._count_robot_robot)
         self.space.on_collision(ROBOT, CATTLE, begin=self._count_robot_other)
         self.space.on_collision(ROBOT, FENCE, begin=self._count_robot_other)
-        self._setup_batch()
+        self._read_state()
 
     def _add_fences(self) -> None:
         s, r = self.world.size, self.world.fence_radius
@@ -119,21 +123,15 @@ class Pasture:
     def _count_robot_other(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: dict) -> None:
         self.step_collisions[arbiter.shapes[0].robot_index] += 1
 
-    def _setup_batch(self) -> None:
-        """Find the batch row of every body once: batch rows follow pymunk's native body order."""
+    def _batch_rows(self) -> int:
+        """How many rows ``pymunk.batch`` reads and writes; ours must come first, in the order they were
+        added (pymunk's native body order)."""
         ids = batch.Buffer()
         batch.get_space_bodies(self.space, batch.BodyFields.BODY_ID, ids)
-        row_of = {int(body_id): row for row, body_id in enumerate(np.frombuffer(ids.int_buf(), np.uintp))}
-        bodies = [s.body for s in self.space.shapes if s.body.body_type == pymunk.Body.DYNAMIC]
-        rows = np.array([row_of[b.id] for b in bodies])
-        if not np.array_equal(rows, np.arange(len(bodies))):
+        rows = np.frombuffer(ids.int_buf(), np.uintp)
+        if not np.array_equal(rows[: len(self._bodies)], [body.id for body in self._bodies]):
             raise RuntimeError("pymunk.batch body order differs from insertion order")
-        self._n_rows = len(row_of)
-        self._read_buffer = batch.Buffer()
-        self._velocity_out = np.zeros((self._n_rows, 2))
-        self._write_buffer = batch.Buffer()
-        self._write_buffer.set_float_buf(self._velocity_out)
-        self._read_state()
+        return len(rows)
 
     def _read_state(self) -> None:
         self._read_buffer.clear()
@@ -146,7 +144,7 @@ class Pasture:
 
     def place_predator(self, index: int, pos: np.ndarray | tuple[float, float]) -> None:
         """Move predator ``index`` to ``pos`` (spawn at the fence, or park outside the pasture)."""
-        body = self._predator_bodies[index]
+        body = self._bodies[self.n_robots + self.n_cattle + index]
         body.position = (float(pos[0]), float(pos[1]))
         self.predator_pos[index] = pos
 
@@ -154,10 +152,10 @@ class Pasture:
         self, robot_pos: np.ndarray | None = None, cattle_pos: np.ndarray | None = None
     ) -> None:
         """Teleport robots and/or animals (tests, scripted scenes); one body write each, not a hot path."""
-        bodies = [s.body for s in self.space.shapes if s.body.body_type == pymunk.Body.DYNAMIC]
         for offset, new in ((0, robot_pos), (self.n_robots, cattle_pos)):
             if new is not None:
-                for body, pos in zip(bodies[offset : offset + len(new)], np.asarray(new, float), strict=True):
+                bodies = self._bodies[offset : offset + len(new)]
+                for body, pos in zip(bodies, np.asarray(new, float), strict=True):
                     body.position = (float(pos[0]), float(pos[1]))
         self._read_state()
 

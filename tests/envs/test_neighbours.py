@@ -18,6 +18,7 @@ from sb3_ranch.envs.neighbours import (
     GRID_MIN_ANIMALS,
     all_pairs_neighbours,
     grid_neighbours,
+    speeds,
     uses_grid,
 )
 
@@ -49,7 +50,7 @@ def _herd(layout: str, n: int, rng: np.random.Generator) -> np.ndarray:
 def _sums(search, pos: np.ndarray, vel: np.ndarray, params: tuple) -> tuple[np.ndarray, ...]:
     n, k = len(pos), params[3]
     out = (np.full((n, 5), np.nan), np.full(n, -7, np.int64), np.full((n, max(k, 1)), -7, np.int64))
-    search(pos[:, 0].copy(), pos[:, 1].copy(), vel, params, *out)
+    search(pos[:, 0].copy(), pos[:, 1].copy(), vel, speeds(vel), params, *out)
     return out
 
 
