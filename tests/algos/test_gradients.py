@@ -1,10 +1,10 @@
 """``clip_grad_norm`` changes gradients exactly as ``torch.nn.utils.clip_grad_norm_`` does, bit for bit, and
-``zero_grad`` as ``Optimizer.zero_grad``."""
+``zero_grad`` as ``Optimizer.zero_grad``, ``optimizer_step`` as ``Optimizer.step``."""
 
 import pytest
 import torch as th
 
-from sb3_ranch.algos.gradients import clip_grad_norm, zero_grad
+from sb3_ranch.algos.gradients import _fused_adam_tensors, clip_grad_norm, optimizer_step, zero_grad
 
 
 def _parameters(scale: float, dtypes=(th.float32,)) -> list[th.nn.Parameter]:
@@ -70,3 +70,71 @@ def test_an_overriding_optimizers_own_zero_grad_runs():
     params = _parameters(1.0)
     zero_grad(KeepingAdam(params))
     assert all(p.grad is not None and not p.grad.any() for p in params)
+
+
+def _adam_run(step_fn, options: dict, dtypes=(th.float32,), steps: int = 30) -> tuple[list, dict, list]:
+    """Parameters, state and the per-step path after ``steps`` Adam steps on seeded gradients."""
+    params = _parameters(1.0, dtypes)
+    optimizer = th.optim.Adam(params, lr=0.01, **options)
+    generator = th.Generator().manual_seed(1)
+    direct = []
+    for _ in range(steps):
+        for param in params:
+            param.grad = th.randn(param.shape, generator=generator, dtype=param.dtype)
+        direct.append(_fused_adam_tensors(optimizer) is not None)
+        step_fn(optimizer)
+    return [p.detach().clone() for p in params], optimizer.state_dict(), direct
+
+
+def _assert_same_run(mine: tuple, theirs: tuple) -> None:
+    for a, b in zip(mine[0], theirs[0], strict=True):
+        assert th.equal(a, b)
+    for key, state in mine[1]["state"].items():
+        for name, value in state.items():
+            assert th.equal(value, theirs[1]["state"][key][name]), name
+
+
+@pytest.mark.parametrize("weight_decay", [0.0, 0.01])
+@pytest.mark.parametrize("dtype", [th.float32, th.float64])
+def test_direct_fused_adam_step_equals_optimizer_step_bit_for_bit(weight_decay, dtype):
+    options = {"fused": True, "weight_decay": weight_decay, "betas": (0.8, 0.99), "eps": 1e-6}
+    mine = _adam_run(optimizer_step, options, (dtype,))
+    theirs = _adam_run(lambda optimizer: optimizer.step(), options, (dtype,))
+    _assert_same_run(mine, theirs)
+    assert mine[2] == [False] + [True] * 29  # torch's own step creates the state, then the direct call
+
+
+@pytest.mark.parametrize(
+    "options", [{"fused": False}, {"fused": True, "amsgrad": True}, {"fused": True, "maximize": True}, {}]
+)
+def test_other_adam_options_take_torchs_step(options):
+    mine = _adam_run(optimizer_step, options)
+    theirs = _adam_run(lambda optimizer: optimizer.step(), options)
+    _assert_same_run(mine, theirs)
+    assert not any(mine[2])
+
+
+def test_mixed_dtypes_a_missing_gradient_and_other_optimizers_take_torchs_step():
+    assert not any(_adam_run(optimizer_step, {"fused": True}, (th.float32, th.float64))[2])
+    params = _parameters(1.0)
+    optimizer = th.optim.Adam(params, fused=True)
+    optimizer.step()  # state for all
+    params[1].grad = None
+    assert _fused_adam_tensors(optimizer) is None
+    sgd = th.optim.SGD(params, lr=0.1)
+    assert _fused_adam_tensors(sgd) is None
+
+
+def test_hooks_and_the_profiler_see_torchs_step():
+    params = _parameters(1.0)
+    optimizer = th.optim.Adam(params, fused=True)
+    optimizer.step()
+    calls = []
+    handle = optimizer.register_step_post_hook(lambda *args: calls.append("post"))
+    optimizer_step(optimizer)
+    assert calls == ["post"]
+    handle.remove()
+    assert _fused_adam_tensors(optimizer) is not None
+    with th.autograd.profiler.profile() as profile:
+        optimizer_step(optimizer)
+    assert any("Optimizer.step#Adam.step" in event.name for event in profile.function_events)

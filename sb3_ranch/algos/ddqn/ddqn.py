@@ -14,7 +14,7 @@ from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
 from sb3_ranch.algos.ddqn.policies import CnnPolicy, MlpPolicy, MultiInputPolicy
-from sb3_ranch.algos.gradients import clip_grad_norm, zero_grad
+from sb3_ranch.algos.gradients import clip_grad_norm, optimizer_step, zero_grad
 from sb3_ranch.algos.target_update import fused_polyak_update
 from sb3_ranch.buffers.contract import BufferStatistics, PriorityFeedback, TDErrorConsumer
 
@@ -190,12 +190,13 @@ class DDQN(DQN):
             losses.append(loss.item())
 
             # Optimize the policy
-            # zero_grad and clipping with torch's arithmetic, less of its Python (sb3_ranch.algos.gradients)
+            # zero_grad, clipping and the Adam step with torch's arithmetic, less of its Python
+            # (sb3_ranch.algos.gradients)
             zero_grad(self.policy.optimizer)
             loss.backward()
             # Clip gradient norm
             clip_grad_norm(self._clipped_params, self.max_grad_norm)
-            self.policy.optimizer.step()
+            optimizer_step(self.policy.optimizer)  # fused Adam: its two kernels, less Python
 
             # |sigma| of eq. (3) for this batch: new priorities of the sampled items
             td_errors_abs = (target_q_values - current_q_values.detach()).abs().squeeze(1)
