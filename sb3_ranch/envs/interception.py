@@ -142,6 +142,7 @@ class InterceptionEvents(NamedTuple):
 
     credit: np.ndarray  # (n_robots, n_runaways) bool: the robot turned that runaway back in this step
     loose_time: np.ndarray  # (n_runaways,) s the runaway had been loose when turned (0 otherwise)
+    n_turned: int = 0  # runaways turned back in this step (0: credit is all False)
 
 
 class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
@@ -266,13 +267,14 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
         p = self.pasture
         events = self._nothing_turned
         if self.loose.any():  # a robot ahead of a loose runaway's shoulder turns it back
-            events = InterceptionEvents(
-                np.empty((self.n_robots, self.n_runaways), dtype=bool), np.empty(self.n_runaways)
-            )
-            if turn_back_kernel(
+            credit = np.empty((self.n_robots, self.n_runaways), dtype=bool)
+            loose_time = np.empty(self.n_runaways)
+            n_turned = turn_back_kernel(
                 self.herd.robot_ahead, self.runaway_animal, self.loose, self.time, self.break_time,
-                self.turned, events.credit, events.loose_time,
-            ):  # fmt: skip
+                self.turned, credit, loose_time,
+            )  # fmt: skip
+            events = InterceptionEvents(credit, loose_time, n_turned)
+            if n_turned:
                 self._update_runaway_mask()
         outside_kernel(p.cattle_pos, self.area_centre, self.area_radius, self.escaped)
         self.failed = bool(self.escaped.any())
@@ -329,10 +331,16 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
         m = self.n_robots
         targets = self._role_targets()  # also redoes the assignment when the loose set changed
         arrived = self._roles.guard_arrivals(targets, self.pasture.robot_pos)
+        # eq. (9)'s KJ / (WX + CS) in shaped form: the robot(s) in front of the shoulder, more the sooner
+        # (no credit: the product is exactly 0, every factor being positive; skipped)
+        turned = (
+            events.credit @ (TURN_BONUS * TURN_TIME / (events.loose_time + TURN_TIME))
+            if events.n_turned
+            else np.zeros(m)
+        )
         return {
             "guard": GUARD_BONUS * arrived.astype(np.float64),
-            # eq. (9)'s KJ / (WX + CS) in shaped form: the robot(s) in front of the shoulder, more the sooner
-            "turned": events.credit @ (TURN_BONUS * TURN_TIME / (events.loose_time + TURN_TIME)),
+            "turned": turned,
             "success": np.full(m, SUCCESS_BONUS * self.succeeded),
             "failure": np.full(m, -FAILURE_PENALTY * self.failed),
         }

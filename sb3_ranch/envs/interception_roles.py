@@ -10,6 +10,7 @@ assignment (the shaped reward's guard event).
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from sb3_ranch.envs.herd import length
 from sb3_ranch.envs.roles import greedy_assignment, ring_offsets, ring_points
@@ -88,9 +89,8 @@ class InterceptionRoles:
         :param targets: what :meth:`targets` returned for the current state
         :param robot_pos: ``(n_robots, 2)`` (m)
         """
-        near = length(targets - robot_pos) <= GUARD_REACH
-        arrived = near & (self._runaway < 0) & ~self._reached
-        self._reached |= arrived
+        arrived = np.empty(self.n_robots, dtype=np.bool_)
+        guard_arrival_kernel(targets, robot_pos, self._runaway, self._reached, arrived)
         return arrived
 
     def _assign(
@@ -119,3 +119,16 @@ class InterceptionRoles:
         if n_free not in self._ring_offsets:  # the guard slots relative to the herd centre
             self._ring_offsets[n_free] = ring_offsets(ROLE_GUARD_RADIUS, n_free, np.pi / max(n_free, 1))
         self._ring = self._ring_offsets[n_free]
+
+
+@njit(cache=True)
+def guard_arrival_kernel(
+    targets: np.ndarray, robot_pos: np.ndarray, runaway: np.ndarray, reached: np.ndarray, arrived: np.ndarray
+) -> None:  # pragma: no cover - compiled
+    """``arrived[i]``: free robot ``i`` (``runaway[i] < 0``) within ``GUARD_REACH`` of its target and not
+    ``reached`` before (then marked reached); the numpy expression ``length(targets - robot_pos) <=
+    GUARD_REACH`` with the same ``hypot``, per robot in one call."""
+    for i in range(targets.shape[0]):
+        near = np.hypot(targets[i, 0] - robot_pos[i, 0], targets[i, 1] - robot_pos[i, 1]) <= GUARD_REACH
+        arrived[i] = near and runaway[i] < 0 and not reached[i]
+        reached[i] = reached[i] or arrived[i]

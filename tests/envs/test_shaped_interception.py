@@ -9,6 +9,7 @@ import pytest
 from sb3_ranch.envs import interception as it
 from sb3_ranch.envs import interception_roles as roles
 from sb3_ranch.envs import make_parallel_env
+from sb3_ranch.envs.herd import length
 
 GAMMA = 0.95
 
@@ -154,3 +155,21 @@ def test_escape_is_a_failure_with_zero_terminal_potential():
         assert terms["failure"] == -it.FAILURE_PENALTY
         assert terms["shaping"] == pytest.approx(-before[i])
         assert rewards[agent] == pytest.approx(-it.FAILURE_PENALTY - before[i])
+
+
+def test_guard_arrivals_kernel_is_the_numpy_rule():
+    """``guard_arrival_kernel`` gives what ``length(targets - robot_pos) <= GUARD_REACH`` and the masks gave,
+    at the reach exactly too, and marks each arrival reached once."""
+    rng = np.random.default_rng(0)
+    for trial in range(3000):
+        m = int(rng.integers(1, 6))
+        targets = rng.normal(0.0, rng.choice([0.5, 2.0, 50.0]), (m, 2))
+        robots = targets + rng.normal(0.0, rng.choice([0.3, 1.5, 3.0]), (m, 2))
+        if trial % 3 == 0:  # exactly at the reach (a 3-4-5 triangle and an axis step)
+            step = [0.6, 0.8] if trial % 2 else [1.0, 0.0]
+            robots[0] = targets[0] + roles.GUARD_REACH * np.array(step)
+        runaway, reached = rng.integers(-1, 2, m), rng.random(m) < 0.3
+        expected = (length(targets - robots) <= roles.GUARD_REACH) & (runaway < 0) & ~reached
+        arrived, marks = np.empty(m, dtype=bool), reached.copy()
+        roles.guard_arrival_kernel(targets, robots, runaway, marks, arrived)
+        assert np.array_equal(arrived, expected) and np.array_equal(marks, reached | expected)
