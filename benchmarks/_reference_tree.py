@@ -45,6 +45,12 @@ def _sync(source: Path, target: Path, rewrite: bool) -> None:
             path.unlink()
 
 
+def reference_root(checkout: str | Path) -> Path:
+    """The cache folder :func:`import_reference` keeps ``checkout``'s copy in (one per checkout path)."""
+    key = hashlib.sha1(str(Path(checkout).resolve()).encode()).hexdigest()[:12]
+    return Path(tempfile.gettempdir()) / f"sb3_ranch_reference_{key}"
+
+
 def import_reference(checkout: str | Path) -> ModuleType:
     """The package of ``checkout`` (a folder holding ``sb3_ranch/``), imported as ``sb3_ranch_reference``.
 
@@ -56,8 +62,7 @@ def import_reference(checkout: str | Path) -> ModuleType:
         raise ValueError(f"{checkout} holds no sb3_ranch package (expected {checkout}/sb3_ranch/__init__.py)")
     if REFERENCE_PACKAGE in sys.modules:
         raise RuntimeError(f"{REFERENCE_PACKAGE} is already imported; one reference per process")
-    key = hashlib.sha1(str(checkout).encode()).hexdigest()[:12]
-    root = Path(tempfile.gettempdir()) / f"sb3_ranch_reference_{key}"
+    root = reference_root(checkout)
     _sync(checkout / "sb3_ranch", root / REFERENCE_PACKAGE, rewrite=True)
     if (checkout / "zoo_hparams").is_dir():
         _sync(checkout / "zoo_hparams", root / "zoo_hparams", rewrite=False)

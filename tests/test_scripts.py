@@ -5,6 +5,7 @@ The scripts are not timed here (speed is never a unit test); this only keeps the
 they measure is refactored (bench_end_to_end.py once imported names that had moved).
 """
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -52,6 +53,12 @@ def test_a_reference_checkout_imports_under_its_own_name(tmp_path):
         )  # fmt: skip
         for _ in range(2)
     ]
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        from _reference_tree import reference_root
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    shutil.rmtree(reference_root(checkout), ignore_errors=True)  # the copy of this temporary checkout
     assert all(run.returncode == 0 for run in runs), runs[0].stderr + runs[1].stderr
     first, second = (run.stdout.split() for run in runs)
     assert first[:3] == ["True", "True", "sb3_ranch_reference.envs.kernels"]
