@@ -4,7 +4,8 @@ Usage::
 
     python benchmarks/bench_end_to_end.py [--algo IDDQN] [--tasks interception patrol] [--timesteps 60000]
                                           [--profile] [--hparams FILE]
-    python benchmarks/bench_end_to_end.py --reference CHECKOUT [--chunk 4000] [--rounds 12] [--hparams FILE]
+    python benchmarks/bench_end_to_end.py --reference CHECKOUT [--chunk 4000] [--rounds 12]
+                                          [--hparams FILE | --reference-hparams]
 
 Each run is built exactly as ``sb3-ranch train --algo ALGO --task TASK`` builds it (``zoo_hparams``
 hyperparameters and env kwargs: shaped reward, decision interval 5 / 10, 4 env copies x 3 robots = 12 SB3
@@ -22,7 +23,10 @@ the learn time spent in the ranch env's ``step``, in the vector layers on top of
 first warm-up round not counted), each model with its own global random streams (numpy's global generator
 drives SB3's exploration), so both follow the trajectory a run alone would. Printed per task: each tree's
 timesteps per CPU-second over the counted rounds, their ratio, the median and quartiles of the per-round
-ratios, and whether the two trained policies are bit-identical.
+ratios, and whether the two trained policies are bit-identical. ``--reference-hparams`` trains this tree
+with the reference's own ``zoo_hparams/<algo>.yml`` plus torch's fused Adam in every entry's
+``policy_kwargs``: issue 10's end-to-end protocol (the issue's settings, with the optimizer of the tuned files
+since session 9).
 """
 
 from __future__ import annotations
@@ -41,10 +45,12 @@ from typing import Any
 
 import numpy as np
 import torch
-from _reference_tree import import_reference
+import yaml
+from _reference_tree import import_reference, reference_root
 from mpe2 import simple_tag_v4
 
 import sb3_ranch
+from sb3_ranch.experiments.algorithms import get_algorithm
 
 
 def simple_tag_rate(n_steps: int = 3000, seed: int = 0) -> float:
@@ -152,16 +158,29 @@ def time_against(models: dict[str, Any], chunk: int, rounds: int) -> dict[str, n
     return {name: np.array(values) for name, values in seconds.items()}
 
 
+def reference_hparams(checkout: Path, algo: str) -> Path:
+    """The reference copy's hyperparameter file of ``algo`` with ``optimizer_kwargs.fused: true`` added to
+    every entry's ``policy_kwargs``, written next to the copy (call after :func:`import_reference`)."""
+    root, key = reference_root(checkout), get_algorithm(algo).hparams_key
+    entries = yaml.safe_load((root / "zoo_hparams" / f"{key}.yml").read_text())
+    for entry in entries.values():
+        entry.setdefault("policy_kwargs", {}).setdefault("optimizer_kwargs", {})["fused"] = True
+    path = root / f"{key}_fused_adam.yml"
+    path.write_text(yaml.safe_dump(entries, sort_keys=False))
+    return path
+
+
 def compare_with_reference(args: argparse.Namespace) -> None:
     reference = import_reference(args.reference)
+    hparams = reference_hparams(args.reference, args.algo) if args.reference_hparams else args.hparams
     print(f"algo={args.algo}, reference {args.reference}, {args.rounds} rounds of {args.chunk} timesteps\n")
     print("| task | reference: timesteps / CPU-s | this tree | ratio | rounds: median [q1, q3] | same bits |")
     print("| --- | --- | --- | --- | --- | --- |")
     budget = args.chunk * (args.rounds + 1)
     for task in args.tasks:
         models = {}
-        for name, package, hparams in (("reference", reference, None), ("this", sb3_ranch, args.hparams)):
-            model = build_run(package, args.algo, task, budget, hparams)
+        for name, package, file in (("reference", reference, None), ("this", sb3_ranch, hparams)):
+            model = build_run(package, args.algo, task, budget, file)
             models[name] = (model, global_random_state())  # the streams right after the seeded build
         seconds = time_against(models, args.chunk, args.rounds)
         before, after = seconds["reference"], seconds["this"]
@@ -184,7 +203,12 @@ def main() -> None:
     parser.add_argument("--reference", type=Path, default=None, help="checkout to time against in-process")
     parser.add_argument("--chunk", type=int, default=4000, help="--reference: timesteps per timed chunk")
     parser.add_argument("--rounds", type=int, default=12, help="--reference: counted rounds per task")
+    parser.add_argument(
+        "--reference-hparams", action="store_true", help="--reference: this tree with its file + fused Adam"
+    )
     args = parser.parse_args()
+    if args.reference_hparams and (args.reference is None or args.hparams is not None):
+        parser.error("--reference-hparams needs --reference and replaces --hparams")
     torch.set_num_threads(1)
     if args.reference is not None:
         compare_with_reference(args)

@@ -67,3 +67,10 @@ def test_a_reference_checkout_imports_under_its_own_name(tmp_path):
         [sys.executable, "-c", code, str(ROOT / "benchmarks"), str(tmp_path)], capture_output=True, text=True
     )
     assert empty.returncode != 0 and "holds no sb3_ranch package" in empty.stderr
+
+
+def test_reference_hparams_needs_a_reference():
+    script = ROOT / "benchmarks" / "bench_end_to_end.py"
+    command = [sys.executable, str(script), "--reference-hparams"]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and "--reference-hparams needs --reference" in done.stderr
