@@ -11,21 +11,30 @@ Settings (:data:`SETTINGS`): ``paper`` is the paper-literal env (defaults: one d
 step, eqs. (8)-(10) rewards), ``paper-continuous`` the same with ``Box`` actions, ``tuned`` the learnable
 settings of ``zoo_hparams`` (shaped reward, decision interval 5 / 10, agent id and role target in the
 observation), ``large-herd`` the paper-literal env with 200 animals and 5 robots.
+
+The bits also depend on the machine: besides the versions of numpy, pymunk and numba, numpy's SIMD level
+(:func:`simd_level`) picks the loops of ``exp``, ``log``, ``cos``, ``tanh`` and ``arctan2``, whose last bits
+differ between an AVX2 and an AVX-512 machine, so records of bits are kept per :func:`numerics_platform`.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import platform
 from typing import Any
 
+import numba
 import numpy as np
+import pymunk
 
 from sb3_ranch.envs import TASKS, make_parallel_env
 from sb3_ranch.envs.heuristics import RandomPolicy, make_heuristic
 from sb3_ranch.envs.vector import make_vec_env
 
-__all__ = ["SETTINGS", "episode_fingerprints", "vector_fingerprint"]
+__all__ = ["SETTINGS", "episode_fingerprints", "numerics_platform", "simd_level", "vector_fingerprint"]
+#: numpy's x86 SIMD levels, lowest first (numpy 2.4's names of its dispatch groups)
+X86_LEVELS = ("X86_V2", "X86_V3", "X86_V4")
 
 _TUNED_COMMON = {"obs_agent_id": True, "obs_role_target": True, "reward_mode": "shaped"}
 # env kwargs of zoo_hparams/iddqn.yml (and ddqn.yml) per task
@@ -40,6 +49,28 @@ SETTINGS: dict[str, dict[str, dict[str, Any]]] = {
     "tuned": TUNED,
     "large-herd": {task: {"n_cattle": 200, "n_robots": 5} for task in TASKS},
 }
+
+
+def simd_level() -> str:
+    """The highest of numpy's x86 SIMD levels (:data:`X86_LEVELS`) this machine runs (X86_V4: AVX-512;
+    X86_V3: AVX2 and FMA), or ``platform.machine()`` where numpy reports none (other CPUs)."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_baseline__, __cpu_features__
+    except ImportError:  # numpy's private module moved: name the machine instead
+        return platform.machine()
+    found = [name for name in X86_LEVELS if __cpu_features__.get(name) or name in __cpu_baseline__]
+    return found[-1] if found else platform.machine()
+
+
+def numerics_platform() -> dict[str, str]:
+    """What seeded floating-point results depend on besides this package: the versions of numpy, pymunk
+    and numba, and numpy's SIMD level (:func:`simd_level`). A record of bits holds on a matching platform."""
+    return {
+        "numpy": np.__version__,
+        "pymunk": pymunk.version,
+        "numba": numba.__version__,
+        "simd": simd_level(),
+    }
 
 
 def _canonical(value: Any) -> Any:

@@ -1,31 +1,57 @@
 """Seeded episodes are bit-identical to the recorded fingerprints (benchmarks/env_fingerprint.json).
 
-The record was made from the env code before the speed work of issue 10; a change that alters any
+The first record was made from the env code before the speed work of issue 10; a change that alters any
 observation, reward, flag or info of the paper-literal, the tuned (shaped) or the large-herd envs (200
 animals, where the herd model searches neighbours on a grid) fails here and must be declared
 (``python benchmarks/env_fingerprint.py --write``). Floating-point results depend on numpy, pymunk and
-numba, so the test is skipped on other versions than the record's.
+numba and on numpy's SIMD level (``numerics_platform``), so the file keeps a record per platform and the
+test is skipped on a platform without one.
 """
 
 from __future__ import annotations
 
-import json
+import importlib.util
 from pathlib import Path
 
-import numba
-import numpy as np
-import pymunk
 import pytest
 
-from sb3_ranch.envs.fingerprint import episode_fingerprints
+from sb3_ranch.envs.fingerprint import X86_LEVELS, episode_fingerprints, numerics_platform, simd_level
 
-RECORD = json.loads((Path(__file__).parents[2] / "benchmarks" / "env_fingerprint.json").read_text())
-VERSIONS = {"numpy": np.__version__, "pymunk": pymunk.version, "numba": numba.__version__}
+SCRIPT = Path(__file__).parents[2] / "benchmarks" / "env_fingerprint.py"
+_spec = importlib.util.spec_from_file_location("env_fingerprint_script", SCRIPT)
+script = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(script)
+RECORDS = script.load_records()
+RECORD = script.platform_record(RECORDS, numerics_platform())
 
 
-@pytest.mark.skipif(RECORD["versions"] != VERSIONS, reason=f"record made with {RECORD['versions']}")
+@pytest.mark.skipif(
+    RECORD is None,
+    reason=f"no record for {numerics_platform()}; recorded: {[r['platform'] for r in RECORDS]}",
+)
 @pytest.mark.parametrize("setting", ["paper", "tuned", "large-herd"])
 def test_seeded_episodes_match_the_record(setting):
     recorded = RECORD["fingerprints"][setting]
     current = episode_fingerprints(setting)
     assert current == {key: recorded[key] for key in current}
+
+
+def test_records_name_distinct_platforms_and_hold_every_setting():
+    platforms = [record["platform"] for record in RECORDS]
+    assert len(platforms) == len({tuple(sorted(p.items())) for p in platforms})
+    for record in RECORDS:
+        assert set(record["platform"]) == set(numerics_platform())
+        assert {"paper", "paper-continuous", "tuned", "large-herd"} <= set(record["fingerprints"])
+        assert len({d for digests in record["fingerprints"].values() for d in digests.values()}) == 36
+
+
+def test_simd_level_is_numpys_highest_level_found():
+    from numpy._core._multiarray_umath import __cpu_baseline__, __cpu_features__
+
+    level = simd_level()
+    if level in X86_LEVELS:
+        assert __cpu_features__.get(level) or level in __cpu_baseline__
+        higher = X86_LEVELS[X86_LEVELS.index(level) + 1 :]
+        assert not any(__cpu_features__.get(name) for name in higher)
+    else:  # not an x86 machine numpy knows levels of
+        assert not any(__cpu_features__.get(name) for name in X86_LEVELS)

@@ -7,8 +7,11 @@ of pinning, so that retuning the shipped file does not move the pin) with a smal
 Everything of the result record is compared except the wall-clock ``timing`` and the ``versions``.
 
 A deliberate behaviour change (new defaults of an env, an algorithm or a buffer) moves the pin: rerun
-``python tests/experiments/test_pinned_runs.py`` (it rewrites ``pinned_runs.json``) and say why in the
-commit message.
+``python tests/experiments/test_pinned_runs.py`` (it rewrites this machine's record in ``pinned_runs.json``)
+and say why in the commit message. The file keeps one record per SIMD level of numpy
+(``sb3_ranch.envs.fingerprint.simd_level``: the herding reward's ``cos`` / ``tanh`` / ``log1p`` / ``exp``
+differ in their last bits between AVX2 and AVX-512 machines); on a level without a record the pin is
+skipped.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from typing import Any
 
 import pytest
 
+from sb3_ranch.envs.fingerprint import simd_level
 from sb3_ranch.experiments.presets import grid_specs, load_preset
 from sb3_ranch.experiments.spec import RunSpec, resolve_run
 from sb3_ranch.experiments.training import execute_run
@@ -84,21 +88,27 @@ def _same(actual: Any, expected: Any, where: str) -> None:
         assert actual == expected, f"{where}: {actual!r} != pinned {expected!r}"
 
 
-@pytest.fixture(scope="module")
-def pinned() -> dict[str, Any]:
-    return json.loads(PINNED.read_text(encoding="utf-8"))
+def pinned_records() -> list[dict[str, Any]]:
+    """``[{"simd": level, "runs": {name: result}}, ...]``, one per SIMD level the pin was made on."""
+    return json.loads(PINNED.read_text(encoding="utf-8"))["records"]
 
 
+def _this_level() -> dict[str, Any] | None:
+    return next((r["runs"] for r in pinned_records() if r["simd"] == simd_level()), None)
+
+
+@pytest.mark.skipif(_this_level() is None, reason=f"no pin for numpy's SIMD level {simd_level()}")
 @pytest.mark.parametrize("name", list(pinned_specs()))
-def test_seeded_run_gives_the_pinned_result(name, pinned, tmp_path):
+def test_seeded_run_gives_the_pinned_result(name, tmp_path):
     result = execute_run(resolve_run(pinned_specs()[name]), tmp_path)
-    _same(comparable(result), pinned[name], name)
+    _same(comparable(result), _this_level()[name], name)
 
 
-def test_pinned_runs_train_and_differ():
+@pytest.mark.parametrize("record", pinned_records(), ids=lambda record: record["simd"])
+def test_pinned_runs_train_and_differ(record):
     """The pin is not vacuous: the learners trained (a learning curve of several points) and the runs'
     numbers differ from each other."""
-    pinned = json.loads(PINNED.read_text(encoding="utf-8"))
+    pinned = record["runs"]
     assert set(pinned) == set(pinned_specs())
     returns = {name: result["summary"]["team_return"] for name, result in pinned.items()}
     assert len(set(returns.values())) == len(returns)
@@ -112,8 +122,10 @@ def _write_pin() -> None:
     with tempfile.TemporaryDirectory() as out:
         specs = pinned_specs().items()
         results = {name: comparable(execute_run(resolve_run(spec), Path(out))) for name, spec in specs}
-    PINNED.write_text(json.dumps(results, indent=1, allow_nan=True) + "\n", encoding="utf-8")
-    print(f"wrote {PINNED} ({len(results)} runs)")
+    level, records = simd_level(), [r for r in pinned_records() if r["simd"] != simd_level()]
+    text = json.dumps({"records": [*records, {"simd": level, "runs": results}]}, indent=1, allow_nan=True)
+    PINNED.write_text(text + "\n", encoding="utf-8")
+    print(f"wrote {PINNED} ({len(results)} runs for SIMD level {level}; {len(records)} other record(s) kept)")
 
 
 if __name__ == "__main__":
