@@ -23,14 +23,10 @@ from sb3_ranch.envs.config import HerdConfig, PredatorConfig, WorldConfig, check
 from sb3_ranch.envs.herd import Herd
 from sb3_ranch.envs.hooks import ScenarioHooks, TaskEvents
 from sb3_ranch.envs.kernels import observe_kernel
+from sb3_ranch.envs.obs_kernels import clip_obs_kernel, target_obs_kernel
 from sb3_ranch.envs.pasture import Pasture
 from sb3_ranch.envs.predators import Predators
-from sb3_ranch.envs.step_kernels import (
-    clip_obs_kernel,
-    robot_bookkeeping_kernel,
-    robot_velocity_kernel,
-    target_obs_kernel,
-)
+from sb3_ranch.envs.step_kernels import robot_bookkeeping_kernel, robot_velocity_kernel
 
 RENDER_MODES = ("human", "rgb_array")
 REWARD_MODES = ("paper", "shaped")
@@ -242,14 +238,15 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
     def _advance(self, command: np.ndarray) -> np.ndarray:
         """Move every body by one control step; return each robot's step length (m)."""
         p, w = self.pasture, self.world
-        robot_vel = np.empty((self.n_robots, 2))  # robots follow the command within robot_accel
+        # the models write the velocities of the physics step into the pasture's next_* rows
+        robot_vel = p.next_robot_vel  # robots follow the command within robot_accel
         robot_velocity_kernel(command, p.robot_vel, w.robot_max_speed, w.robot_accel * w.dt, robot_vel)
         self.predators.spawn_due(self.time, p)
         runaway, runaway_dir = self._runaways()
         cattle_vel = self.herd.velocities(
-            p.cattle_pos, p.cattle_vel, p.robot_pos, self.np_random, runaway, runaway_dir
+            p.cattle_pos, p.cattle_vel, p.robot_pos, self.np_random, runaway, runaway_dir, p.next_cattle_vel
         )
-        predator_vel = self.predators.velocities(p.predator_pos, p.cattle_pos)
+        predator_vel = self.predators.velocities(p.predator_pos, p.cattle_pos, p.next_predator_vel)
         prev_pos = p.robot_pos  # the pasture reads the new state into new arrays
         p.step(robot_vel, cattle_vel, predator_vel)
         self.steps += 1

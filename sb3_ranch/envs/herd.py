@@ -58,7 +58,6 @@ class Herd:
         self.pressure = np.zeros((n_cattle, n_robots))
         self.robot_ahead = np.zeros((n_cattle, n_robots), dtype=np.bool_)
         self.disturbed = np.zeros(n_cattle, dtype=np.bool_)
-        self._velocity = np.zeros((n_cattle, 2))
         self._no_runaway = np.zeros(n_cattle, dtype=np.bool_)
         self._no_direction = np.zeros((n_cattle, 2))
         values = {f.name: getattr(config, f.name) for f in fields(config)}
@@ -75,6 +74,7 @@ class Herd:
         rng: np.random.Generator,
         runaway: np.ndarray | None = None,
         runaway_dir: np.ndarray | None = None,
+        out: np.ndarray | None = None,
     ) -> np.ndarray:
         """Velocity command for every animal this step (also updates headings and robot senses).
 
@@ -84,9 +84,11 @@ class Herd:
         :param rng: the env's ``np_random`` (noise directions and grazing draws)
         :param runaway: optional bool mask ``(N,)`` of animals breaking away
         :param runaway_dir: escape directions ``(N, 2)`` (used where ``runaway``)
-        :return: velocities ``(N, 2)`` in m/s (a new array)
+        :param out: where to write the velocities ``(N, 2)`` (default: a new array)
+        :return: the velocities ``(N, 2)`` in m/s (``out``)
         """
         n = len(pos)
+        out = np.empty((n, 2)) if out is None else out
         noise = rng.normal(size=(n, 2))
         graze_u = rng.random(n)
         herd_kernel(
@@ -100,9 +102,9 @@ class Herd:
             self._no_runaway if runaway is None else runaway,
             self._no_direction if runaway_dir is None else runaway_dir,
             self.params,
-            self._velocity,
+            out,
             self.pressure,
             self.robot_ahead,
             self.disturbed,
         )
-        return self._velocity.copy()
+        return out

@@ -103,6 +103,7 @@ from sb3_ranch.envs import rewards
 from sb3_ranch.envs.base import SPEED_HISTORY, RanchParallelEnv
 from sb3_ranch.envs.config import HerdingRewardConfig, check_range
 from sb3_ranch.envs.herd import length, unit
+from sb3_ranch.envs.obs_kernels import pen_obs_kernel
 from sb3_ranch.envs.roles import greedy_assignment
 from sb3_ranch.envs.step_kernels import box_distance_kernel
 
@@ -290,10 +291,14 @@ class HerdingEnv(RanchParallelEnv[None]):
         }
 
     def _task_observation(self, out: np.ndarray) -> None:
-        size = self.world.size
-        out[:, :2] = (self.pen_centre - self.pasture.robot_pos) / size
-        out[:, 2:4] = (self.pen_centre - self.herd_centre) / size
-        out[:, 4] = self.in_pen_fraction
+        pen_obs_kernel(
+            self.pen_centre,
+            self.pasture.robot_pos,
+            self.herd_centre,
+            self.world.size,
+            self.in_pen_fraction,
+            out,
+        )
 
     def _task_metrics(self) -> dict[str, Any]:
         return {"herd_in_pen_fraction": self.in_pen_fraction}

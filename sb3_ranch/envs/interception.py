@@ -117,13 +117,8 @@ from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import InterceptionRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length
 from sb3_ranch.envs.interception_roles import LEAD, InterceptionRoles
-from sb3_ranch.envs.step_kernels import (
-    area_obs_kernel,
-    nearest_lead_point_kernel,
-    outside_kernel,
-    runaway_slots_kernel,
-    turn_back_kernel,
-)
+from sb3_ranch.envs.obs_kernels import interception_obs_kernel
+from sb3_ranch.envs.step_kernels import nearest_lead_point_kernel, outside_kernel, turn_back_kernel
 
 ROBOT_START_DISTANCE = 14.0  # the robots start side by side this far from the herd centre (m)
 GUARD_RADIUS = 12.0  # with no runaway loose, robots are drawn to this ring around the herd (m)
@@ -346,11 +341,11 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
         }
 
     def _task_observation(self, out: np.ndarray) -> None:
-        p, size, m = self.pasture, self.world.size, self.n_robots
-        area_obs_kernel(self.area_centre, p.robot_pos, size, self.area_radius, out)
-        slots = out[:, 3:].reshape(m, self.n_runaways, 5)
-        run_pos = p.cattle_pos[np.maximum(self.runaway_animal, 0)]
-        runaway_slots_kernel(run_pos, p.robot_pos, self.escape_dir, self.loose, size, slots)
+        p = self.pasture
+        interception_obs_kernel(
+            self.area_centre, self.area_radius, p.cattle_pos, self.runaway_animal, self.escape_dir,
+            self.loose, p.robot_pos, self.world.size, out,
+        )  # fmt: skip
 
     def _task_metrics(self) -> dict[str, Any]:
         return {

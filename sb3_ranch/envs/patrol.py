@@ -123,13 +123,9 @@ from sb3_ranch.envs import rewards
 from sb3_ranch.envs.base import RanchParallelEnv
 from sb3_ranch.envs.config import PatrolRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length, unit
+from sb3_ranch.envs.obs_kernels import relative_slots_kernel
 from sb3_ranch.envs.roles import greedy_assignment
-from sb3_ranch.envs.step_kernels import (
-    distance_matrix_kernel,
-    nearest_open_kernel,
-    reach_waypoints_kernel,
-    relative_slots_kernel,
-)
+from sb3_ranch.envs.step_kernels import distance_matrix_kernel, nearest_open_kernel, reach_waypoints_kernel
 
 GUARD_RADIUS = 15.0  # once every target is done, "closer to the target" means toward this ring (m)
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards")

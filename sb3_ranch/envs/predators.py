@@ -51,9 +51,18 @@ class Predators:
         self.active |= due
         self._n_spawned = int(np.cumprod(self.spawned).sum())  # leading spawned predators
 
-    def velocities(self, predator_pos: np.ndarray, cattle_pos: np.ndarray) -> np.ndarray:
-        """Active predators walk toward the nearest animal; parked ones stand still."""
-        out = np.zeros((self.n, 2))
+    def velocities(
+        self, predator_pos: np.ndarray, cattle_pos: np.ndarray, out: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Active predators walk toward the nearest animal; parked ones stand still.
+
+        :param out: where to write the velocities ``(n, 2)`` (default: a new array)
+        :return: the velocities (``out``)
+        """
+        if out is None:
+            out = np.zeros((self.n, 2))
+        elif self.n:
+            out[:] = 0.0
         if self.active.any():
             predator_velocity_kernel(predator_pos, cattle_pos, self.active, self.config.speed, out)
         return out

@@ -188,52 +188,6 @@ def reach_waypoints_kernel(
 
 
 @njit(cache=True)
-def relative_slots_kernel(
-    points: np.ndarray,
-    robot_pos: np.ndarray,
-    flag: np.ndarray,
-    scale_by_flag: bool,
-    size: float,
-    out: np.ndarray,
-) -> None:  # pragma: no cover - compiled
-    """Observation slots ``out[i, j] = [(points_j - r_i) / size (times flag_j if scale_by_flag), flag_j]``,
-    ``out`` ``(n_robots, n_points, 3)`` (patrol's waypoint and predator blocks)."""
-    for i in range(robot_pos.shape[0]):
-        for j in range(points.shape[0]):
-            on = 1.0 if flag[j] else 0.0
-            if scale_by_flag:  # numpy: relative * (flag / size)
-                factor = on / size
-                out[i, j, 0] = (points[j, 0] - robot_pos[i, 0]) * factor
-                out[i, j, 1] = (points[j, 1] - robot_pos[i, 1]) * factor
-            else:
-                out[i, j, 0] = (points[j, 0] - robot_pos[i, 0]) / size
-                out[i, j, 1] = (points[j, 1] - robot_pos[i, 1]) / size
-            out[i, j, 2] = on
-
-
-@njit(cache=True)
-def runaway_slots_kernel(
-    run_pos: np.ndarray,
-    robot_pos: np.ndarray,
-    escape_dir: np.ndarray,
-    loose: np.ndarray,
-    size: float,
-    out: np.ndarray,
-) -> None:  # pragma: no cover - compiled
-    """Interception's runaway slots ``out[i, r] = [(run_r - robot_i) * loose_r / size, escape_r * loose_r,
-    loose_r]``, ``out`` ``(n_robots, n_runaways, 5)``."""
-    for i in range(robot_pos.shape[0]):
-        for r in range(run_pos.shape[0]):
-            on = 1.0 if loose[r] else 0.0
-            factor = on / size
-            out[i, r, 0] = (run_pos[r, 0] - robot_pos[i, 0]) * factor
-            out[i, r, 1] = (run_pos[r, 1] - robot_pos[i, 1]) * factor
-            out[i, r, 2] = escape_dir[r, 0] * on
-            out[i, r, 3] = escape_dir[r, 1] * on
-            out[i, r, 4] = on
-
-
-@njit(cache=True)
 def outside_kernel(
     pos: np.ndarray, centre: np.ndarray, radius: float, outside: np.ndarray
 ) -> None:  # pragma: no cover
@@ -259,47 +213,6 @@ def box_distance_kernel(
         if low[0] <= pos[j, 0] <= high[0] and low[1] <= pos[j, 1] <= high[1]:
             inside += 1
     return inside
-
-
-@njit(cache=True)
-def target_obs_kernel(
-    targets: np.ndarray, robot_pos: np.ndarray, size: float, out: np.ndarray
-) -> None:  # pragma: no cover - compiled
-    """Role-target observation ``out[i, :3] = [rel_x, rel_y, sqrt(rel_x^2 + rel_y^2)]`` with ``rel = (target_i
-    - robot_i) / size``; with 5 columns (``obs_role_direction``) also ``out[i, 3:5]`` = the unit vector
-    ``(target_i - robot_i) / max(|target_i - robot_i|, 1e-6)`` (``(0, 0)`` on the target itself).
-    ``targets`` ``(n_robots, 2)``, ``out`` ``(n_robots, 3)`` or ``(n_robots, 5)``."""
-    for i in range(robot_pos.shape[0]):
-        ox = targets[i, 0] - robot_pos[i, 0]
-        oy = targets[i, 1] - robot_pos[i, 1]
-        rx, ry = ox / size, oy / size
-        out[i, 0], out[i, 1], out[i, 2] = rx, ry, np.sqrt(rx * rx + ry * ry)
-        if out.shape[1] == 5:
-            distance = max(np.sqrt(ox * ox + oy * oy), 1e-6)
-            out[i, 3], out[i, 4] = ox / distance, oy / distance
-
-
-@njit(cache=True)
-def clip_obs_kernel(values: np.ndarray, obs: np.ndarray) -> None:  # pragma: no cover - compiled
-    """``values`` clipped to at most 1 in place, then to at least -1 into the float32 ``obs``."""
-    for i in range(values.shape[0]):
-        for j in range(values.shape[1]):
-            v = values[i, j]
-            if not v <= 1.0:  # np.minimum(v, 1.0): NaN stays NaN
-                v = v if v != v else 1.0
-            values[i, j] = v
-            obs[i, j] = v if (v >= -1.0 or v != v) else -1.0
-
-
-@njit(cache=True)
-def area_obs_kernel(
-    centre: np.ndarray, robot_pos: np.ndarray, size: float, radius: float, out: np.ndarray
-) -> None:  # pragma: no cover - compiled
-    """Interception's area block ``out[i, :3] = [(centre - robot_i) / size, |robot_i - centre| / radius]``."""
-    for i in range(robot_pos.shape[0]):
-        out[i, 0] = (centre[0] - robot_pos[i, 0]) / size
-        out[i, 1] = (centre[1] - robot_pos[i, 1]) / size
-        out[i, 2] = np.hypot(robot_pos[i, 0] - centre[0], robot_pos[i, 1] - centre[1]) / radius
 
 
 @njit(cache=True)
