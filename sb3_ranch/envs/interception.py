@@ -261,7 +261,7 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
     def _update_task(self) -> InterceptionEvents:
         p = self.pasture
         events = self._nothing_turned
-        if self.loose.any():  # a robot ahead of a loose runaway's shoulder turns it back
+        if np.count_nonzero(self.loose):  # a robot ahead of a loose runaway's shoulder turns it back
             credit = np.empty((self.n_robots, self.n_runaways), dtype=bool)
             loose_time = np.empty(self.n_runaways)
             n_turned = turn_back_kernel(
@@ -272,14 +272,14 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
             if n_turned:
                 self._update_runaway_mask()
         outside_kernel(p.cattle_pos, self.area_centre, self.area_radius, self.escaped)
-        self.failed = bool(self.escaped.any())
-        self.succeeded = bool(not self.failed and self.turned.all())
+        self.failed = bool(np.count_nonzero(self.escaped))
+        self.succeeded = bool(not self.failed and np.count_nonzero(self.turned) == len(self.turned))
         return events
 
     def _interception_distance(self) -> np.ndarray:
         """d_ijl: robot to the nearest loose runaway's interception point (or to the herd's guard ring)."""
         p = self.pasture
-        if self.loose.any():  # the nearest of the loose runaways' interception_roles.lead_points()
+        if np.count_nonzero(self.loose):  # the nearest loose runaway's lead point (interception_roles)
             out = np.empty(self.n_robots)
             nearest_lead_point_kernel(
                 p.robot_pos, p.cattle_pos, self.runaway_animal, self.escape_dir, LEAD, self.loose, out

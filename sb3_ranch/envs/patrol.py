@@ -125,7 +125,7 @@ from sb3_ranch.envs.config import PatrolRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length, unit
 from sb3_ranch.envs.obs_kernels import relative_slots_kernel
 from sb3_ranch.envs.roles import greedy_assignment
-from sb3_ranch.envs.step_kernels import distance_matrix_kernel, nearest_open_kernel, reach_waypoints_kernel
+from sb3_ranch.envs.step_kernels import distance_matrix_kernel, open_targets_kernel, patrol_targets_kernel
 
 GUARD_RADIUS = 15.0  # once every target is done, "closer to the target" means toward this ring (m)
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards")
@@ -232,43 +232,42 @@ class PatrolEnv(RanchParallelEnv[PatrolEvents]):
     def _reset_task(self) -> None:
         self.visited = np.zeros(self.n_waypoints, dtype=bool)
         self.detected_by = np.zeros(self.n_robots)
-        self._open = self._open_targets()
-        self._target_dist = self._open_target_distance(self._target_distances(), self._open)
+        p, n_targets = self.pasture, self.n_waypoints + self.n_predators
+        self._dist = np.empty((self.n_robots, n_targets))  # robots to waypoints, then predators (scratch)
+        distance_matrix_kernel(p.robot_pos, np.concatenate([self.waypoints, p.predator_pos]), self._dist)
+        self._open, self._target_dist = self._open_targets(self._dist)
         self._role_key: bytes | None = None  # role assignment cache (_role_targets)
 
-    def _target_distances(self) -> np.ndarray:
-        """``(n_robots, n_waypoints + n_predators)`` distances from the robots to waypoints and predators."""
-        p = self.pasture
-        targets = np.concatenate([self.waypoints, p.predator_pos])
-        dist = np.empty((self.n_robots, len(targets)))
-        distance_matrix_kernel(p.robot_pos, targets, dist)
-        return dist
+    def _open_targets(self, dist: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The open targets (a mask over waypoints + predators: unvisited waypoints and active, undetected
+        predators) and every robot's distance to its nearest one (see module docs)."""
+        is_open, nearest = np.empty(dist.shape[1], dtype=bool), np.empty(self.n_robots)
+        if not open_targets_kernel(dist, self.visited, self.predators.active, is_open, nearest):
+            nearest = self._guard_ring_distance()
+        return is_open, nearest
 
-    def _open_targets(self) -> np.ndarray:
-        """Mask over waypoints + predators: unvisited waypoints and active (undetected) predators."""
-        return np.concatenate([~self.visited, self.predators.active])
-
-    def _open_target_distance(self, dist: np.ndarray, is_open: np.ndarray) -> np.ndarray:
-        """Distance of every robot to its nearest open target (see module docs)."""
-        out = np.empty(self.n_robots)
-        if not nearest_open_kernel(dist, is_open, out):
-            return np.maximum(length(self.pasture.robot_pos - self.herd_centre) - GUARD_RADIUS, 0.0)
-        return out
+    def _guard_ring_distance(self) -> np.ndarray:
+        """With no target open, "closer to the target" means closer to the herd's guard ring."""
+        return np.maximum(length(self.pasture.robot_pos - self.herd_centre) - GUARD_RADIUS, 0.0)
 
     def _update_task(self) -> PatrolEvents:
-        p = self.pasture
-        dist = self._target_distances()
-        # progress toward the targets that were open before this step (a predator appearing is no progress)
-        progress = self._target_dist - self._open_target_distance(dist, self._open)
-        new_waypoints = np.empty(self.n_robots, dtype=np.int64)
-        reach_waypoints_kernel(dist, self.waypoint_radius, self.visited, new_waypoints)
+        p, m = self.pasture, self.n_robots
+        nearest, new_waypoints = np.empty(m), np.empty(m, dtype=np.int64)
+        # distances to the targets; progress toward the ones that were open before this step (a predator
+        # appearing is no progress); the waypoints reached become visited
+        if not patrol_targets_kernel(
+            p.robot_pos, self.waypoints, p.predator_pos, self._open, self.waypoint_radius, self.visited,
+            self._dist, nearest, new_waypoints,
+        ):  # fmt: skip
+            nearest = self._guard_ring_distance()
+        progress = self._target_dist - nearest
         new_detections = self.predators.detect(p, self.world.sensor_range)
         self.detected_by += new_detections
         self.predators.check_reached(p.predator_pos, p.cattle_pos)
-        self.failed = bool(self.predators.reached.any())
-        self.succeeded = bool(not self.failed and self.visited.all() and self.predators.detected.all())
-        self._open = self._open_targets()
-        self._target_dist = self._open_target_distance(dist, self._open)
+        self.failed = bool(np.count_nonzero(self.predators.reached))
+        done = np.count_nonzero(self.visited) + np.count_nonzero(self.predators.detected)  # all of both?
+        self.succeeded = bool(not self.failed and done == self.n_waypoints + self.n_predators)
+        self._open, self._target_dist = self._open_targets(self._dist)
         return PatrolEvents(progress, new_waypoints, new_detections)
 
     def _reward_terms(

@@ -188,6 +188,48 @@ def reach_waypoints_kernel(
 
 
 @njit(cache=True)
+def patrol_targets_kernel(
+    robot_pos: np.ndarray,
+    waypoints: np.ndarray,
+    predator_pos: np.ndarray,
+    was_open: np.ndarray,
+    radius: float,
+    visited: np.ndarray,
+    dist: np.ndarray,
+    nearest: np.ndarray,
+    new_waypoints: np.ndarray,
+) -> bool:  # pragma: no cover - compiled
+    """Patrol's targets after a physics step: ``dist`` ``(n_robots, n_waypoints + n_predators)`` = the
+    distances to the waypoints, then the predators; ``nearest`` = each robot's nearest target of those
+    ``was_open`` (:func:`nearest_open_kernel`, whose return value this returns); then the waypoints reached
+    (:func:`reach_waypoints_kernel`: ``new_waypoints`` counts them per robot, ``visited`` is updated)."""
+    n_waypoints = waypoints.shape[0]
+    for i in range(robot_pos.shape[0]):
+        for j in range(n_waypoints):
+            dist[i, j] = np.hypot(robot_pos[i, 0] - waypoints[j, 0], robot_pos[i, 1] - waypoints[j, 1])
+        for k in range(predator_pos.shape[0]):
+            dx, dy = robot_pos[i, 0] - predator_pos[k, 0], robot_pos[i, 1] - predator_pos[k, 1]
+            dist[i, n_waypoints + k] = np.hypot(dx, dy)
+    any_open = nearest_open_kernel(dist, was_open, nearest)
+    reach_waypoints_kernel(dist, radius, visited, new_waypoints)
+    return any_open
+
+
+@njit(cache=True)
+def open_targets_kernel(
+    dist: np.ndarray, visited: np.ndarray, active: np.ndarray, is_open: np.ndarray, nearest: np.ndarray
+) -> bool:  # pragma: no cover - compiled
+    """``is_open`` = the unvisited waypoints, then the active predators; ``nearest`` = each robot's
+    distance to its nearest open target in ``dist`` (:func:`nearest_open_kernel`; returns whether any)."""
+    n_waypoints = visited.shape[0]
+    for j in range(n_waypoints):
+        is_open[j] = not visited[j]
+    for k in range(active.shape[0]):
+        is_open[n_waypoints + k] = active[k]
+    return nearest_open_kernel(dist, is_open, nearest)
+
+
+@njit(cache=True)
 def outside_kernel(
     pos: np.ndarray, centre: np.ndarray, radius: float, outside: np.ndarray
 ) -> None:  # pragma: no cover

@@ -22,7 +22,7 @@ def _scene(**kwargs):
 
 
 def _replan(env):
-    env._open = env._open_targets()
+    env._open = env._open_targets(env._dist)[0]  # the mask (the distances are redone each step)
     env._role_key = None
 
 
