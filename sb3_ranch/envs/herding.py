@@ -211,19 +211,18 @@ class HerdingEnv(RanchParallelEnv[None]):
     ) -> dict[str, np.ndarray]:
         c, p, m = self.reward_config, self.pasture, self.n_robots
         window = min(c.speed_window, self.steps, SPEED_HISTORY)  # delta_speed: std of the last `window`
-        terms, to_centroid, to_pen, avg_speed, path_deviation = rewards.herding_terms(
+        terms, to_centroid, to_pen, pressure_ratio, path_exponent = rewards.herding_terms(
             p.robot_pos, p.robot_vel, self.start_pos, self.path_length, self.speed_history,
-            self.steps % SPEED_HISTORY, window, p.cattle_pos, self.herd_centre, self.pen_centre, self.time,
-            self.succeeded, self.max_cycles * self.world.dt, self.world.robot_max_speed, c.cooperation,
-            c.speed_smoothness, c.time_bonus,
+            self.steps % SPEED_HISTORY, window, p.cattle_pos, self.herd_centre, self.pen_centre,
+            np.add.reduce(self.herd.pressure, axis=0), self.time, self.succeeded,
+            self.max_cycles * self.world.dt, self.world.robot_max_speed, c.cooperation, c.speed_smoothness,
+            c.time_bonus, c.pressure_beta, c.max_travel,
         )  # fmt: skip
         return {
             "target_proximity": rewards.target_proximity_term(to_pen, c.max_distance, c.target_proximity, m),
             "density": rewards.herd_density_term(to_centroid, c.density_scale, c.density, m),
-            "pressure": rewards.pressure_term(
-                self.herd.pressure.sum(axis=0), avg_speed, c.pressure, c.pressure_beta
-            ),
-            "path": rewards.path_term(path_deviation, c.max_travel, c.path),
+            "pressure": rewards.pressure_term(pressure_ratio, c.pressure),
+            "path": rewards.path_term(path_exponent, c.path),
             **dict(zip(rewards.HERDING_TERMS, terms, strict=True)),
         }
 

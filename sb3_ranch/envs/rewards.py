@@ -198,22 +198,26 @@ def target_proximity_term(dist_to_target: float, d_max: float, j_qg: float, n_ro
 def herd_density_term(dist_to_centroid: np.ndarray, scale: float, jm: float, n_robots: int) -> np.ndarray:
     """``JM_qg * (1 - tanh(var(d_cattle_to_centroid) / scale))``, eq. (10); ``scale`` in m^2."""
     d = np.asarray(dist_to_centroid, dtype=np.float64)
-    variance = float(d @ d) / len(d) - (float(d.sum()) / len(d)) ** 2
+    # np.add.reduce is d.sum() without its Python wrapper (the same pairwise sum)
+    variance = float(d @ d) / len(d) - (float(np.add.reduce(d)) / len(d)) ** 2
     return np.full(n_robots, jm * (1.0 - np.tanh(max(variance, 0.0) / scale)))
 
 
-def pressure_term(pressure: np.ndarray, avg_speed: np.ndarray, yp: float, beta: float) -> np.ndarray:
-    """``-YP_qg * log(S(t) / (v_avg + beta))``, eq. (10), taken as ``log(1 + S / (v_avg + beta))`` >= 0.
+def pressure_term(ratio: np.ndarray, yp: float) -> np.ndarray:
+    """``-YP_qg * log(S(t) / (v_avg + beta))``, eq. (10), taken as ``-YP_qg * log(1 + ratio)`` (log1p >= 0).
 
-    :param pressure: ``(n_robots,)`` S(t), the oppression index of robot i (sum of its flight-zone depths)
-    :param avg_speed: ``(n_robots,)`` v_avg, robot i's mean speed so far (m/s)
+    :param ratio: ``(n_robots,)`` ``S(t) / (v_avg + beta)`` (:func:`herding_terms` computes it): S(t) the
+        oppression index of robot i (sum of its flight-zone depths), v_avg its mean speed so far (m/s)
     """
-    return -yp * np.log1p(np.asarray(pressure) / (np.asarray(avg_speed) + beta))
+    return -yp * np.log1p(ratio)
 
 
-def path_term(path_deviation: np.ndarray, max_travel: float, coef: float) -> np.ndarray:
-    """``beta * exp(-path_opti / zd_jl)``, eq. (10): path_opti = path length - straight displacement (m)."""
-    return coef * np.exp(-np.asarray(path_deviation, dtype=np.float64) / max_travel)
+def path_term(exponent: np.ndarray, coef: float) -> np.ndarray:
+    """``beta * exp(-path_opti / zd_jl)``, eq. (10): path_opti = path length - straight displacement (m).
+
+    :param exponent: ``(n_robots,)`` ``-path_opti / zd_jl`` (:func:`herding_terms` computes it)
+    """
+    return coef * np.exp(exponent)
 
 
 @njit(cache=True)
@@ -246,6 +250,7 @@ def herding_terms(
     cattle_pos: np.ndarray,
     herd_centre: np.ndarray,
     pen_centre: np.ndarray,
+    pressure: np.ndarray,
     time: float,
     success: bool,
     t_max: float,
@@ -253,26 +258,32 @@ def herding_terms(
     h_qg: float,
     aq: float,
     w_qg: float,
+    beta: float,
+    max_travel: float,
 ) -> tuple[np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]:
     """Eq. (10) for one step: the arithmetic terms, rows in :data:`HERDING_TERMS` order ``(3, n_robots)``,
-    and the inputs of three of the four numpy terms (the pressure term's S(t) is numpy's column sum).
+    and the inputs of the four numpy terms.
 
     :param speed_history: ring buffer of robot speeds, ``last_row`` this step's row; delta_speed is the std
         of the last ``speed_window`` rows
-    :return: ``(terms, d_cattle_to_centroid, d_cent_to_target, v_avg, path_opti)``
+    :param pressure: S(t) of every robot ``(n_robots,)``
+    :param beta: the pressure term's ``beta``; ``max_travel``: the path term's ``zd_jl`` (m)
+    :return: ``(terms, d_cattle_to_centroid, d_cent_to_target, S / (v_avg + beta), -path_opti / zd_jl)``
+        with v_avg = path length / time and path_opti = path length - straight displacement
     """
     m = robot_pos.shape[0]
     to_centroid = distances_to_point_kernel(cattle_pos, herd_centre)
     to_pen = np.hypot(herd_centre[0] - pen_centre[0], herd_centre[1] - pen_centre[1])
-    avg_speed = path_length / max(time, 1e-9)
-    path_deviation = np.empty(m)
+    ratio, exponent = np.empty(m), np.empty(m)
     for i in range(m):
+        avg_speed = path_length[i] / max(time, 1e-9)
+        ratio[i] = pressure[i] / (avg_speed + beta)
         straight = np.hypot(robot_pos[i, 0] - start_pos[i, 0], robot_pos[i, 1] - start_pos[i, 1])
-        path_deviation[i] = path_length[i] - straight
+        exponent[i] = -(path_length[i] - straight) / max_travel
     speed_std = np.empty(m)
     recent_std_kernel(speed_history, last_row, speed_window, speed_std)
     out = np.empty((3, m))
     out[0] = velocity_cooperation_term(robot_vel, h_qg)
     out[1] = speed_smoothness_term(speed_std, sd_max, aq)
     out[2] = time_bonus_term(m, success, time, t_max, w_qg)
-    return out, to_centroid, to_pen, avg_speed, path_deviation
+    return out, to_centroid, to_pen, ratio, exponent

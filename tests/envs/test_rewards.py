@@ -91,12 +91,12 @@ def test_herd_density_uses_variance_of_distances():
 
 
 def test_pressure_term_log1p_of_index_over_speed():
-    out = rewards.pressure_term(np.array([0.0, 3.0]), np.array([1.0, 0.9]), yp=2.0, beta=0.1)
+    out = rewards.pressure_term(np.array([0.0, 3.0]) / (np.array([1.0, 0.9]) + 0.1), yp=2.0)
     np.testing.assert_allclose(out, [0.0, -2.0 * math.log1p(3.0)])
 
 
 def test_path_term_decays_with_deviation():
-    np.testing.assert_allclose(rewards.path_term(np.array([0.0, 80.0]), 80.0, 0.5), [0.5, 0.5 / math.e])
+    np.testing.assert_allclose(rewards.path_term(-np.array([0.0, 80.0]) / 80.0, 0.5), [0.5, 0.5 / math.e])
 
 
 def test_velocity_cooperation_is_absolute_value():
@@ -158,14 +158,15 @@ def test_fused_terms_equal_the_terms_one_by_one_bitwise():
 
     vel, start, path = rng.uniform(-2, 2, (m, 2)), rng.uniform(0, 100, (m, 2)), rng.uniform(0, 50, m)
     history, pen = rng.uniform(0, 2, (64, m)), rng.uniform(0, 100, 2)
-    rows, to_centroid, to_pen, avg_speed, deviation = rewards.herding_terms(
-        robot_pos, vel, start, path, history, 5, 10, cattle, centre, pen, 12.4, False, 100.0, 2.0,
-        0.002, 0.002, 20.0,
+    pressure = rng.uniform(0, 3, m)
+    rows, to_centroid, to_pen, ratio, exponent = rewards.herding_terms(
+        robot_pos, vel, start, path, history, 5, 10, cattle, centre, pen, pressure, 12.4, False, 100.0, 2.0,
+        0.002, 0.002, 20.0, 0.1, 80.0,
     )  # fmt: skip
     np.testing.assert_array_equal(to_centroid, np.hypot(*(cattle - centre).T))
     assert to_pen == float(np.hypot(*(centre - pen)))
-    np.testing.assert_array_equal(avg_speed, path / 12.4)
-    np.testing.assert_array_equal(deviation, path - np.hypot(*(robot_pos - start).T))
+    np.testing.assert_array_equal(ratio, pressure / (path / 12.4 + 0.1))
+    np.testing.assert_array_equal(exponent, -(path - np.hypot(*(robot_pos - start).T)) / 80.0)
     window = history[[(5 - q) % 64 for q in range(10)]]
     speed_std = np.sqrt(np.maximum((window**2).sum(0) / 10 - (window.sum(0) / 10) ** 2, 0.0))
     np.testing.assert_allclose(rows[1], rewards.speed_smoothness_term(speed_std, 2.0, 0.002), rtol=1e-12)
