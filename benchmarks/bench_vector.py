@@ -12,6 +12,11 @@ actions, in round robin: ``make_vec_env`` (SuperSuit's copies stepped by ``FlatC
 share of the env's own time (target <= 10 %), independent of the episode lengths and resets of the runs.
 ``--tuned`` uses the zoo_hparams env settings (one env step = one decision of 5 / 10 control steps).
 Medians over ``--repeats``.
+
+The timer is not part of the vector path but its two ``process_time`` calls per env step are (on a VM
+they are system calls, ~1 us each), and what they cost outside the timed interval lands in the overhead.
+The script measures that share in the same run, with the same wrapper around a function that does
+nothing, and prints the overhead both as measured and net of it; the target is read on the net figure.
 """
 
 from __future__ import annotations
@@ -25,7 +30,6 @@ from typing import Any
 import numpy as np
 import supersuit as ss
 import torch
-from pettingzoo import ParallelEnv
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 
 from sb3_ranch.envs import TASKS, make_parallel_env
@@ -38,7 +42,7 @@ TARGET_OVERHEAD = 0.10
 class _Timed:
     """Adds the CPU time of ``step`` and ``reset`` of a ``ParallelEnv`` to a shared counter."""
 
-    def __init__(self, env: ParallelEnv, clock: list[float]) -> None:
+    def __init__(self, env: Any, clock: list[float]) -> None:
         self.env, self.clock = env, clock
         self.step_inner, self.reset_inner = env.step, env.reset
         env.step, env.reset = self.step, self.reset
@@ -47,13 +51,37 @@ class _Timed:
         start = time.process_time()
         out = self.step_inner(actions)
         self.clock[0] += time.process_time() - start
+        self.clock[1] += 1
         return out
 
     def reset(self, *args: Any, **kwargs: Any) -> tuple:
         start = time.process_time()
         out = self.reset_inner(*args, **kwargs)
         self.clock[0] += time.process_time() - start
+        self.clock[1] += 1
         return out
+
+
+class _Idle:
+    """A stand-in env whose ``step`` and ``reset`` do nothing: :func:`timer_cost` times the wrapper alone."""
+
+    def step(self, actions: dict) -> None:
+        return None
+
+    def reset(self) -> None:
+        return None
+
+
+def timer_cost(calls: int = 20000) -> float:
+    """CPU seconds per call that :class:`_Timed` adds outside its own timed interval (the part of its
+    ``process_time`` calls and bookkeeping that a measured overhead contains)."""
+    idle, clock = _Idle(), [0.0, 0]
+    _Timed(idle, clock)
+    start = time.process_time()
+    for _ in range(calls):
+        idle.step(None)
+    total = time.process_time() - start
+    return (total - clock[0]) / calls
 
 
 def supersuit_vec_env(task: str, n_envs: int, seed: int, **kwargs: Any) -> VecEnv:
@@ -64,22 +92,26 @@ def supersuit_vec_env(task: str, n_envs: int, seed: int, **kwargs: Any) -> VecEn
     return vec_env
 
 
-def overhead(build: Callable[..., VecEnv], task: str, args: argparse.Namespace, seed: int) -> float:
-    """(vector step CPU time - time inside the copies' step/reset) / time inside, over ``args.steps``."""
+def overhead(
+    build: Callable[..., VecEnv], task: str, args: argparse.Namespace, seed: int
+) -> tuple[float, float]:
+    """(vector step CPU time - time inside the copies' step/reset) / time inside, over ``args.steps``: as
+    measured, and net of the timer's own cost (:func:`timer_cost`, measured just after)."""
     kwargs = TUNED[task] if args.tuned else {}
     vec_env = build(task, args.n_envs, seed, **kwargs)
-    clock = [0.0]
+    clock = [0.0, 0]
     for env in vec_env.unwrapped.parallel_envs:
         _Timed(env, clock)
     actions = np.random.default_rng(seed).integers(9, size=(args.steps, vec_env.num_envs))
     vec_env.reset()
-    clock[0] = 0.0
+    clock[:] = [0.0, 0]
     start = time.process_time()
     for step in range(args.steps):
         vec_env.step(actions[step])
     total = time.process_time() - start
     vec_env.close()
-    return (total - clock[0]) / clock[0]
+    timer = clock[1] * timer_cost()
+    return (total - clock[0]) / clock[0], (total - clock[0] - timer) / clock[0]
 
 
 def main() -> None:
@@ -91,20 +123,25 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(1)
     paths = {"make_vec_env (FlatConcatVecEnv)": make_vec_env, "SuperSuit ConcatVecEnv": supersuit_vec_env}
-    results: dict[tuple[str, str], list[float]] = {(t, p): [] for t in TASKS for p in paths}
+    results: dict[tuple[str, str], list[tuple[float, float]]] = {(t, p): [] for t in TASKS for p in paths}
     for seed in range(args.repeats):
         for task in TASKS:
             for name, build in paths.items():  # make_vec_env wraps in VecMonitor by default
                 results[task, name].append(overhead(build, task, args, seed))
     print(f"steps={args.steps} repeats={args.repeats} n_envs={args.n_envs} tuned={args.tuned}\n")
+    print("overhead: as measured / net of the timer around each copy's step\n")
     print("| task | " + " | ".join(f"{name}: overhead" for name in paths) + " |")
     print("| --- " * (len(paths) + 1) + "|")
+
+    def median(task: str, name: str, which: int) -> float:
+        return statistics.median(pair[which] for pair in results[task, name])
+
     for task in TASKS:
-        cells = [f"{statistics.median(results[task, name]):.1%}" for name in paths]
+        cells = [f"{median(task, name, 0):.1%} / {median(task, name, 1):.1%}" for name in paths]
         print(f"| {task} | " + " | ".join(cells) + " |")
-    worst = max(statistics.median(results[task, next(iter(paths))]) for task in TASKS)
+    worst = max(median(task, next(iter(paths)), 1) for task in TASKS)
     verdict = "met" if worst <= TARGET_OVERHEAD else "NOT met"
-    print(f"\ntarget overhead <= {TARGET_OVERHEAD:.0%} of the env step (make_vec_env): {verdict}")
+    print(f"\ntarget overhead <= {TARGET_OVERHEAD:.0%} of the env step (make_vec_env, net): {verdict}")
 
 
 if __name__ == "__main__":

@@ -79,48 +79,8 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         carry ``terminal_observation``, as in SuperSuit)."""
         actions = np.asarray(actions).astype(self.action_space.dtype, copy=False)
         per_agent = actions.tolist() if self._int_actions else actions
-        n, agents = self.num_envs, self.possible_agents
-        observations = np.empty((n, *self._obs_shape), self._obs_dtype)
-        rewards: list[Any] = []  # Python values of every row, converted at the end like SuperSuit's np.array
-        terminations: list[Any] = []
-        truncations: list[Any] = []
-        infos: list[dict] = []
-        flat = self._ranch_arrays
-        for copy, env in enumerate(self.par_envs):
-            row, end = copy * self.n_agents, (copy + 1) * self.n_agents
-            if len(env.agents) == self.n_agents:  # every agent alive: the usual case
-                act_dict = dict(zip(agents, per_agent[row:end], strict=False))  # n_agents items each
-            else:
-                act_dict = {
-                    agent: per_agent[row + i] for i, agent in enumerate(agents) if agent in env.agents
-                }
-            obs, rew, term, trunc, info = env.step(act_dict)
-            if flat:  # a ranch env: every agent alive until the end, the same flags for all
-                step_rewards, terminated, truncated = env.flat_step
-                rewards += step_rewards
-                terminations += [terminated] * self.n_agents
-                truncations += [truncated] * self.n_agents
-                episode_end = terminated or truncated
-            else:
-                rewards += [rew.get(agent, 0) for agent in agents]
-                terminations += [term.get(agent, False) for agent in agents]
-                truncations += [trunc.get(agent, False) for agent in agents]
-                episode_end = all(map(or_, term.values(), trunc.values()))  # every agent ended
-            if episode_end:
-                for agent, agent_obs in obs.items():
-                    info[agent]["terminal_observation"] = agent_obs
-                obs, reset_infos = env.reset()
-                infos += [{**info.get(agent, {}), **reset_infos.get(agent, {})} for agent in agents]
-            elif flat:
-                infos += info.values()  # fresh dicts of this step, in possible_agents order
-            else:
-                infos += [{**info.get(agent, {})} for agent in agents]
-            if env.agents != agents:
-                raise AssertionError("parameter sharing needs every agent alive until the episode ends")
-            if flat:
-                observations[row:end] = env.flat_observations
-            else:
-                self._write_obs(observations, copy, obs)
+        steps = self._step_ranch_envs(per_agent) if self._ranch_arrays else self._step_envs(per_agent)
+        observations, rewards, terminations, truncations, infos = steps
         return (
             observations,
             np.array(rewards, dtype=np.float32),
@@ -128,6 +88,66 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
             np.array(truncations, dtype=np.uint8),
             infos,
         )
+
+    def _step_ranch_envs(self, per_agent: Any) -> tuple[np.ndarray, list, list, list, list[dict]]:
+        """:meth:`step` of ranch envs: every agent alive until the episode ends, the same end flags for all,
+        the observation rows and the rewards in agent order (``flat_observations``, ``flat_step``), and the
+        info dicts built fresh by every step (passed on without a copy)."""
+        agents, k = self.possible_agents, self.n_agents
+        observations: list[np.ndarray] = []  # every copy's rows, joined in one call at the end
+        rewards: list[float] = []  # Python values of every row, converted at the end as SuperSuit does
+        terminations: list[bool] = []
+        truncations: list[bool] = []
+        infos: list[dict] = []
+        for copy, env in enumerate(self.par_envs):
+            actions = dict(zip(agents, per_agent[copy * k : (copy + 1) * k], strict=True))
+            obs, _, _, _, info = env.step(actions)
+            step_rewards, terminated, truncated = env.flat_step
+            rewards += step_rewards
+            terminations += [terminated] * k
+            truncations += [truncated] * k
+            if terminated or truncated:
+                for agent, agent_obs in obs.items():
+                    info[agent]["terminal_observation"] = agent_obs
+                _, reset_infos = env.reset()
+                infos += [{**info[agent], **reset_infos.get(agent, {})} for agent in agents]
+            else:
+                infos += info.values()  # in possible_agents order
+            if env.agents != agents:
+                raise AssertionError("parameter sharing needs every agent alive until the episode ends")
+            observations.append(env.flat_observations)
+        return np.concatenate(observations), rewards, terminations, truncations, infos
+
+    def _step_envs(self, per_agent: Any) -> tuple[np.ndarray, list, list, list, list[dict]]:
+        """:meth:`step` of any other ``ParallelEnv``, through its dicts as SuperSuit does."""
+        agents = self.possible_agents
+        observations = np.empty((self.num_envs, *self._obs_shape), self._obs_dtype)
+        rewards: list[Any] = []
+        terminations: list[Any] = []
+        truncations: list[Any] = []
+        infos: list[dict] = []
+        for copy, env in enumerate(self.par_envs):
+            row = copy * self.n_agents
+            if len(env.agents) == self.n_agents:  # every agent alive: the usual case
+                act_dict = dict(zip(agents, per_agent[row : row + self.n_agents], strict=True))
+            else:
+                alive = env.agents
+                act_dict = {agent: per_agent[row + i] for i, agent in enumerate(agents) if agent in alive}
+            obs, rew, term, trunc, info = env.step(act_dict)
+            rewards += [rew.get(agent, 0) for agent in agents]
+            terminations += [term.get(agent, False) for agent in agents]
+            truncations += [trunc.get(agent, False) for agent in agents]
+            if all(map(or_, term.values(), trunc.values())):  # every agent ended
+                for agent, agent_obs in obs.items():
+                    info[agent]["terminal_observation"] = agent_obs
+                obs, reset_infos = env.reset()
+                infos += [{**info.get(agent, {}), **reset_infos.get(agent, {})} for agent in agents]
+            else:
+                infos += [{**info.get(agent, {})} for agent in agents]
+            if env.agents != agents:
+                raise AssertionError("parameter sharing needs every agent alive until the episode ends")
+            self._write_obs(observations, copy, obs)
+        return observations, rewards, terminations, truncations, infos
 
 
 def _hands_over_arrays(env: Any) -> bool:

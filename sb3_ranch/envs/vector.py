@@ -100,10 +100,11 @@ class SharedPolicyVecEnv(VecEnv):
 
     def step_wait(self) -> VecEnvStepReturn:
         observations, rewards, terminations, truncations, infos = self.venv.step(self._actions)
-        # the ufuncs' reduce directly: ndarray.sum / .any add a Python wrapper per call (same values)
+        # the ufunc's reduce directly (ndarray.sum adds a Python wrapper per call; same values), and
+        # count_nonzero for "any" (a quarter of ndarray.any's cost)
         self._team_returns += np.add.reduce(rewards.reshape(self.n_copies, self.n_robots), axis=1)
         dones = np.logical_or(terminations, truncations)
-        if np.logical_or.reduce(dones):
+        if np.count_nonzero(dones):
             self._end_episodes(dones, terminations.astype(bool), infos)
         return observations, rewards, dones, infos
 
