@@ -41,15 +41,19 @@ def decode_actions(
     :param continuous_actions: the env's action space is ``Box(-1, 1, (2,))`` (else ``Discrete(9)``)
     :raises ValueError: an unknown agent or an action outside the action space
     """
-    command = np.zeros((len(agent_index), 2))
+    picks = [0] * len(agent_index)  # the discrete action of every robot (0 = stay)
+    others: list[tuple[int, np.ndarray]] = []  # the robots' commands decoded one by one
     for agent, action in actions.items():
         i = agent_index.get(agent)
         if i is None:
             raise ValueError(f"unknown agent {agent!r}; agents are {list(agent_index)}")
         if not continuous_actions and type(action) in _INTEGER_SCALARS and 0 <= action < N_DISCRETE_ACTIONS:
-            command[i] = ACTION_HEADINGS[action]  # fast path: a plain or numpy integer in range
+            picks[i] = action  # fast path: a plain or numpy integer in range
         else:
-            command[i] = decode_one(agent, action, continuous_actions)
+            others.append((i, decode_one(agent, action, continuous_actions)))
+    command = ACTION_HEADINGS.take(picks, axis=0)  # the rows in one call (a new array)
+    for i, row in others:
+        command[i] = row
     return command
 
 

@@ -308,8 +308,8 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
     def herd_centre(self) -> np.ndarray:
         """Centre of mass of the herd (cached per ``_state_version``)."""
         if self._centre_version != self._state_version:
-            # = cattle_pos.mean(axis=0) (numpy's mean is this sum and division), without its overhead
-            self._centre = self.pasture.cattle_pos.sum(axis=0) / self.n_cattle
+            # = cattle_pos.mean(axis=0) (numpy's mean is this sum and division), without its Python wrappers
+            self._centre = np.add.reduce(self.pasture.cattle_pos, axis=0) / self.n_cattle
             self._centre_version = self._state_version
         return self._centre
 
