@@ -31,10 +31,10 @@ from sb3_ranch.envs.fingerprint import SETTINGS, episode_fingerprints, numerics_
 RECORD = Path(__file__).with_name("env_fingerprint.json")
 
 
-def load_records(path: Path = RECORD) -> list[dict[str, Any]]:
-    """The records of ``path``: ``[{"platform": {...}, "commit": str, "fingerprints": {setting: {key:
-    digest}}}, ...]``."""
-    return json.loads(path.read_text())["records"]
+def load_records(path: Path | None = None) -> list[dict[str, Any]]:
+    """The records of ``path`` (default :data:`RECORD`): ``[{"platform": {...}, "commit": str,
+    "fingerprints": {setting: {key: digest}}}, ...]``."""
+    return json.loads((path or RECORD).read_text())["records"]
 
 
 def platform_record(records: list[dict[str, Any]], platform: dict[str, str]) -> dict[str, Any] | None:

@@ -11,6 +11,8 @@ test is skipped on a platform without one.
 from __future__ import annotations
 
 import importlib.util
+import json
+import sys
 from pathlib import Path
 
 import pytest
@@ -55,3 +57,26 @@ def test_simd_level_is_numpys_highest_level_found():
         assert not any(__cpu_features__.get(name) for name in higher)
     else:  # not an x86 machine numpy knows levels of
         assert not any(__cpu_features__.get(name) for name in X86_LEVELS)
+
+
+def test_script_writes_this_platforms_record_and_keeps_the_others(tmp_path, monkeypatch, capsys):
+    record = tmp_path / "record.json"
+    other = {"platform": {**numerics_platform(), "simd": "elsewhere"}, "commit": "x", "fingerprints": {}}
+    record.write_text(json.dumps({"records": [other]}))
+    monkeypatch.setattr(script, "RECORD", record)
+    monkeypatch.setattr(script, "SETTINGS", {})  # no episodes: the bookkeeping alone
+    monkeypatch.setattr(sys, "argv", ["env_fingerprint.py", "--write"])
+    script.main()
+    records = script.load_records(record)
+    assert [r["platform"] for r in records] == [other["platform"], numerics_platform()]
+    monkeypatch.setattr(sys, "argv", ["env_fingerprint.py", "--write"])
+    script.main()  # again: replaces this platform's record, keeps the other
+    assert len(script.load_records(record)) == 2
+    monkeypatch.setattr(sys, "argv", ["env_fingerprint.py"])
+    with pytest.raises(SystemExit) as own:
+        script.main()
+    assert own.value.code == 0
+    monkeypatch.setattr(script, "numerics_platform", lambda: {**numerics_platform(), "numpy": "0.0"})
+    with pytest.raises(SystemExit) as missing:  # no record of this platform: compared, but exit 2
+        script.main()
+    assert missing.value.code == 2 and "no record for" in capsys.readouterr().out
