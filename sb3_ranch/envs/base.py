@@ -238,17 +238,17 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
     def _advance(self, command: np.ndarray) -> np.ndarray:
         """Move every body by one control step; return each robot's step length (m)."""
         p, w = self.pasture, self.world
-        # the models write the velocities of the physics step into the pasture's next_* rows
-        robot_vel = p.next_robot_vel  # robots follow the command within robot_accel
-        robot_velocity_kernel(command, p.robot_vel, w.robot_max_speed, w.robot_accel * w.dt, robot_vel)
+        # the models write the velocities of the physics step into the pasture's next_* rows;
+        # robots follow the command within robot_accel
+        robot_velocity_kernel(command, p.robot_vel, w.robot_max_speed, w.robot_accel * w.dt, p.next_robot_vel)
         self.predators.spawn_due(self.time, p)
         runaway, runaway_dir = self._runaways()
-        cattle_vel = self.herd.velocities(
+        self.herd.velocities(
             p.cattle_pos, p.cattle_vel, p.robot_pos, self.np_random, runaway, runaway_dir, p.next_cattle_vel
         )
-        predator_vel = self.predators.velocities(p.predator_pos, p.cattle_pos, p.next_predator_vel)
+        self.predators.velocities(p.predator_pos, p.cattle_pos, p.next_predator_vel)
         prev_pos = p.robot_pos  # the pasture reads the new state into new arrays
-        p.step(robot_vel, cattle_vel, predator_vel)
+        p.step()
         self.steps += 1
         self._state_version += 1
         step_length = np.empty(self.n_robots)

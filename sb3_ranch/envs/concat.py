@@ -107,14 +107,10 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
             terminations += [terminated] * k
             truncations += [truncated] * k
             if terminated or truncated:
-                for agent, agent_obs in obs.items():
-                    info[agent]["terminal_observation"] = agent_obs
-                _, reset_infos = env.reset()
-                infos += [{**info[agent], **reset_infos.get(agent, {})} for agent in agents]
+                infos += self._restart(env, obs, info)[1]
             else:
                 infos += info.values()  # in possible_agents order
-            if env.agents != agents:
-                raise AssertionError("parameter sharing needs every agent alive until the episode ends")
+            _check_every_agent_alive(env, agents)
             observations.append(env.flat_observations)
         return np.concatenate(observations), rewards, terminations, truncations, infos
 
@@ -138,16 +134,26 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
             terminations += [term.get(agent, False) for agent in agents]
             truncations += [trunc.get(agent, False) for agent in agents]
             if all(map(or_, term.values(), trunc.values())):  # every agent ended
-                for agent, agent_obs in obs.items():
-                    info[agent]["terminal_observation"] = agent_obs
-                obs, reset_infos = env.reset()
-                infos += [{**info.get(agent, {}), **reset_infos.get(agent, {})} for agent in agents]
+                obs, episode_infos = self._restart(env, obs, info)
+                infos += episode_infos
             else:
                 infos += [{**info.get(agent, {})} for agent in agents]
-            if env.agents != agents:
-                raise AssertionError("parameter sharing needs every agent alive until the episode ends")
+            _check_every_agent_alive(env, agents)
             self._write_obs(observations, copy, obs)
         return observations, rewards, terminations, truncations, infos
+
+    def _restart(self, env: Any, obs: dict, info: dict) -> tuple[dict, list[dict]]:
+        """A copy's episode ended: its last observations go into its infos as ``terminal_observation``, it is
+        reset; returns the reset observations and every agent's infos (the step's, then the reset's)."""
+        for agent, agent_obs in obs.items():
+            info[agent]["terminal_observation"] = agent_obs
+        obs, reset_infos = env.reset()
+        return obs, [{**info.get(agent, {}), **reset_infos.get(agent, {})} for agent in self.possible_agents]
+
+
+def _check_every_agent_alive(env: Any, agents: list[str]) -> None:
+    if env.agents != agents:
+        raise AssertionError("parameter sharing needs every agent alive until the episode ends")
 
 
 def _hands_over_arrays(env: Any) -> bool:

@@ -54,8 +54,8 @@ class Pasture:
         self._velocity_out = np.zeros((self._batch_rows(), 2))
         self._write_buffer = batch.Buffer()
         self._write_buffer.set_float_buf(self._velocity_out)
-        # its rows of our bodies: the env's robot, herd and predator models write the velocities of the next
-        # step() straight into them (no copy per step)
+        # its rows of our bodies: the velocities the next step() applies, written there by the env's robot,
+        # herd and predator models (no copy per step)
         m, n, k = self.n_robots, self.n_cattle, n_predators
         self.next_robot_vel = self._velocity_out[:m]
         self.next_cattle_vel = self._velocity_out[m : m + n]
@@ -165,19 +165,9 @@ class Pasture:
                     body.position = (float(pos[0]), float(pos[1]))
         self._read_state()
 
-    def step(self, robot_vel: np.ndarray, cattle_vel: np.ndarray, predator_vel: np.ndarray) -> None:
-        """Write all velocities, advance the world by ``dt`` and read the new state.
-
-        :param robot_vel: robot velocities ``(n_robots, 2)`` (m/s); ``next_robot_vel`` itself is not copied
-        :param cattle_vel: animal velocities ``(n_cattle, 2)``, or ``next_cattle_vel``
-        :param predator_vel: predator velocities ``(n_predators, 2)``, or ``next_predator_vel``
-        """
-        if robot_vel is not self.next_robot_vel:
-            self.next_robot_vel[:] = robot_vel
-        if cattle_vel is not self.next_cattle_vel:
-            self.next_cattle_vel[:] = cattle_vel
-        if predator_vel is not self.next_predator_vel:
-            self.next_predator_vel[:] = predator_vel
+    def step(self) -> None:
+        """Write the velocities of ``next_robot_vel``, ``next_cattle_vel`` and ``next_predator_vel`` (m/s; the
+        caller fills them), advance the world by ``dt`` and read the new state."""
         batch.set_space_bodies(self.space, _WRITE_VELOCITY, self._write_buffer)
         self.step_collisions[:] = 0
         h = self.world.dt / self.world.substeps

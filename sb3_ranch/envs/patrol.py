@@ -125,7 +125,7 @@ from sb3_ranch.envs.config import PatrolRewardConfig, check_int, check_range
 from sb3_ranch.envs.herd import length, unit
 from sb3_ranch.envs.obs_kernels import relative_slots_kernel
 from sb3_ranch.envs.roles import greedy_assignment
-from sb3_ranch.envs.step_kernels import distance_matrix_kernel, open_targets_kernel, patrol_targets_kernel
+from sb3_ranch.envs.step_kernels import open_targets_kernel, patrol_targets_kernel, target_distances_kernel
 
 GUARD_RADIUS = 15.0  # once every target is done, "closer to the target" means toward this ring (m)
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards")
@@ -234,7 +234,7 @@ class PatrolEnv(RanchParallelEnv[PatrolEvents]):
         self.detected_by = np.zeros(self.n_robots)
         p, n_targets = self.pasture, self.n_waypoints + self.n_predators
         self._dist = np.empty((self.n_robots, n_targets))  # robots to waypoints, then predators (scratch)
-        distance_matrix_kernel(p.robot_pos, np.concatenate([self.waypoints, p.predator_pos]), self._dist)
+        target_distances_kernel(p.robot_pos, self.waypoints, p.predator_pos, self._dist)
         self._open, self._target_dist = self._open_targets(self._dist)
         self._role_key: bytes | None = None  # role assignment cache (_role_targets)
 

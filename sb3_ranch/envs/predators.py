@@ -59,12 +59,11 @@ class Predators:
         :param out: where to write the velocities ``(n, 2)`` (default: a new array)
         :return: the velocities (``out``)
         """
-        if out is None:
-            out = np.zeros((self.n, 2))
-        elif self.n:
-            out[:] = 0.0
-        if np.count_nonzero(self.active):  # = active.any(), at a quarter of its cost per call
+        out = np.empty((self.n, 2)) if out is None else out
+        if np.count_nonzero(self.active):  # = active.any(), cheaper; the kernel writes every row
             predator_velocity_kernel(predator_pos, cattle_pos, self.active, self.config.speed, out)
+        else:
+            out[:] = 0.0
         return out
 
     def detect(self, pasture: Pasture, sensor_range: float) -> np.ndarray:

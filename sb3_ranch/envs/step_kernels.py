@@ -188,6 +188,17 @@ def reach_waypoints_kernel(
 
 
 @njit(cache=True)
+def target_distances_kernel(
+    robot_pos: np.ndarray, waypoints: np.ndarray, predator_pos: np.ndarray, dist: np.ndarray
+) -> None:  # pragma: no cover - compiled
+    """Patrol's ``dist`` ``(n_robots, n_waypoints + n_predators)``: :func:`distance_matrix_kernel` to the
+    waypoints, then to the predators."""
+    n_waypoints = waypoints.shape[0]
+    distance_matrix_kernel(robot_pos, waypoints, dist[:, :n_waypoints])
+    distance_matrix_kernel(robot_pos, predator_pos, dist[:, n_waypoints:])
+
+
+@njit(cache=True)
 def patrol_targets_kernel(
     robot_pos: np.ndarray,
     waypoints: np.ndarray,
@@ -199,17 +210,11 @@ def patrol_targets_kernel(
     nearest: np.ndarray,
     new_waypoints: np.ndarray,
 ) -> bool:  # pragma: no cover - compiled
-    """Patrol's targets after a physics step: ``dist`` ``(n_robots, n_waypoints + n_predators)`` = the
-    distances to the waypoints, then the predators; ``nearest`` = each robot's nearest target of those
-    ``was_open`` (:func:`nearest_open_kernel`, whose return value this returns); then the waypoints reached
-    (:func:`reach_waypoints_kernel`: ``new_waypoints`` counts them per robot, ``visited`` is updated)."""
-    n_waypoints = waypoints.shape[0]
-    for i in range(robot_pos.shape[0]):
-        for j in range(n_waypoints):
-            dist[i, j] = np.hypot(robot_pos[i, 0] - waypoints[j, 0], robot_pos[i, 1] - waypoints[j, 1])
-        for k in range(predator_pos.shape[0]):
-            dx, dy = robot_pos[i, 0] - predator_pos[k, 0], robot_pos[i, 1] - predator_pos[k, 1]
-            dist[i, n_waypoints + k] = np.hypot(dx, dy)
+    """Patrol's targets after a physics step: ``dist`` = :func:`target_distances_kernel`; ``nearest`` =
+    each robot's nearest target of those ``was_open`` (:func:`nearest_open_kernel`, whose return value this
+    returns); then the waypoints reached (:func:`reach_waypoints_kernel`: ``new_waypoints`` counts them per
+    robot, ``visited`` is updated)."""
+    target_distances_kernel(robot_pos, waypoints, predator_pos, dist)
     any_open = nearest_open_kernel(dist, was_open, nearest)
     reach_waypoints_kernel(dist, radius, visited, new_waypoints)
     return any_open

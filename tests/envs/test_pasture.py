@@ -27,9 +27,10 @@ def _crowd(rng: np.random.Generator, n_cattle: int) -> tuple[np.ndarray, np.ndar
 def _run(pasture: Pasture, seed: int, n_steps: int = 8) -> list[np.ndarray]:
     rng, frames = np.random.default_rng(seed), []
     for _ in range(n_steps):
-        robot_vel = rng.normal(0.0, 2.0, (pasture.n_robots, 2))
-        cattle_vel = rng.normal(0.0, 1.0, (pasture.n_cattle, 2))
-        pasture.step(robot_vel, cattle_vel, np.zeros((pasture.n_predators, 2)))
+        pasture.next_robot_vel[:] = rng.normal(0.0, 2.0, (pasture.n_robots, 2))
+        pasture.next_cattle_vel[:] = rng.normal(0.0, 1.0, (pasture.n_cattle, 2))
+        pasture.next_predator_vel[:] = 0.0
+        pasture.step()
         frames.append(np.concatenate([pasture.robot_pos, pasture.cattle_pos, pasture.robot_vel]))
         frames.append(pasture.step_collisions.copy())
     return frames
