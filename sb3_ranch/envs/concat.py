@@ -56,6 +56,9 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         self._int_actions = isinstance(space, spaces.Discrete) and space.dtype == np.int64
         self._obs_shape, self._obs_dtype = self.observation_space.shape, self.observation_space.dtype
         self._ranch_arrays = all(map(_hands_over_arrays, self.par_envs))  # else every copy the dict path
+        #: the copies with an end flag (terminated or truncated) set in the last :meth:`step`, in order; for
+        #: parameter sharing every agent of such a copy ended and the copy was reset
+        self.ended_copies: list[int] = []
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, list[dict]]:
         """Reset every copy (copy ``c`` with ``seed + c``); observations ``(num_envs, ...)`` and infos."""
@@ -65,6 +68,7 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
             obs, reset_infos = env.reset(seed=None if seed is None else seed + copy, options=options)
             self._write_obs(observations, copy, obs)
             infos += [reset_infos.get(agent, {}) for agent in self.possible_agents]
+        self.ended_copies = []
         return observations, infos
 
     def _write_obs(self, out: np.ndarray, copy: int, obs: dict[str, Any]) -> None:
@@ -76,11 +80,13 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[dict]]:
         """Step every copy with its rows of ``actions``; copies whose episode ended are reset (their infos
-        carry ``terminal_observation``, as in SuperSuit)."""
+        carry ``terminal_observation``, as in SuperSuit); :attr:`ended_copies` lists the copies with an end
+        flag."""
         actions = np.asarray(actions).astype(self.action_space.dtype, copy=False)
         per_agent = actions.tolist() if self._int_actions else actions
-        steps = self._step_ranch_envs(per_agent) if self._ranch_arrays else self._step_envs(per_agent)
-        observations, rewards, terminations, truncations, infos = steps
+        if self._ranch_arrays:
+            return self._step_ranch_envs(per_agent)
+        observations, rewards, terminations, truncations, infos = self._step_envs(per_agent)
         return (
             observations,
             np.array(rewards, dtype=np.float32),
@@ -89,30 +95,37 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
             infos,
         )
 
-    def _step_ranch_envs(self, per_agent: Any) -> tuple[np.ndarray, list, list, list, list[dict]]:
+    def _step_ranch_envs(self, per_agent: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list]:
         """:meth:`step` of ranch envs: every agent alive until the episode ends, the same end flags for all,
         the observation rows and the rewards in agent order (``flat_observations``, ``flat_step``), and the
         info dicts built fresh by every step (passed on without a copy)."""
         agents, k = self.possible_agents, self.n_agents
         observations: list[np.ndarray] = []  # every copy's rows, joined in one call at the end
         rewards: list[float] = []  # Python values of every row, converted at the end as SuperSuit does
-        terminations: list[bool] = []
-        truncations: list[bool] = []
         infos: list[dict] = []
+        ended: list[tuple[int, bool, bool]] = []
         for copy, env in enumerate(self.par_envs):
             actions = dict(zip(agents, per_agent[copy * k : (copy + 1) * k], strict=True))
             obs, _, _, _, info = env.step(actions)
             step_rewards, terminated, truncated = env.flat_step
             rewards += step_rewards
-            terminations += [terminated] * k
-            truncations += [truncated] * k
             if terminated or truncated:
+                ended.append((copy, terminated, truncated))
                 infos += self._restart(env, obs, info)[1]
             else:
                 infos += info.values()  # in possible_agents order
-            _check_every_agent_alive(env, agents)
+            if env.agents != agents:  # inline: a function call per copy is a measurable share here
+                _raise_agent_death()
             observations.append(env.flat_observations)
-        return np.concatenate(observations), rewards, terminations, truncations, infos
+        # most steps end no episode: the flags are zeros, set per ended copy (not built from per-row lists)
+        terminations = np.zeros(self.num_envs, dtype=np.uint8)
+        truncations = np.zeros(self.num_envs, dtype=np.uint8)
+        for copy, terminated, truncated in ended:
+            terminations[copy * k : (copy + 1) * k] = terminated
+            truncations[copy * k : (copy + 1) * k] = truncated
+        self.ended_copies = [copy for copy, _, _ in ended]
+        rewards_row = np.array(rewards, dtype=np.float32)
+        return np.concatenate(observations), rewards_row, terminations, truncations, infos
 
     def _step_envs(self, per_agent: Any) -> tuple[np.ndarray, list, list, list, list[dict]]:
         """:meth:`step` of any other ``ParallelEnv``, through its dicts as SuperSuit does."""
@@ -122,6 +135,7 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         terminations: list[Any] = []
         truncations: list[Any] = []
         infos: list[dict] = []
+        ended: list[int] = []
         for copy, env in enumerate(self.par_envs):
             row = copy * self.n_agents
             if len(env.agents) == self.n_agents:  # every agent alive: the usual case
@@ -133,13 +147,17 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
             rewards += [rew.get(agent, 0) for agent in agents]
             terminations += [term.get(agent, False) for agent in agents]
             truncations += [trunc.get(agent, False) for agent in agents]
+            if any(term.values()) or any(trunc.values()):
+                ended.append(copy)
             if all(map(or_, term.values(), trunc.values())):  # every agent ended
                 obs, episode_infos = self._restart(env, obs, info)
                 infos += episode_infos
             else:
                 infos += [{**info.get(agent, {})} for agent in agents]
-            _check_every_agent_alive(env, agents)
+            if env.agents != agents:
+                _raise_agent_death()
             self._write_obs(observations, copy, obs)
+        self.ended_copies = ended
         return observations, rewards, terminations, truncations, infos
 
     def _restart(self, env: Any, obs: dict, info: dict) -> tuple[dict, list[dict]]:
@@ -151,9 +169,8 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         return obs, [{**info.get(agent, {}), **reset_infos.get(agent, {})} for agent in self.possible_agents]
 
 
-def _check_every_agent_alive(env: Any, agents: list[str]) -> None:
-    if env.agents != agents:
-        raise AssertionError("parameter sharing needs every agent alive until the episode ends")
+def _raise_agent_death() -> None:
+    raise AssertionError("parameter sharing needs every agent alive until the episode ends")
 
 
 def _hands_over_arrays(env: Any) -> bool:

@@ -47,9 +47,56 @@ from sb3_ranch._validation import is_bool, is_integer
 from sb3_ranch.envs import make_parallel_env
 from sb3_ranch.envs.concat import FlatConcatVecEnv
 
-__all__ = ["SharedPolicyVecEnv", "make_vec_env"]
+__all__ = ["SharedPolicyVecEnv", "TeamReturns", "make_vec_env"]
 
 ParallelEnvFactory = Callable[..., ParallelEnv]
+
+
+class TeamReturns:
+    """Every env copy's team return in the running episode: the sum over steps (float64) of the sum over the
+    copy's robots of their ``float32`` rewards.
+
+    The rewards are kept as rows and summed in batches of up to ``batch`` steps: one reduce per batch
+    instead of two array operations per step, with the same values as summing step by step (the per-step
+    sums are the same reduce over the robot axis, and ``np.add.accumulate`` adds them in step order;
+    ``tests/envs/test_vec_env.py``).
+
+    :param n_copies: env copies.
+    :param n_robots: robots per copy (a reward row holds ``n_copies * n_robots`` values, copy-major).
+    :param batch: steps kept before they are summed.
+    """
+
+    def __init__(self, n_copies: int, n_robots: int, batch: int = 256) -> None:
+        self.n_copies, self.n_robots = n_copies, n_robots
+        self._totals = np.zeros(n_copies, dtype=np.float64)
+        self._rows = np.empty((batch, n_copies * n_robots), dtype=np.float32)
+        self._n_rows = 0
+
+    def add(self, rewards: np.ndarray) -> None:
+        """Keep one step's rewards (``(n_copies * n_robots,)``)."""
+        self._rows[self._n_rows] = rewards
+        self._n_rows += 1
+        if self._n_rows == len(self._rows):
+            self._sum_rows()
+
+    def totals(self) -> np.ndarray:
+        """The team returns so far, ``(n_copies,)`` float64; writing into it (zeros at an episode end)
+        changes the running totals."""
+        self._sum_rows()
+        return self._totals
+
+    def clear(self) -> None:
+        """Start every copy's episode again."""
+        self._totals[:] = 0.0
+        self._n_rows = 0
+
+    def _sum_rows(self) -> None:
+        n = self._n_rows
+        if n:
+            step_sums = np.add.reduce(self._rows[:n].reshape(n, self.n_copies, self.n_robots), axis=2)
+            running = np.add.accumulate(np.concatenate((self._totals[None], step_sums)), axis=0)
+            self._totals[:] = running[-1]
+            self._n_rows = 0
 
 
 class SharedPolicyVecEnv(VecEnv):
@@ -72,7 +119,9 @@ class SharedPolicyVecEnv(VecEnv):
         self.n_copies = len(self.parallel_envs)
         self.n_robots = venv.num_envs // self.n_copies
         self._actions: np.ndarray | None = None
-        self._team_returns = np.zeros(self.n_copies, dtype=np.float64)
+        self._team_returns = TeamReturns(self.n_copies, self.n_robots)
+        # FlatConcatVecEnv says which copies ended; SuperSuit's ConcatVecEnv only through the flags
+        self._lists_ended_copies = isinstance(venv, FlatConcatVecEnv)
         super().__init__(venv.num_envs, venv.observation_space, venv.action_space)
 
     def seed(self, seed: int | None = None) -> Sequence[int | None]:
@@ -92,7 +141,7 @@ class SharedPolicyVecEnv(VecEnv):
         observations, self.reset_infos = self.venv.reset(seed=self._seeds[0], options=options or None)
         self._reset_seeds()
         self._reset_options()
-        self._team_returns[:] = 0.0
+        self._team_returns.clear()
         return observations
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -100,11 +149,11 @@ class SharedPolicyVecEnv(VecEnv):
 
     def step_wait(self) -> VecEnvStepReturn:
         observations, rewards, terminations, truncations, infos = self.venv.step(self._actions)
-        # the ufunc's reduce directly (ndarray.sum adds a Python wrapper per call; same values), and
-        # count_nonzero for "any" (a quarter of ndarray.any's cost)
-        self._team_returns += np.add.reduce(rewards.reshape(self.n_copies, self.n_robots), axis=1)
+        self._team_returns.add(rewards)
+        if self._lists_ended_copies and not self.venv.ended_copies:  # most steps: no flag to test
+            return observations, rewards, np.zeros(self.num_envs, dtype=bool), infos
         dones = np.logical_or(terminations, truncations)
-        if np.count_nonzero(dones):
+        if np.count_nonzero(dones):  # a quarter of ndarray.any's cost
             self._end_episodes(dones, terminations.astype(bool), infos)
         return observations, rewards, dones, infos
 
@@ -117,13 +166,14 @@ class SharedPolicyVecEnv(VecEnv):
                 "an env copy ended the episode for some robots only; parameter sharing needs every robot "
                 "to stay in `agents` until the whole episode ends"
             )
+        team_returns = self._team_returns.totals()
         for copy in np.flatnonzero(ended_copies):
-            team_return = float(self._team_returns[copy])
+            team_return = float(team_returns[copy])
             for index in range(copy * self.n_robots, (copy + 1) * self.n_robots):
                 # SB3's rule `truncated and not terminated`; at an episode end that is `not terminated`
                 infos[index]["TimeLimit.truncated"] = not terminated[index]
                 infos[index]["team_return"] = team_return
-        self._team_returns[ended_copies] = 0.0
+        team_returns[ended_copies] = 0.0
 
     def close(self) -> None:
         self.venv.close()

@@ -38,7 +38,8 @@ FACTORIES = {
 @pytest.mark.parametrize("name", list(FACTORIES))
 def test_flat_concat_equals_supersuit(name):
     """Both paths stepped side by side over several episode ends (automatic resets) with the same actions:
-    observations, rewards, termination and truncation flags (values and dtypes) and infos are equal."""
+    observations, rewards, termination and truncation flags (values and dtypes) and infos are equal, and
+    ``ended_copies`` names the copies whose flags are set."""
     factory = FACTORIES[name]
     reference, flat = supersuit_copies(factory, 3), FlatConcatVecEnv(supersuit_copies(factory, 3))
     assert flat.num_envs == reference.num_envs and flat.observation_space == reference.observation_space
@@ -51,6 +52,8 @@ def test_flat_concat_equals_supersuit(name):
             assert value.dtype == reference_value.dtype and value.shape == reference_value.shape
             np.testing.assert_array_equal(value, reference_value)
         assert data_equivalence(got[4], expected[4])
+        flagged = np.logical_or(expected[2], expected[3]).reshape(3, -1).any(axis=1)
+        assert flat.ended_copies == np.flatnonzero(flagged).tolist()
         n_ends += sum("terminal_observation" in info for info in got[4])
     assert n_ends >= 2 * flat.num_envs  # every copy went through automatic resets
     assert flat._ranch_arrays == (not name.startswith("mpe2"))  # ranch envs hand over arrays, others dicts

@@ -15,7 +15,7 @@ from stable_baselines3.common.logger import configure
 
 from sb3_ranch.envs import TASKS, make_parallel_env
 from sb3_ranch.envs.heuristics import make_heuristic
-from sb3_ranch.envs.vector import SharedPolicyVecEnv, make_vec_env
+from sb3_ranch.envs.vector import SharedPolicyVecEnv, TeamReturns, make_vec_env
 
 SMALL = {"n_robots": 2, "n_cattle": 8}
 
@@ -114,6 +114,50 @@ def test_success_ends_are_terminal_with_team_return_and_success(task):
     assert episodes[0]["team_return"] == pytest.approx(
         sum(float(episode["r"]) for episode in episodes), rel=1e-5
     )
+
+
+@pytest.mark.parametrize(("n_copies", "n_robots", "batch"), [(4, 3, 1), (4, 3, 7), (4, 3, 256), (2, 10, 5)])
+def test_team_returns_equal_the_step_by_step_sums(n_copies, n_robots, batch):
+    """Summing the kept rewards in batches gives the bits of adding each step's robot sum as it comes."""
+    rng = np.random.default_rng(0)
+    team_returns = TeamReturns(n_copies, n_robots, batch=batch)
+    expected = np.zeros(n_copies)
+    n_checked = 0
+    for _ in range(2000):
+        scale = 10.0 ** rng.uniform(-9, 9, n_copies * n_robots)  # wide: float64 sums round
+        rewards = (rng.standard_normal(n_copies * n_robots) * scale).astype(np.float32)
+        team_returns.add(rewards)
+        expected += np.add.reduce(rewards.reshape(n_copies, n_robots), axis=1)
+        if rng.random() < 0.05:  # some copies end their episode
+            totals = team_returns.totals()
+            assert totals.tobytes() == expected.tobytes()
+            ended = rng.random(n_copies) < 0.5
+            totals[ended] = 0.0
+            expected[ended] = 0.0
+            n_checked += 1
+    assert n_checked > 50
+    team_returns.clear()
+    assert not team_returns.totals().any()
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_team_return_is_the_sum_of_the_copys_rewards(task):
+    """Random robots over several episodes of 3 copies: every episode's team return equals the float64 sum
+    over its steps of the copy's robots' float32 rewards, added step by step."""
+    vec_env = make_vec_env(task, n_envs=3, seed=0, max_cycles=40, **SMALL)
+    n_robots = vec_env.unwrapped.n_robots
+    rng = np.random.default_rng(1)
+    running = np.zeros(3)
+    vec_env.reset()
+    n_episodes = 0
+    for _ in range(150):
+        _, rewards, dones, infos = vec_env.step(random_actions(vec_env, rng))
+        running += np.add.reduce(rewards.reshape(3, n_robots), axis=1)
+        for copy in np.flatnonzero(dones[::n_robots]):
+            assert infos[copy * n_robots]["team_return"] == running[copy]
+            running[copy] = 0.0
+            n_episodes += 1
+    assert n_episodes >= 9
 
 
 @pytest.mark.parametrize("task", ["patrol", "interception"])
