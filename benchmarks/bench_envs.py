@@ -10,7 +10,10 @@ resets included when an episode ends; one env step moves every robot once. "Vect
 ``make_vec_env(task, n_envs)`` stepped with random action arrays, reported in env steps/s (vector steps x
 ``n_envs``) and SB3 timesteps/s (x ``n_robots``); "factory us/env step" is what the vector layers (SuperSuit
 and ours) add to one env step, ``1/vector - 1/raw``, and "vector overhead" the same as a share of the raw
-step, ``raw/vector - 1`` (target <= 10 %). The references, mpe2 ``simple_tag_v4`` (4 agents,
+step, ``raw/vector - 1``. The vector runs step other trajectories than the raw ones (each copy its own
+episodes), and a herding step's cost moves +-20 % between seeds with the herd's state, so these two columns
+are a rough figure; the vector path's own cost (issue 10's target <= 10 %) is ``bench_vector.py``'s, which
+times the copies' steps from inside the same run. The references, mpe2 ``simple_tag_v4`` (4 agents,
 2 obstacles) and ``simple_spread_v4`` (3 agents), run with the same ``max_cycles`` in the same process, in
 round robin with the ranch envs, so the ratios hold on any machine. Target: every ranch task >= 4x
 ``simple_tag_v4`` raw steps/s with 20 cattle. ``--tuned`` runs the ranch tasks with the learnable settings
@@ -46,7 +49,6 @@ from sb3_ranch.envs.fingerprint import TUNED
 from sb3_ranch.envs.vector import make_vec_env
 
 TARGET_RATIO = 4.0
-TARGET_OVERHEAD = 0.10
 GROWTH_CATTLE = (20, 50, 100, 200)
 GROWTH_ROBOTS = (3, 10)
 
@@ -202,13 +204,11 @@ def main() -> None:
     slow = [bench.name for bench in benches[2:] if statistics.median(bench.raw) < TARGET_RATIO * reference]
     verdict = "met by every task" if not slow else f"NOT met by {', '.join(slow)}"
     print(f"\ntarget raw >= {TARGET_RATIO:.0f}x simple_tag_v4: {verdict}")
-    heavy = [
-        bench.name
-        for bench in benches[2:]
-        if statistics.median(bench.raw) / statistics.median(bench.vector) - 1.0 > TARGET_OVERHEAD
-    ]
-    verdict = "met by every task" if not heavy else f"NOT met by {', '.join(heavy)}"
-    print(f"target vector overhead <= {TARGET_OVERHEAD:.0%} of the raw step: {verdict}")
+    print(
+        "vector columns: other trajectories than the raw runs (per-copy episodes), so their ratio to raw\n"
+        "also carries how much the trajectories' cost differs (herding: +-20 % between seeds); the vector\n"
+        "path's own cost (target <= 10 %) is measured on the same steps by benchmarks/bench_vector.py"
+    )
 
 
 if __name__ == "__main__":
