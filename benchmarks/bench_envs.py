@@ -10,8 +10,8 @@ resets included when an episode ends; one env step moves every robot once. "Vect
 ``make_vec_env(task, n_envs)`` stepped with random action arrays, reported in env steps/s (vector steps x
 ``n_envs``) and SB3 timesteps/s (x ``n_robots``); "factory us/env step" is what the vector layers (SuperSuit
 and ours) add to one env step, ``1/vector - 1/raw``, and "vector overhead" the same as a share of the raw
-step, ``raw/vector - 1``. The vector runs step other trajectories than the raw ones (each copy its own
-episodes), and a herding step's cost moves +-20 % between seeds with the herd's state, so these two columns
+step, ``raw/vector - 1``. The vector runs are timed apart from the raw runs, on other trajectories, and
+on this project's VM the same step costs up to 1.5x more from one run to the next, so these two columns
 are a rough figure; the vector path's own cost (issue 10's target <= 10 %) is ``bench_vector.py``'s, which
 times the copies' steps from inside the same run. The references, mpe2 ``simple_tag_v4`` (4 agents,
 2 obstacles) and ``simple_spread_v4`` (3 agents), run with the same ``max_cycles`` in the same process, in
@@ -205,9 +205,9 @@ def main() -> None:
     verdict = "met by every task" if not slow else f"NOT met by {', '.join(slow)}"
     print(f"\ntarget raw >= {TARGET_RATIO:.0f}x simple_tag_v4: {verdict}")
     print(
-        "vector columns: other trajectories than the raw runs (per-copy episodes), so their ratio to raw\n"
-        "also carries how much the trajectories' cost differs (herding: +-20 % between seeds); the vector\n"
-        "path's own cost (target <= 10 %) is measured on the same steps by benchmarks/bench_vector.py"
+        "vector columns: timed apart from the raw runs, on other trajectories, so their ratio to raw also\n"
+        "carries the machine's drift between the runs; the vector path's own cost (target <= 10 %) is\n"
+        "measured on the same steps by benchmarks/bench_vector.py"
     )
 
 
