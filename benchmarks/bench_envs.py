@@ -2,7 +2,8 @@
 
 Usage::
 
-    python benchmarks/bench_envs.py [--steps 3000] [--repeats 3] [--n-envs 4] [--n-cattle 20] [--tuned]
+    python benchmarks/bench_envs.py [--steps 3000] [--repeats 3] [--chunk 200] [--n-envs 4] [--n-cattle 20]
+                                    [--tuned]
     python benchmarks/bench_envs.py --growth [--steps 1000] [--repeats 3]
 
 "Raw" is ``ParallelEnv.step`` with uniformly random actions for all robots (drawn before the timed loop),
@@ -22,9 +23,11 @@ one decision of 5 / 10 control steps, so the ratio to ``simple_tag`` is not the 
 prints the herding step (3 and 10 robots) for 20 / 50 / 100 / 200 cattle, in us per env step and relative
 to 20 cattle (target: 200 cattle <= ~3x 20), next to ``simple_tag_v4``. Each figure is the median over
 ``--repeats`` timed runs, timed in CPU time of this process (``time.process_time``), so other jobs on a
-shared machine do not enter it. Each timed run starts after ``gc.collect()``, so that the cyclic garbage of
-the envs built for earlier runs (every pymunk body is a reference cycle) is not collected on its clock;
-what the env under test leaves behind while it runs stays on it.
+shared machine do not enter it. In a raw run every env of the table steps ``--steps`` times in turns of
+``--chunk`` steps (round robin; on this project's VM the same code runs up to 1.5x slower from one second
+to the next, and turns of ~0.05 s let that hit every env alike). Each turn starts after ``gc.collect()``,
+so that the cyclic garbage of the other envs (every pymunk body is a reference cycle) is not collected on
+its clock; what the env under test leaves behind while it runs stays on it.
 """
 
 from __future__ import annotations
@@ -60,23 +63,42 @@ def random_actions(space: spaces.Space, shape: tuple[int, ...], rng: np.random.G
     return rng.uniform(space.low, space.high, size=(*shape, *space.shape)).astype(space.dtype)
 
 
-def time_parallel_env(env: ParallelEnv, n_steps: int, seed: int) -> float:
-    """Env steps/s of ``env`` under random actions, resetting at episode ends."""
-    agents = list(env.possible_agents)
-    actions = [
-        random_actions(env.action_space(agent), (n_steps,), np.random.default_rng(seed + i))
-        for i, agent in enumerate(agents)
-    ]
-    env.reset(seed=seed)
-    gc.collect()  # not the garbage of envs built before this one
-    start = time.process_time()
-    for step in range(n_steps):
-        _, _, terminations, truncations, _ = env.step(
-            {agent: actions[i][step] for i, agent in enumerate(agents)}
-        )
-        if any(terminations.values()) or any(truncations.values()):
-            env.reset()
-    return n_steps / (time.process_time() - start)
+class RawRun:
+    """One ``ParallelEnv`` stepped with random actions drawn up front (``n_steps`` of them), in chunks,
+    resetting at episode ends; :meth:`advance` returns the CPU time of the next chunk."""
+
+    def __init__(self, env: ParallelEnv, n_steps: int, seed: int) -> None:
+        self.env, self.agents, self.position = env, list(env.possible_agents), 0
+        self.actions = [
+            random_actions(env.action_space(agent), (n_steps,), np.random.default_rng(seed + i))
+            for i, agent in enumerate(self.agents)
+        ]
+        env.reset(seed=seed)
+
+    def advance(self, n_steps: int) -> float:
+        env, agents, actions = self.env, self.agents, self.actions
+        start = time.process_time()
+        for step in range(self.position, self.position + n_steps):
+            _, _, terminations, truncations, _ = env.step(
+                {agent: actions[i][step] for i, agent in enumerate(agents)}
+            )
+            if any(terminations.values()) or any(truncations.values()):
+                env.reset()
+        self.position += n_steps
+        return time.process_time() - start
+
+
+def time_raw_interleaved(benches: list[Bench], args: argparse.Namespace, seed: int) -> None:
+    """Raw env steps/s of every bench, appended to its ``raw``: all envs step ``args.steps`` each, in
+    chunks of ``args.chunk`` steps taken in turn, so a change of the machine's speed hits them alike."""
+    runs = [RawRun(bench.make(**bench.kwargs), args.steps, seed) for bench in benches]
+    seconds = [0.0] * len(runs)
+    for start in range(0, args.steps, args.chunk):
+        for index, run in enumerate(runs):
+            gc.collect()  # not the garbage of the other envs' chunks
+            seconds[index] += run.advance(min(args.chunk, args.steps - start))
+    for bench, cpu in zip(benches, seconds, strict=True):
+        bench.raw.append(args.steps / cpu)
 
 
 def time_vec_env(
@@ -105,8 +127,7 @@ class Bench:
     raw: list[float] = field(default_factory=list)
     vector: list[float] | None = None
 
-    def run_once(self, args: argparse.Namespace, seed: int) -> None:
-        self.raw.append(time_parallel_env(self.make(**self.kwargs), args.steps, seed))
+    def time_vector(self, args: argparse.Namespace, seed: int) -> None:
         if self.vector is not None:
             vector_steps = args.steps // args.n_envs
             self.vector.append(time_vec_env(self.make, args.n_envs, vector_steps, seed, **self.kwargs))
@@ -151,8 +172,7 @@ def growth(args: argparse.Namespace) -> None:
         for n in GROWTH_CATTLE
     }
     for seed in range(args.repeats):
-        for bench in (reference, *grid.values()):
-            bench.run_once(args, seed)
+        time_raw_interleaved([reference, *grid.values()], args, seed)
     tag_us = 1e6 / statistics.median(reference.raw)
     print(f"steps={args.steps} repeats={args.repeats}; simple_tag_v4 raw: {tag_us:.0f} us/step\n")
     print("| robots | " + " | ".join(f"{n} cattle" for n in GROWTH_CATTLE) + f" | {GROWTH_CATTLE[-1]} / 20 |")
@@ -167,12 +187,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--steps", type=int, default=3000, help="env steps per timed run")
     parser.add_argument("--repeats", type=int, default=3, help="timed runs per figure (median reported)")
+    parser.add_argument("--chunk", type=int, default=200, help="raw steps per env and turn")
     parser.add_argument("--n-envs", type=int, default=4, help="env copies in the vector factory")
     parser.add_argument("--n-cattle", type=int, default=20, help="herd size of the ranch tasks")
     parser.add_argument("--max-cycles", type=int, default=500, help="episode length of every env")
     parser.add_argument("--tuned", action="store_true", help="ranch tasks with the zoo_hparams env settings")
     parser.add_argument("--growth", action="store_true", help="herding growth table (cattle x robots)")
     args = parser.parse_args()
+    if args.chunk < 1 or args.steps < 1:
+        parser.error("--chunk and --steps must be >= 1")
     torch.set_num_threads(1)
     if args.growth:
         growth(args)
@@ -193,8 +216,9 @@ def main() -> None:
         for task in TASKS
     ]
     for seed in range(args.repeats):  # round robin: a load change on the machine hits every env alike
+        time_raw_interleaved(benches, args, seed)
         for bench in benches:
-            bench.run_once(args, seed)
+            bench.time_vector(args, seed)
 
     print(f"steps={args.steps} repeats={args.repeats} n_envs={args.n_envs} n_cattle={args.n_cattle} ", end="")
     print(f"max_cycles={args.max_cycles} tuned={args.tuned}\n")

@@ -67,6 +67,8 @@ class TeamReturns:
     """
 
     def __init__(self, n_copies: int, n_robots: int, batch: int = 256) -> None:
+        if batch < 1:
+            raise ValueError(f"batch: must be >= 1, got {batch!r}")
         self.n_copies, self.n_robots = n_copies, n_robots
         self._totals = np.zeros(n_copies, dtype=np.float64)
         self._rows = np.empty((batch, n_copies * n_robots), dtype=np.float32)
@@ -79,11 +81,13 @@ class TeamReturns:
         if self._n_rows == len(self._rows):
             self._sum_rows()
 
-    def totals(self) -> np.ndarray:
-        """The team returns so far, ``(n_copies,)`` float64; writing into it (zeros at an episode end)
-        changes the running totals."""
+    def end_episodes(self, ended: np.ndarray) -> np.ndarray:
+        """Every copy's team return so far, ``(n_copies,)`` float64; the copies where ``ended`` (bool
+        ``(n_copies,)``) is True start their next episode at 0."""
         self._sum_rows()
-        return self._totals
+        totals = self._totals.copy()
+        self._totals[ended] = 0.0
+        return totals
 
     def clear(self) -> None:
         """Start every copy's episode again."""
@@ -166,14 +170,13 @@ class SharedPolicyVecEnv(VecEnv):
                 "an env copy ended the episode for some robots only; parameter sharing needs every robot "
                 "to stay in `agents` until the whole episode ends"
             )
-        team_returns = self._team_returns.totals()
+        team_returns = self._team_returns.end_episodes(ended_copies)
         for copy in np.flatnonzero(ended_copies):
             team_return = float(team_returns[copy])
             for index in range(copy * self.n_robots, (copy + 1) * self.n_robots):
                 # SB3's rule `truncated and not terminated`; at an episode end that is `not terminated`
                 infos[index]["TimeLimit.truncated"] = not terminated[index]
                 infos[index]["team_return"] = team_return
-        team_returns[ended_copies] = 0.0
 
     def close(self) -> None:
         self.venv.close()

@@ -129,15 +129,19 @@ def test_team_returns_equal_the_step_by_step_sums(n_copies, n_robots, batch):
         team_returns.add(rewards)
         expected += np.add.reduce(rewards.reshape(n_copies, n_robots), axis=1)
         if rng.random() < 0.05:  # some copies end their episode
-            totals = team_returns.totals()
-            assert totals.tobytes() == expected.tobytes()
             ended = rng.random(n_copies) < 0.5
-            totals[ended] = 0.0
+            assert team_returns.end_episodes(ended).tobytes() == expected.tobytes()
             expected[ended] = 0.0
             n_checked += 1
     assert n_checked > 50
+    team_returns.add(np.ones(n_copies * n_robots, dtype=np.float32))
     team_returns.clear()
-    assert not team_returns.totals().any()
+    assert not team_returns.end_episodes(np.zeros(n_copies, dtype=bool)).any()
+
+
+def test_team_returns_refuse_an_empty_batch():
+    with pytest.raises(ValueError, match="batch"):
+        TeamReturns(2, 3, batch=0)
 
 
 @pytest.mark.parametrize("task", TASKS)
