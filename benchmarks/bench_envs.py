@@ -25,7 +25,7 @@ to 20 cattle (target: 200 cattle <= ~3x 20), next to ``simple_tag_v4``. Each fig
 ``--repeats`` timed runs, timed in CPU time of this process (``time.process_time``), so other jobs on a
 shared machine do not enter it. In a raw run every env of the table steps ``--steps`` times in turns of
 ``--chunk`` steps (round robin; on this project's VM the same code runs up to 1.5x slower from one second
-to the next, and turns of ~0.05 s let that hit every env alike). Each turn starts after ``gc.collect()``,
+to the next, and turns of 0.04-0.2 s let that hit every env alike). Each turn starts after ``gc.collect()``,
 so that the cyclic garbage of the other envs (every pymunk body is a reference cycle) is not collected on
 its clock; what the env under test leaves behind while it runs stays on it.
 """
