@@ -103,27 +103,23 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         observations: list[np.ndarray] = []  # every copy's rows, joined in one call at the end
         rewards: list[float] = []  # Python values of every row, converted at the end as SuperSuit does
         infos: list[dict] = []
-        ended: list[tuple[int, bool, bool]] = []
+        # most steps end no episode: the flags start as zeros and only an ended copy's rows are set
+        terminations = np.zeros(self.num_envs, dtype=np.uint8)
+        truncations = np.zeros(self.num_envs, dtype=np.uint8)
+        self.ended_copies = []
         for copy, env in enumerate(self.par_envs):
-            actions = dict(zip(agents, per_agent[copy * k : (copy + 1) * k], strict=True))
-            obs, _, _, _, info = env.step(actions)
+            rows = slice(copy * k, (copy + 1) * k)
+            obs, _, _, _, info = env.step(dict(zip(agents, per_agent[rows], strict=True)))
             step_rewards, terminated, truncated = env.flat_step
             rewards += step_rewards
             if terminated or truncated:
-                ended.append((copy, terminated, truncated))
+                terminations[rows], truncations[rows] = terminated, truncated
+                self.ended_copies.append(copy)
                 infos += self._restart(env, obs, info)[1]
             else:
                 infos += info.values()  # in possible_agents order
-            if env.agents != agents:  # inline: a function call per copy is a measurable share here
-                _raise_agent_death()
+            _check_every_agent_alive(env, agents)
             observations.append(env.flat_observations)
-        # most steps end no episode: the flags are zeros, set per ended copy (not built from per-row lists)
-        terminations = np.zeros(self.num_envs, dtype=np.uint8)
-        truncations = np.zeros(self.num_envs, dtype=np.uint8)
-        for copy, terminated, truncated in ended:
-            terminations[copy * k : (copy + 1) * k] = terminated
-            truncations[copy * k : (copy + 1) * k] = truncated
-        self.ended_copies = [copy for copy, _, _ in ended]
         rewards_row = np.array(rewards, dtype=np.float32)
         return np.concatenate(observations), rewards_row, terminations, truncations, infos
 
@@ -135,7 +131,7 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         terminations: list[Any] = []
         truncations: list[Any] = []
         infos: list[dict] = []
-        ended: list[int] = []
+        self.ended_copies = []
         for copy, env in enumerate(self.par_envs):
             row = copy * self.n_agents
             if len(env.agents) == self.n_agents:  # every agent alive: the usual case
@@ -148,16 +144,14 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
             terminations += [term.get(agent, False) for agent in agents]
             truncations += [trunc.get(agent, False) for agent in agents]
             if any(term.values()) or any(trunc.values()):
-                ended.append(copy)
+                self.ended_copies.append(copy)
             if all(map(or_, term.values(), trunc.values())):  # every agent ended
                 obs, episode_infos = self._restart(env, obs, info)
                 infos += episode_infos
             else:
                 infos += [{**info.get(agent, {})} for agent in agents]
-            if env.agents != agents:
-                _raise_agent_death()
+            _check_every_agent_alive(env, agents)
             self._write_obs(observations, copy, obs)
-        self.ended_copies = ended
         return observations, rewards, terminations, truncations, infos
 
     def _restart(self, env: Any, obs: dict, info: dict) -> tuple[dict, list[dict]]:
@@ -169,8 +163,9 @@ class FlatConcatVecEnv(ss.vector.ConcatVecEnv):
         return obs, [{**info.get(agent, {}), **reset_infos.get(agent, {})} for agent in self.possible_agents]
 
 
-def _raise_agent_death() -> None:
-    raise AssertionError("parameter sharing needs every agent alive until the episode ends")
+def _check_every_agent_alive(env: Any, agents: list[str]) -> None:
+    if env.agents != agents:
+        raise AssertionError("parameter sharing needs every agent alive until the episode ends")
 
 
 def _hands_over_arrays(env: Any) -> bool:
