@@ -136,13 +136,14 @@ def train(args: argparse.Namespace) -> int:
 
 def _policy_and_env(
     args: argparse.Namespace, render_mode: str | None = None
-) -> tuple[Policy, ParallelEnv, str]:
-    """The policy (model or heuristic), a matching ``ParallelEnv`` and a label for ``evaluate``/``record``."""
+) -> tuple[Policy, ParallelEnv, str, dict[str, Any]]:
+    """The policy (model or heuristic), a matching ``ParallelEnv``, a label for ``evaluate``/``record`` and
+    the env's kwargs."""
     use_one_torch_thread()
     if args.heuristic:
         env_kwargs = check_env_kwargs(args.task, _env_kwargs(args))
         env = make_parallel_env(args.task, render_mode=render_mode, **env_kwargs)
-        return heuristic_policy(args.task), env, "Heuristic"
+        return heuristic_policy(args.task), env, "Heuristic", env_kwargs
     if args.algo is None:
         raise ValueError("--algo is required with --model (it picks the class that loads the model)")
     if not args.model.is_file():
@@ -163,15 +164,18 @@ def _policy_and_env(
         raise ValueError(f"cannot load {args.model} as {row.name}: {type(error).__name__}: {error}") from None
     env_kwargs = {**(run.get("env_kwargs") or {}), **_env_kwargs(args)}
     env_kwargs["continuous_actions"] = isinstance(model.action_space, spaces.Box)
-    env = make_parallel_env(args.task, render_mode=render_mode, **check_env_kwargs(args.task, env_kwargs))
-    return model_policy(model), env, row.name
+    env_kwargs = check_env_kwargs(args.task, env_kwargs)
+    env = make_parallel_env(args.task, render_mode=render_mode, **env_kwargs)
+    return model_policy(model), env, row.name, env_kwargs
 
 
 def evaluate(args: argparse.Namespace) -> int:
     """``sb3-ranch evaluate``: greedy metrics over N episodes."""
-    policy, env, label = _policy_and_env(args)
-    episodes = evaluation.evaluate(env, policy, args.episodes, _first_seed(args))
+    policy, env, label, env_kwargs = _policy_and_env(args)
+    paper_env = evaluation.paper_reward_env(args.task, env_kwargs)  # rescores shaped episodes (eqs. 8-10)
+    episodes = evaluation.evaluate(env, policy, args.episodes, _first_seed(args), paper_env=paper_env)
     env.close()
+    paper_env.close()
     summary = {"algorithm": label, "task": args.task, **evaluation.summarize(episodes)}
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
@@ -236,7 +240,7 @@ def record(args: argparse.Namespace) -> int:
     """``sb3-ranch record``: one greedy episode as GIF/MP4 plus its trajectory plot."""
     if args.out.suffix.lower() not in (".gif", ".mp4"):
         raise ValueError(f"--out must end in .gif or .mp4, got {args.out.name!r}")
-    policy, env, label = _policy_and_env(args, render_mode="rgb_array")
+    policy, env, label, _ = _policy_and_env(args, render_mode="rgb_array")
     frames: list[Any] = []
     seed = _first_seed(args)
     episode = run_episode(

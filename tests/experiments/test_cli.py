@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 import imageio.v2 as imageio
+import numpy as np
 import pytest
 
 from sb3_ranch.experiments.cli import build_parser, main
@@ -177,6 +178,9 @@ def test_train_then_evaluate_and_report(tmp_path, capsys, monkeypatch):
     evaluated = json.loads(capsys.readouterr().out)
     assert evaluated["episode_length"] <= 40
     assert evaluated["team_return"] == pytest.approx(trained["team_return"])  # same greedy episodes
+    # the shaped-reward episodes are rescored with the paper's reward, as the run's own evaluation did
+    assert np.isfinite(trained["paper_return"])
+    assert evaluated["paper_return"] == pytest.approx(trained["paper_return"])
     assert main([*evaluate, "--algo", "MADQN", "--seed", "0"]) == 0
     assert json.loads(capsys.readouterr().out)["team_return"] != pytest.approx(trained["team_return"])
     assert main([*evaluate, "--algo", "IDDQN"]) == 2
