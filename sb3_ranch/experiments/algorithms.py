@@ -10,7 +10,7 @@ the shipped rows below are added too. ``sb3-ranch train --help`` lists the rows 
 
 The shipped rows: IDDQN (``sb3_ranch.IDDQN``, ``iddqn.yml``), its one-switch-off ablations
 ``IDDQN-no-<part>`` and TS-buffer variants (docs/replay_buffer.md, "Variants"); MADDQN (``sb3_ranch.DDQN``,
-``ddqn.yml``, Double DQN with uniform replay); MADQN (SB3 ``DQN``, ``dqn.yml``); MATD3 (SB3 ``TD3``,
+``ddqn.yml``, Double DQN with uniform replay); MADQN (SB3 ``DQN``, ``dqn.yml``); ISTD3 (SB3 ``TD3``,
 ``td3.yml``); PER-DDQN (``sb3_ranch.DDQN``, ``per_ddqn.yml``, proportional PER, a reference the paper did
 not run); the scripted Heuristic (``sb3_ranch.envs.heuristics``, no class, no file) and the scripted
 Greedy and Claim (``sb3_ranch.envs.scripted``: from each robot's own observation at ``role_hints="none"``,
@@ -22,10 +22,8 @@ How a run's values are layered (class default, file, row, preset, run): docs/exp
 "Hyperparameters: where each value comes from", and ``sb3-ranch train ... --print-config``.
 
 "Multi-agent" here means parameter sharing: one network acts for every robot from that robot's own
-observation (``sb3_ranch.envs.make_vec_env``). MATD3 is therefore *not* the MATD3 of Ackermann et al.
-(2019) with centralised critics that see all robots' observations and actions: its critics see one robot's
-observation and action, like its actor. It is the continuous-action peer the paper names, built from SB3's
-own TD3 under the same parameter sharing as the DQN rows.
+observation (``sb3_ranch.envs.make_vec_env``). ISTD3 (independent shared-parameter TD3) is SB3's own TD3
+under that sharing: its critics see one robot's observation and action, like its actor.
 """
 
 from __future__ import annotations
@@ -271,7 +269,7 @@ _MADDQN = AlgorithmSpec("MADDQN", DDQN, "ddqn", description="Double DQN, uniform
 for _spec in (
     _IDDQN,
     _MADDQN,
-    AlgorithmSpec("MATD3", TD3, "td3", description="SB3 TD3, shared actor/critics, continuous actions"),
+    AlgorithmSpec("ISTD3", TD3, "td3", description="independent shared-parameter TD3 (SB3 TD3), continuous"),
     AlgorithmSpec("MADQN", DQN, "dqn", description="SB3 DQN, shared policy"),
     AlgorithmSpec("PER-DDQN", DDQN, "per_ddqn", description="Double DQN + prioritized replay"),
     AlgorithmSpec("Heuristic", None, None, description="scripted controller of sb3_ranch.envs.heuristics"),

@@ -9,7 +9,7 @@ Keys of a preset file (unknown keys are rejected, naming them):
 ``name``, ``description``
     label and one line of text for the report.
 ``algorithms``
-    rows of :data:`sb3_ranch.experiments.algorithms.ALGORITHMS`, e.g. ``[IDDQN, MADDQN, MADQN, MATD3]``.
+    rows of :data:`sb3_ranch.experiments.algorithms.ALGORITHMS`, e.g. ``[IDDQN, MADDQN, MADQN, ISTD3]``.
 ``tasks``
     subset of ``("patrol", "interception", "herding")``.
 ``seeds``

@@ -96,8 +96,9 @@ NOTES = """- **Ours** = interquartile mean (IQM) over seeds of each run's mean o
   resolved hyperparameters), the budget, seeds, episodes and the code's commit.
 - **Paper** = the numbers in the paper's text (its figures are not read); – = not reported. The paper gives
   no seeds, spread or episode counts.
-- **MATD3** here is SB3 TD3 with one actor and twin critics shared by all robots (parameter sharing, each
-  network sees one robot's observation), not MATD3 with centralised critics. MADDQN = our `DDQN`, MADQN =
+- **ISTD3** is SB3 TD3 with one actor and twin critics shared by all robots (parameter sharing, each
+  network sees one robot's observation); **MATD3** is TD3 with centralised critics that see every robot's
+  observation and action (Ackermann et al. 2019). MADDQN = our `DDQN`, MADQN =
   SB3 `DQN`, both with parameter sharing.
 """
 

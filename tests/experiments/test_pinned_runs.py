@@ -39,7 +39,7 @@ PINNED = HERE / "pinned_runs.json"
 SMOKE_RUNS = (
     ("IDDQN", "patrol", 0),
     ("MADDQN", "interception", 1),
-    ("MATD3", "herding", 0),
+    ("ISTD3", "herding", 0),
     ("MADQN", "patrol", 1),
     ("PER-DDQN", "herding", 1),
     ("Heuristic", "interception", 0),

@@ -76,7 +76,7 @@ def test_smoke_compare_writes_the_whole_report_and_resumes(tmp_path, monkeypatch
     tests_section = text.split("## Statistics: IDDQN against each row", 1)[1].split("\n## ", 1)[0]
     assert tests_section.count("| patrol | ") == (len(SMOKE.algorithms) - 1) * 10
     schedule = text.split("## Target network schedule", 1)[1].split("\n## ", 1)[0]
-    assert "| patrol | IDDQN |" in schedule and "| patrol | MATD3 |" not in schedule  # TD3 logs no tau
+    assert "| patrol | IDDQN |" in schedule and "| patrol | ISTD3 |" not in schedule  # TD3 logs no tau
     assert "Timesteps to 80 % SR" in text and "Heading change (rad/m)" in text
     assert "success_curves.png" in text
     for name in (
@@ -88,7 +88,7 @@ def test_smoke_compare_writes_the_whole_report_and_resumes(tmp_path, monkeypatch
         assert (smoke_dir / "figures" / f"{name}.png").stat().st_size > 10_000
     assert len((smoke_dir / "results.csv").read_text().splitlines()) == 37
     tensorboard_runs = sorted(p.name for p in (smoke_dir / "tensorboard").iterdir())
-    assert len(tensorboard_runs) == 30 and "herding_MATD3_seed1_1" in tensorboard_runs
+    assert len(tensorboard_runs) == 30 and "herding_ISTD3_seed1_1" in tensorboard_runs
     _check_rerun_skips_finished_runs_and_redoes_missing_ones(smoke_dir, monkeypatch)
 
 
@@ -254,7 +254,7 @@ def test_interrupted_compare_resumes(tmp_path):
 
 
 def test_shipped_presets():
-    assert set(SMOKE.algorithms) >= {"IDDQN", "MADDQN", "MATD3", "MADQN", "PER-DDQN", "Heuristic"}
+    assert set(SMOKE.algorithms) >= {"IDDQN", "MADDQN", "ISTD3", "MATD3", "MADQN", "PER-DDQN", "Heuristic"}
     assert set(SMOKE.tasks) == set(TASKS)  # the smoke grid touches every task
     standard, paper = load_preset("standard"), load_preset("paper")
     assert len(standard.seeds) >= 5 and set(standard.algorithms) == set(SMOKE.algorithms)

@@ -112,7 +112,7 @@ def test_paper_rows_and_preset_keep_the_papers_literal_values():
         hyper = inputs["hyperparameters"]
         assert {k: hyper[k] for k in PAPER} == PAPER, spec.run_id
         assert inputs["env_kwargs"]["reward_mode"] == "paper" and hyper["n_envs"] == 1
-        if spec.algorithm != "MATD3":
+        if spec.algorithm not in ("MATD3", "ISTD3"):
             assert hyper["target_update_interval"] == 2
 
 
@@ -381,6 +381,6 @@ def test_the_paper_preset_reads_the_papers_settings_from_one_place():
     assert preset.paper_settings and not preset.hyperparameters  # nothing copied into the YAML
     assert dict(preset.env_kwargs) == {**paper.PAPER_ENV_KWARGS, "max_cycles": 500}
     shared = dict(paper.PAPER_HYPERPARAMETERS)
-    assert preset.overrides_for("MATD3") == {**shared, **paper.PAPER_TD3_HYPERPARAMETERS}
+    assert preset.overrides_for("ISTD3") == {**shared, **paper.PAPER_TD3_HYPERPARAMETERS}
     assert preset.overrides_for("maddqn") == {**shared, **paper.PAPER_DQN_HYPERPARAMETERS}
     assert preset.overrides_for("Heuristic") == shared
