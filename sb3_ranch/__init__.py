@@ -14,6 +14,7 @@ __version__ = "0.1.0"
 _LAZY_ATTRIBUTES = {
     "DDQN": "sb3_ranch.algos.ddqn",
     "IDDQN": "sb3_ranch.algos.iddqn",
+    "MATD3": "sb3_ranch.algos.matd3",
     "QMIX": "sb3_ranch.algos.qmix",
     "VDN": "sb3_ranch.algos.vdn",
     "make_joint_vec_env": "sb3_ranch.envs.joint",
@@ -25,6 +26,7 @@ _LAZY_ATTRIBUTES = {
 __all__ = [
     "DDQN",
     "IDDQN",
+    "MATD3",
     "QMIX",
     "VDN",
     "PrioritizedReplayBuffer",

@@ -9,7 +9,9 @@ same spaces (the ranch tasks, mpe2's ``simple_spread_v4``, ...):
 ==================  =========================================================================
 observation         ``Dict({"agents": Box(n_agents, obs_dim), "state": Box(state_dim)})``: the
                     robots' observations stacked in ``possible_agents`` order, and the global state
-action              ``MultiDiscrete([n_actions] * n_agents)``: column ``i`` is robot ``i``'s action
+action              ``MultiDiscrete([n_actions] * n_agents)``: column ``i`` is robot ``i``'s action;
+                    for ``Box`` agent actions (``continuous_actions=True``) ``Box(n_agents, *shape)``,
+                    row ``i`` robot ``i``'s action
 reward              the team reward: the *sum* over robots of their rewards (``float32``)
 done                the copy's episode ended (every robot must end at the same step)
 ==================  =========================================================================
@@ -84,15 +86,17 @@ def _same(a: Any, b: Any) -> bool:
         return False
 
 
-def _homogeneous_spaces(env: ParallelEnv) -> tuple[spaces.Box, spaces.Discrete]:
-    """The one observation ``Box`` and ``Discrete`` action space every agent shares (else ValueError)."""
+def _homogeneous_spaces(env: ParallelEnv) -> tuple[spaces.Box, spaces.Discrete | spaces.Box]:
+    """The one observation ``Box`` and ``Discrete`` or ``Box`` action space every agent shares (else
+    ValueError)."""
     agents = list(env.possible_agents)
     obs_space, action_space = env.observation_space(agents[0]), env.action_space(agents[0])
     if any(env.observation_space(a) != obs_space or env.action_space(a) != action_space for a in agents):
         raise ValueError("env: every agent must have the same observation and action space")
-    if not isinstance(obs_space, spaces.Box) or not isinstance(action_space, spaces.Discrete):
+    if not isinstance(obs_space, spaces.Box) or not isinstance(action_space, spaces.Discrete | spaces.Box):
         raise ValueError(
-            f"env: agents need Box observations and Discrete actions, got {obs_space} and {action_space}"
+            "env: agents need Box observations and Discrete or Box actions, got "
+            f"{obs_space} and {action_space}"
         )
     return obs_space, action_space
 
@@ -124,10 +128,19 @@ class JointVecEnv(ParallelCopiesVecEnv):
                 STATE_KEY: state_space,
             }
         )
-        action_space = spaces.MultiDiscrete([int(agent_action_space.n)] * self.n_agents)
+        self._agent_action_space = agent_action_space
+        action_space = self._joint_action_space(agent_action_space)
         self._episode_rewards = np.zeros(len(self.parallel_envs), dtype=np.float64)
         self._actions: np.ndarray | None = None
         super().__init__(len(self.parallel_envs), observation_space, action_space)
+
+    def _joint_action_space(self, agent_space: spaces.Discrete | spaces.Box) -> spaces.Space:
+        """``MultiDiscrete`` of the robots' discrete actions, or the ``Box`` of their stacked actions."""
+        if isinstance(agent_space, spaces.Discrete):
+            return spaces.MultiDiscrete([int(agent_space.n)] * self.n_agents)
+        shape = (self.n_agents, *agent_space.shape)
+        low, high = np.broadcast_to(agent_space.low, shape), np.broadcast_to(agent_space.high, shape)
+        return spaces.Box(low, high, dtype=agent_space.dtype)
 
     def _state_space(self, env: ParallelEnv, agent_obs_space: spaces.Box) -> tuple[spaces.Box, str]:
         """The global state's space and where the state comes from (``"state()"`` or the fallback)."""
@@ -160,7 +173,9 @@ class JointVecEnv(ParallelCopiesVecEnv):
         return observations
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions).reshape(self.num_envs, self.n_agents)
+        self._actions = np.asarray(actions).reshape(
+            self.num_envs, self.n_agents, *self._agent_action_space.shape
+        )
 
     def step_wait(self) -> VecEnvStepReturn:
         observations = self._empty_observations()
@@ -169,7 +184,8 @@ class JointVecEnv(ParallelCopiesVecEnv):
         infos: list[dict[str, Any]] = []
         for copy, env in enumerate(self.parallel_envs):
             actions = {
-                agent: int(a) for agent, a in zip(self.possible_agents, self._actions[copy], strict=True)
+                agent: self._agent_action(a)
+                for agent, a in zip(self.possible_agents, self._actions[copy], strict=True)
             }
             obs, agent_rewards, terminations, truncations, agent_infos = env.step(actions)
             # the team reward: the sum over robots, added in float32 as the robots' rewards are stored
@@ -189,6 +205,12 @@ class JointVecEnv(ParallelCopiesVecEnv):
             dones[copy] = True
             infos.append(self._end_episode(copy, env, observations, ordered_infos, terminations))
         return observations, rewards, dones, infos
+
+    def _agent_action(self, action: np.ndarray) -> int | np.ndarray:
+        """One robot's action as its env takes it: an ``int``, or an array of the ``Box``'s dtype."""
+        if isinstance(self._agent_action_space, spaces.Discrete):
+            return int(action)
+        return np.asarray(action, dtype=self._agent_action_space.dtype)
 
     def _end_episode(
         self,
@@ -247,7 +269,7 @@ def make_joint_vec_env(
     """Build the joint SB3 ``VecEnv`` of ``n_envs`` copies of a multi-robot env (module docs).
 
     :param task: one of ``sb3_ranch.envs.TASKS`` (built with ``make_parallel_env``), or a callable
-        returning a ``ParallelEnv`` with homogeneous discrete-action agents (e.g. mpe2's
+        returning a ``ParallelEnv`` with homogeneous agents (discrete or ``Box`` actions) (e.g. mpe2's
         ``simple_spread_v4.parallel_env``), called as ``task(**env_kwargs)``.
     :param n_envs: number of env copies (>= 1); one ``step`` is ``n_envs`` SB3 timesteps.
     :param seed: seed of the first reset (copy ``c`` gets ``seed + c``); ``None`` leaves it to SB3.

@@ -11,7 +11,8 @@ the shipped rows below are added too. ``sb3-ranch train --help`` lists the rows 
 The shipped rows: IDDQN (``sb3_ranch.IDDQN``, ``iddqn.yml``), its one-switch-off ablations
 ``IDDQN-no-<part>`` and TS-buffer variants (docs/replay_buffer.md, "Variants"); MADDQN (``sb3_ranch.DDQN``,
 ``ddqn.yml``, Double DQN with uniform replay); MADQN (SB3 ``DQN``, ``dqn.yml``); ISTD3 (SB3 ``TD3``,
-``td3.yml``); PER-DDQN (``sb3_ranch.DDQN``, ``per_ddqn.yml``, proportional PER, a reference the paper did
+``td3.yml``); MATD3 (``sb3_ranch.MATD3``, ``matd3.yml``, centralised critics); VDN and QMIX (``vdn.yml``,
+``qmix.yml``); PER-DDQN (``sb3_ranch.DDQN``, ``per_ddqn.yml``, proportional PER, a reference the paper did
 not run); the scripted Heuristic (``sb3_ranch.envs.heuristics``, no class, no file) and the scripted
 Greedy and Claim (``sb3_ranch.envs.scripted``: from each robot's own observation at ``role_hints="none"``,
 no coordination / a decentralised rule; docs/environments.md, "The hint ladder"); IDDQN-paper and
@@ -39,6 +40,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 
 from sb3_ranch.algos.ddqn import DDQN
 from sb3_ranch.algos.iddqn import IDDQN
+from sb3_ranch.algos.matd3 import MATD3
 from sb3_ranch.algos.qmix import QMIX
 from sb3_ranch.algos.vdn import VDN
 from sb3_ranch.experiments.paper import (
@@ -151,8 +153,8 @@ def hparams_files() -> dict[str, type[BaseAlgorithm]]:
 
 
 def trains_on_joint_env(model_class: type[BaseAlgorithm]) -> bool:
-    """VDN and QMIX (and their subclasses) learn from joint transitions: one SB3 env per game copy."""
-    return issubclass(model_class, VDN)
+    """VDN, QMIX and MATD3 (and their subclasses) learn from joint transitions: one SB3 env per game copy."""
+    return issubclass(model_class, VDN | MATD3)
 
 
 def zoo_algorithms() -> dict[str, type[BaseAlgorithm]]:
@@ -292,6 +294,7 @@ for _spec in (
     _paper_row(_MADDQN, PAPER_DDQN_MECHANISMS),
     AlgorithmSpec("VDN", VDN, "vdn", description="value decomposition: team Q = sum of the robots' Q"),
     AlgorithmSpec("QMIX", QMIX, "qmix", description="monotonic mixing of the robots' Q by the state"),
+    AlgorithmSpec("MATD3", MATD3, "matd3", description="TD3, centralised critics (all robots' obs, actions)"),
 ):
     register_algorithm(_spec)
 del _spec
@@ -302,7 +305,7 @@ PAPER_DQN_SETTINGS: Mapping[str, Any] = MappingProxyType(
     {**paper_overrides(_MADDQN), "env_kwargs": dict(PAPER_ENV_KWARGS)}
 )
 
-#: the paper's four rows, in the paper's order.
+#: the paper's four rows, in the paper's order (its MATD3 is the centralised-critic one).
 PAPER_ROWS = ("IDDQN", "MADDQN", "MATD3", "MADQN")
 #: the row every other row is tested against.
 REFERENCE_ROW = "IDDQN"

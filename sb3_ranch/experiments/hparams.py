@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 import yaml
-from stable_baselines3 import DQN
+from stable_baselines3 import TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
@@ -60,7 +60,7 @@ from sb3_ranch.experiments._hparam_checks import (
     _reject_unknown,
     _train_freq,
 )
-from sb3_ranch.experiments.algorithms import hparams_files, trains_on_joint_env
+from sb3_ranch.experiments.algorithms import hparams_files
 from sb3_ranch.tasks import env_id_of, task_of
 
 
@@ -289,7 +289,7 @@ def parse_entry(algo: str, env_id: str, mapping: Mapping[str, Any]) -> Hyperpara
     noise_type = raw.get("noise_type")
     if noise_type is not None:
         if "action_noise" not in ctor:
-            raise HyperparamError(f"noise_type: {algo} has no action noise (only td3 does)")
+            raise HyperparamError(f"noise_type: {algo} has no action noise (only the TD3 files do)")
         _pick("noise_type", noise_type, _NOISE_TYPES)
     _check_action_mode(algo, env_id, env_kwargs)
     derived = _match_shaping_gamma(env_kwargs, kwargs.get("gamma", ctor.get("gamma")))
@@ -330,14 +330,14 @@ def _match_shaping_gamma(env_kwargs: dict[str, Any], gamma: Any) -> dict[str, st
 
 
 def _check_action_mode(algo: str, env_id: str, env_kwargs: Mapping[str, Any]) -> None:
-    """TD3 needs the ranch envs' continuous actions, the DQN family (and VDN / QMIX, whose robots each pick
-    one of the same discrete actions) their discrete ones."""
+    """The TD3 rows (ISTD3, MATD3) need the ranch envs' continuous actions, every other learner (the DQN
+    family, VDN / QMIX, whose robots each pick one of the same discrete actions) their discrete ones."""
     if task_of(env_id) is None:
         return
     continuous = bool(env_kwargs.get("continuous_actions", False))
     model_class = algorithm_class(algo)
-    # the DQN family acts in Discrete(9), the joint learners in MultiDiscrete([9] * n_robots)
-    needs_continuous = not (issubclass(model_class, DQN) or trains_on_joint_env(model_class))
+    # TD3 acts in Box(-1, 1, (2,)) per robot, the others in Discrete(9) (jointly MultiDiscrete([9] * n))
+    needs_continuous = issubclass(model_class, TD3)
     if continuous != needs_continuous:
         want = "true" if needs_continuous else "false (the default)"
         raise HyperparamError(f"env_kwargs.continuous_actions must be {want} for {algo} on {env_id}")

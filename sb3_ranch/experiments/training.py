@@ -119,15 +119,17 @@ def use_one_torch_thread() -> None:
 
 def make_train_env(run: ResolvedRun) -> VecEnv:
     """The vector env a learner's run trains on (seeded with the run's seed): parameter sharing (one SB3
-    env per robot), or for VDN and QMIX the joint env (one SB3 env per game copy).
+    env per robot), or for VDN, QMIX and MATD3 the joint env (one SB3 env per game copy).
 
     :param run: a resolved learner run
     """
     if run.entry is None:
         raise ValueError(f"{run.spec.algorithm} is the scripted heuristic: it has no model")
+    if trains_on_joint_env(run.model_class):  # VDN, QMIX, MATD3 learn from joint transitions: one per copy
+        return make_joint_vec_env(
+            run.spec.task, n_envs=run.entry.n_envs, seed=run.spec.seed, **run.env_kwargs
+        )
     env_kwargs = {key: value for key, value in run.env_kwargs.items() if key != "continuous_actions"}
-    if trains_on_joint_env(run.model_class):  # VDN and QMIX learn from joint transitions: one env per copy
-        return make_joint_vec_env(run.spec.task, n_envs=run.entry.n_envs, seed=run.spec.seed, **env_kwargs)
     return make_vec_env(
         run.spec.task,
         n_envs=run.entry.n_envs,
@@ -141,7 +143,7 @@ def build_model(
     run: ResolvedRun, tensorboard_log: Path | None = None, verbose: int = 0, device: str = "auto"
 ) -> BaseAlgorithm:
     """The SB3 model of a learner's run on its vector env (seeded with the run's seed): parameter sharing
-    (one SB3 env per robot), or for VDN and QMIX the joint env (one SB3 env per game copy).
+    (one SB3 env per robot), or for VDN, QMIX and MATD3 the joint env (one SB3 env per game copy).
 
     :param run: a resolved learner run
     :param tensorboard_log: TensorBoard folder (``None``: no TensorBoard)

@@ -35,11 +35,12 @@ from sb3_ranch.experiments.training import execute_run
 
 HERE = Path(__file__).resolve().parent
 PINNED = HERE / "pinned_runs.json"
-#: (row, task, seed) of the smoke grid's runs that are pinned: every row once, every task twice
+#: (row, task, seed) of the smoke grid's runs that are pinned: every row once, every task two or three times
 SMOKE_RUNS = (
     ("IDDQN", "patrol", 0),
     ("MADDQN", "interception", 1),
     ("ISTD3", "herding", 0),
+    ("MATD3", "interception", 1),
     ("MADQN", "patrol", 1),
     ("PER-DDQN", "herding", 1),
     ("Heuristic", "interception", 0),

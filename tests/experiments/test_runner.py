@@ -44,7 +44,7 @@ def test_smoke_compare_writes_the_whole_report_and_resumes(tmp_path, monkeypatch
         main(["compare", "--preset", "smoke", "--out", str(smoke_dir), "--jobs", "2", "--no-progress"]) == 0
     )
     specs = grid_specs(SMOKE)
-    assert len(specs) == len(SMOKE.algorithms) * 3 * len(SMOKE.seeds) == 36
+    assert len(specs) == len(SMOKE.algorithms) * 3 * len(SMOKE.seeds) == 42
     results = [json.loads(result_path(smoke_dir, spec).read_text()) for spec in specs]
     for spec, result in zip(specs, results, strict=True):
         summary = result["summary"]
@@ -86,9 +86,9 @@ def test_smoke_compare_writes_the_whole_report_and_resumes(tmp_path, monkeypatch
         *(f"trajectories_{t}" for t in SMOKE.tasks),
     ):
         assert (smoke_dir / "figures" / f"{name}.png").stat().st_size > 10_000
-    assert len((smoke_dir / "results.csv").read_text().splitlines()) == 37
+    assert len((smoke_dir / "results.csv").read_text().splitlines()) == 43
     tensorboard_runs = sorted(p.name for p in (smoke_dir / "tensorboard").iterdir())
-    assert len(tensorboard_runs) == 30 and "herding_ISTD3_seed1_1" in tensorboard_runs
+    assert len(tensorboard_runs) == 36 and "herding_MATD3_seed1_1" in tensorboard_runs
     _check_rerun_skips_finished_runs_and_redoes_missing_ones(smoke_dir, monkeypatch)
 
 

@@ -381,6 +381,7 @@ def test_the_paper_preset_reads_the_papers_settings_from_one_place():
     assert preset.paper_settings and not preset.hyperparameters  # nothing copied into the YAML
     assert dict(preset.env_kwargs) == {**paper.PAPER_ENV_KWARGS, "max_cycles": 500}
     shared = dict(paper.PAPER_HYPERPARAMETERS)
+    assert preset.overrides_for("MATD3") == {**shared, **paper.PAPER_TD3_HYPERPARAMETERS}
     assert preset.overrides_for("ISTD3") == {**shared, **paper.PAPER_TD3_HYPERPARAMETERS}
     assert preset.overrides_for("maddqn") == {**shared, **paper.PAPER_DQN_HYPERPARAMETERS}
     assert preset.overrides_for("Heuristic") == shared

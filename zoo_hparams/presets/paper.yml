@@ -8,7 +8,7 @@
 # docs/experiments.md for the measured time per timestep and the extrapolation.
 name: paper
 description: the paper's budget (10^4 episodes x 500 steps x 3 robots per run), 5 seeds
-algorithms: [IDDQN, MADDQN, ISTD3, MADQN, PER-DDQN, Heuristic]
+algorithms: [IDDQN, MADDQN, MATD3, MADQN, PER-DDQN, Heuristic]
 tasks: [patrol, interception, herding]
 seeds: 5
 n_timesteps: 15000000

@@ -4,7 +4,7 @@
 # Hyperparameters come from zoo_hparams/<algo>.yml; only what a tiny budget needs is overridden here.
 name: smoke
 description: every row and task, 2 seeds, tiny budgets (a pipeline check, not a result)
-algorithms: [IDDQN, MADDQN, ISTD3, MADQN, PER-DDQN, Heuristic]
+algorithms: [IDDQN, MADDQN, MATD3, ISTD3, MADQN, PER-DDQN, Heuristic]
 tasks: [patrol, interception, herding]
 seeds: 2
 n_timesteps: 450          # SB3 timesteps = robot transitions: 150 env steps of 3 robots

@@ -27,7 +27,14 @@ from torch import nn
 
 from sb3_ranch.envs.joint import AGENTS_KEY, STATE_KEY
 
-__all__ = ["AgentQNetwork", "JointQNetwork", "JointQPolicy", "MultiInputPolicy", "VDNMixer"]
+__all__ = [
+    "AgentQNetwork",
+    "JointQNetwork",
+    "JointQPolicy",
+    "MultiInputPolicy",
+    "VDNMixer",
+    "robot_observation_batch",
+]
 
 
 class AgentQNetwork(nn.Module):
@@ -194,19 +201,8 @@ class JointQPolicy(BasePolicy):
         :param deterministic: unused here: exploration is the algorithm's (epsilon-greedy per robot).
         :return: actions ``(n_agents,)`` or ``(n_envs, n_agents)``, and ``state``.
         """
-        agents_space = self.observation_space[AGENTS_KEY]
-        agent_obs = np.asarray(
-            observation[AGENTS_KEY] if isinstance(observation, dict) else observation,
-            dtype=agents_space.dtype,
-        )
-        single = agent_obs.shape == agents_space.shape
-        if not single and agent_obs.shape[1:] != agents_space.shape:
-            raise ValueError(
-                f"observation: expected the robots' observations of shape {agents_space.shape} or "
-                f"(n_envs, *{agents_space.shape}), got {agent_obs.shape}"
-            )
+        batch, single = robot_observation_batch(observation, self.observation_space[AGENTS_KEY])
         self.set_training_mode(False)
-        batch = agent_obs.reshape(-1, *agents_space.shape)
         with th.no_grad():
             actions = self._predict(th.as_tensor(batch, device=self.device)).cpu().numpy()
         return (actions[0] if single else actions), state
@@ -231,6 +227,29 @@ class JointQPolicy(BasePolicy):
         """
         self.q_net.train(mode)
         self.training = mode
+
+
+def robot_observation_batch(
+    observation: np.ndarray | dict[str, np.ndarray], agents_space: spaces.Box
+) -> tuple[np.ndarray, bool]:
+    """The robots' observations as a batch of teams, ``(n_envs, n_agents, ...)``, and whether one team
+    was passed (decentralised execution reads nothing else of a joint observation).
+
+    :param observation: a joint observation (its ``"agents"`` is read) or the robots' observations alone:
+        ``(n_agents, ...)`` for one team, ``(n_envs, n_agents, ...)`` for several.
+    :param agents_space: the joint observation space's ``"agents"`` entry.
+    :raises ValueError: for any other shape.
+    """
+    agent_obs = np.asarray(
+        observation[AGENTS_KEY] if isinstance(observation, dict) else observation, dtype=agents_space.dtype
+    )
+    single = agent_obs.shape == agents_space.shape
+    if not single and agent_obs.shape[1:] != agents_space.shape:
+        raise ValueError(
+            f"observation: expected the robots' observations of shape {agents_space.shape} or "
+            f"(n_envs, *{agents_space.shape}), got {agent_obs.shape}"
+        )
+    return agent_obs.reshape(-1, *agents_space.shape), single
 
 
 def check_joint_spaces(observation_space: spaces.Space, action_space: spaces.Space) -> None:
