@@ -14,6 +14,7 @@ __version__ = "0.1.0"
 _LAZY_ATTRIBUTES = {
     "DDQN": "sb3_ranch.algos.ddqn",
     "IDDQN": "sb3_ranch.algos.iddqn",
+    "MAPPO": "sb3_ranch.algos.mappo",
     "MATD3": "sb3_ranch.algos.matd3",
     "QMIX": "sb3_ranch.algos.qmix",
     "VDN": "sb3_ranch.algos.vdn",
@@ -26,6 +27,7 @@ _LAZY_ATTRIBUTES = {
 __all__ = [
     "DDQN",
     "IDDQN",
+    "MAPPO",
     "MATD3",
     "QMIX",
     "VDN",

@@ -6,9 +6,19 @@ algorithm)."""
 
 from sb3_ranch.algos.ddqn import DDQN
 from sb3_ranch.algos.iddqn import IDDQN
+from sb3_ranch.algos.mappo import MAPPO
 from sb3_ranch.algos.matd3 import MATD3
 from sb3_ranch.algos.qmix import QMIX
 from sb3_ranch.algos.target_update import AdaptiveTargetUpdate, AdaptiveTargetUpdateConfig
 from sb3_ranch.algos.vdn import VDN
 
-__all__ = ["DDQN", "IDDQN", "MATD3", "QMIX", "VDN", "AdaptiveTargetUpdate", "AdaptiveTargetUpdateConfig"]
+__all__ = [
+    "DDQN",
+    "IDDQN",
+    "MAPPO",
+    "MATD3",
+    "QMIX",
+    "VDN",
+    "AdaptiveTargetUpdate",
+    "AdaptiveTargetUpdateConfig",
+]

@@ -8,23 +8,28 @@ report's tables. Its ``hparams_key`` names the file ``zoo_hparams/<key>.yml`` an
 all rows of one file share its class. Adding a row is one :func:`register_algorithm` call, which is how
 the shipped rows below are added too. ``sb3-ranch train --help`` lists the rows with their descriptions.
 
-The shipped rows: IDDQN (``sb3_ranch.IDDQN``, ``iddqn.yml``), its one-switch-off ablations
-``IDDQN-no-<part>`` and TS-buffer variants (docs/replay_buffer.md, "Variants"); MADDQN (``sb3_ranch.DDQN``,
-``ddqn.yml``, Double DQN with uniform replay); MADQN (SB3 ``DQN``, ``dqn.yml``); ISTD3 (SB3 ``TD3``,
-``td3.yml``); MATD3 (``sb3_ranch.MATD3``, ``matd3.yml``, centralised critics); VDN and QMIX (``vdn.yml``,
-``qmix.yml``); PER-DDQN (``sb3_ranch.DDQN``, ``per_ddqn.yml``, proportional PER, a reference the paper did
-not run); the scripted Heuristic (``sb3_ranch.envs.heuristics``, no class, no file) and the scripted
-Greedy and Claim (``sb3_ranch.envs.scripted``: from each robot's own observation at ``role_hints="none"``,
-no coordination / a decentralised rule; docs/environments.md, "The hint ladder"); IDDQN-paper and
-MADDQN-paper, the paper's literal settings (:mod:`sb3_ranch.experiments.paper`) with every mechanism
-option written out (:data:`PAPER_IDDQN_MECHANISMS`, :data:`PAPER_DDQN_MECHANISMS`). The ``zoo_hparams``
-files hold the settings tuned per task on MADDQN (docs/experiments.md, "Design decisions"; docs/tuning/).
+The shipped rows: IDDQN (``sb3_ranch.IDDQN``, ``iddqn.yml``), its one-switch-off ablations ``IDDQN-no-<part>``
+and TS-buffer variants (docs/replay_buffer.md, "Variants"); MADDQN (``sb3_ranch.DDQN``, ``ddqn.yml``, Double
+DQN with uniform replay); MADQN (SB3 ``DQN``, ``dqn.yml``); ISTD3 (SB3 ``TD3``, ``td3.yml``); MATD3
+(``sb3_ranch.MATD3``, ``matd3.yml``, centralised critics); VDN and QMIX (``vdn.yml``, ``qmix.yml``); IPPO (SB3
+``PPO``, ``ppo.yml``) and MAPPO (``sb3_ranch.MAPPO``, ``mappo.yml``, a value function of the global state);
+PER-DDQN (``sb3_ranch.DDQN``, ``per_ddqn.yml``, proportional PER, a reference the paper did not run); the
+scripted Heuristic (``sb3_ranch.envs.heuristics``, no class, no file) and the scripted Greedy and Claim
+(``sb3_ranch.envs.scripted``: from each robot's own observation at ``role_hints="none"``, no coordination / a
+decentralised rule; docs/environments.md, "The hint ladder"); IDDQN-paper and MADDQN-paper, the paper's
+literal settings (:mod:`sb3_ranch.experiments.paper`) with every mechanism option written out
+(:data:`PAPER_IDDQN_MECHANISMS`, :data:`PAPER_DDQN_MECHANISMS`). The ``zoo_hparams`` files hold the settings
+tuned per task on MADDQN (docs/experiments.md, "Design decisions"; docs/tuning/); the files of VDN, QMIX,
+MATD3, IPPO and MAPPO are untuned.
 How a run's values are layered (class default, file, row, preset, run): docs/experiments.md,
 "Hyperparameters: where each value comes from", and ``sb3-ranch train ... --print-config``.
 
 "Multi-agent" here means parameter sharing: one network acts for every robot from that robot's own
 observation (``sb3_ranch.envs.make_vec_env``). ISTD3 (independent shared-parameter TD3) is SB3's own TD3
-under that sharing: its critics see one robot's observation and action, like its actor.
+under that sharing: its critics see one robot's observation and action, like its actor. The
+centralised-training rows share the actor the same way but train with the team reward on inputs that span
+the copy: VDN, QMIX and MATD3 on the joint env (:func:`trains_on_joint_env`), MAPPO with the global state
+beside each robot's observation (:func:`trains_with_global_state`).
 """
 
 from __future__ import annotations
@@ -35,11 +40,13 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
-from stable_baselines3 import DQN, TD3
+from stable_baselines3 import DQN, PPO, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
 from sb3_ranch.algos.ddqn import DDQN
 from sb3_ranch.algos.iddqn import IDDQN
+from sb3_ranch.algos.mappo import MAPPO
 from sb3_ranch.algos.matd3 import MATD3
 from sb3_ranch.algos.qmix import QMIX
 from sb3_ranch.algos.vdn import VDN
@@ -157,11 +164,23 @@ def trains_on_joint_env(model_class: type[BaseAlgorithm]) -> bool:
     return issubclass(model_class, VDN | MATD3)
 
 
+def trains_with_global_state(model_class: type[BaseAlgorithm]) -> bool:
+    """MAPPO (and its subclasses) trains on one SB3 env per robot whose observation holds the copy's
+    global state beside the robot's own (:func:`sb3_ranch.algos.mappo.make_robot_state_vec_env`)."""
+    return issubclass(model_class, MAPPO)
+
+
 def zoo_algorithms() -> dict[str, type[BaseAlgorithm]]:
     """The files rl_zoo3 can train (file stem -> class): the ``--algo`` spellings of ``sb3-ranch zoo`` and
-    the entries it adds to rl_zoo3's ``ALGOS``. rl_zoo3 builds one SB3 env per robot, so the joint-transition
-    learners (:func:`trains_on_joint_env`) are left out."""
-    return {key: cls for key, cls in hparams_files().items() if not trains_on_joint_env(cls)}
+    the entries it adds to rl_zoo3's ``ALGOS``. rl_zoo3 builds one plain SB3 env per robot, so the
+    learners on the joint env (:func:`trains_on_joint_env`) or with the global state
+    (:func:`trains_with_global_state`) are left out; the bridge's search spaces are the off-policy rows'
+    (around the paper's values), so the on-policy IPPO is left out too."""
+    return {
+        key: cls
+        for key, cls in hparams_files().items()
+        if issubclass(cls, OffPolicyAlgorithm) and not trains_on_joint_env(cls)
+    }
 
 
 def paper_overrides(spec: AlgorithmSpec) -> dict[str, Any]:
@@ -295,6 +314,10 @@ for _spec in (
     AlgorithmSpec("VDN", VDN, "vdn", description="value decomposition: team Q = sum of the robots' Q"),
     AlgorithmSpec("QMIX", QMIX, "qmix", description="monotonic mixing of the robots' Q by the state"),
     AlgorithmSpec("MATD3", MATD3, "matd3", description="TD3, centralised critics (all robots' obs, actions)"),
+    AlgorithmSpec(
+        "IPPO", PPO, "ppo", description="independent PPO (SB3 PPO), shared actor and value function"
+    ),
+    AlgorithmSpec("MAPPO", MAPPO, "mappo", description="PPO whose value function sees the global state"),
 ):
     register_algorithm(_spec)
 del _spec

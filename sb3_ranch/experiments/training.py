@@ -41,9 +41,10 @@ from stable_baselines3.common.logger import configure as configure_logger
 from stable_baselines3.common.vec_env import VecEnv
 
 import sb3_ranch
+from sb3_ranch.algos.mappo import make_robot_state_vec_env
 from sb3_ranch.envs.joint import make_joint_vec_env
 from sb3_ranch.envs.vector import make_vec_env
-from sb3_ranch.experiments.algorithms import trains_on_joint_env
+from sb3_ranch.experiments.algorithms import trains_on_joint_env, trains_with_global_state
 from sb3_ranch.experiments.callbacks import (
     CheckpointCallback,
     LearningCurveCallback,
@@ -119,7 +120,8 @@ def use_one_torch_thread() -> None:
 
 def make_train_env(run: ResolvedRun) -> VecEnv:
     """The vector env a learner's run trains on (seeded with the run's seed): parameter sharing (one SB3
-    env per robot), or for VDN, QMIX and MATD3 the joint env (one SB3 env per game copy).
+    env per robot), for VDN, QMIX and MATD3 the joint env (one SB3 env per game copy), for MAPPO one env
+    per robot observing the copy's global state too.
 
     :param run: a resolved learner run
     """
@@ -127,6 +129,10 @@ def make_train_env(run: ResolvedRun) -> VecEnv:
         raise ValueError(f"{run.spec.algorithm} is the scripted heuristic: it has no model")
     if trains_on_joint_env(run.model_class):  # VDN, QMIX, MATD3 learn from joint transitions: one per copy
         return make_joint_vec_env(
+            run.spec.task, n_envs=run.entry.n_envs, seed=run.spec.seed, **run.env_kwargs
+        )
+    if trains_with_global_state(run.model_class):  # MAPPO: one env per robot, the copy's state beside
+        return make_robot_state_vec_env(
             run.spec.task, n_envs=run.entry.n_envs, seed=run.spec.seed, **run.env_kwargs
         )
     env_kwargs = {key: value for key, value in run.env_kwargs.items() if key != "continuous_actions"}

@@ -133,4 +133,6 @@ def test_every_row_has_its_class_and_one_class_per_file():
         assert files.setdefault(spec.hparams_key, spec.model_class) is spec.model_class, spec.name
         assert resolve_run(RunSpec(spec.name, "herding", 0, 100, 1)).model_class is spec.model_class
     assert hparams_files() == files
-    assert zoo_algorithms() == {k: v for k, v in files.items() if k not in ("vdn", "qmix", "matd3")}
+    assert zoo_algorithms() == {
+        k: v for k, v in files.items() if k not in ("vdn", "qmix", "matd3", "ppo", "mappo")
+    }

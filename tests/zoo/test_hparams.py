@@ -190,7 +190,7 @@ def test_unknown_nested_keys_are_named(tmp_path, entry, name):
         (_base(env_kwargs={"continuous_actions": True}), "continuous_actions must be false"),
         (_base(seed=3), "seed: pass the seed on the command line"),
         (_base(action_noise=0.1), "use noise_type and noise_std"),
-        (_base(noise_type="normal"), "only td3"),
+        (_base(noise_type="normal"), "only the TD3 files"),
         ({"policy": "MlpPolicy"}, "must set n_timesteps"),
     ],
 )
@@ -242,7 +242,7 @@ def test_overrides_merge_nested_mappings_key_by_key():
 
 def test_bad_algo_and_missing_id_are_clear_errors():
     with pytest.raises(HyperparamError, match="algo must be one of"):
-        load_hparams("ppo", "RanchHerding-v0")
+        load_hparams("a2c", "RanchHerding-v0")
     with pytest.raises(HyperparamError, match="CartPole-v1.*not in"):
         load_hparams("dqn", "CartPole-v1")
 

@@ -1,0 +1,80 @@
+# SB3 PPO under parameter sharing, row IPPO (independent PPO: one actor and one value function shared by
+# all robots, each reading one robot's observation; every robot its own SB3 env, rewarded with its own
+# reward, discrete actions).
+# UNTUNED, not searched for this row: SB3 PPO's defaults (lr 3e-4, 10 epochs, GAE 0.95, clip 0.2, value
+# coefficient 0.5, grad norm 0.5, 64 x 64 tanh MLPs) except n_steps 256 per env and batch 256 (SB3: 2048
+# and 64), a rollout of n_steps x n_envs x 3 robots = 3072 robot transitions, and an entropy coefficient
+# of 0.01 (SB3: 0; rl_zoo3 uses 0.01 for some discrete tasks, e.g. LunarLander). gamma, n_envs,
+# n_timesteps and env_kwargs are MADDQN's tuned ones (ddqn.yml): the same robot transitions per run.
+# RL-Zoo format, read with yaml.safe_load.
+RanchPatrol-v0:
+  n_timesteps: 200000
+  n_envs: 4
+  policy: MlpPolicy
+  learning_rate: 0.0003
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.01
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch: [64, 64]
+  env_kwargs:
+    n_robots: 3
+    decision_interval: 5
+    obs_agent_id: true
+    obs_role_target: true
+    obs_role_direction: true
+    reward_mode: shaped
+    shaping_gamma: 0.95
+RanchInterception-v0:
+  n_timesteps: 300000
+  n_envs: 4
+  policy: MlpPolicy
+  learning_rate: 0.0003
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.01
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch: [64, 64]
+  env_kwargs:
+    n_robots: 3
+    decision_interval: 5
+    obs_agent_id: true
+    obs_role_target: true
+    obs_role_direction: true
+    reward_mode: shaped
+    shaping_gamma: 0.95
+RanchHerding-v0:
+  n_timesteps: 300000
+  n_envs: 4
+  policy: MlpPolicy
+  learning_rate: 0.0003
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.97
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.01
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch: [64, 64]
+  env_kwargs:
+    n_robots: 3
+    decision_interval: 10
+    obs_agent_id: true
+    obs_role_target: true
+    reward_mode: shaped
+    shaping_gamma: 0.97
