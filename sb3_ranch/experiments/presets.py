@@ -16,7 +16,10 @@ Keys of a preset file (unknown keys are rejected, naming them):
     a count ``n`` (seeds ``0 .. n-1``) or an explicit list.
 ``n_timesteps``
     training budget per run in SB3 timesteps. Under parameter sharing one env step of 3 robots is 3 SB3
-    timesteps, so 10^4 episodes x 500 steps x 3 robots = 1.5e7.
+    timesteps, so 10^4 episodes x 500 steps x 3 robots = 1.5e7. The rows that learn from joint
+    transitions (VDN, QMIX, MATD3: a timestep is one game step of a copy, all its robots) get
+    ``n_timesteps / n_robots`` of theirs, the same game steps (and ``eval_freq``, ``checkpoint_freq``
+    scaled alike): :func:`grid_specs`.
 ``eval_episodes``
     greedy episodes of the final evaluation of every run (the table's numbers).
 ``eval_freq``, ``curve_episodes``
@@ -45,11 +48,11 @@ from typing import Any
 import yaml
 
 from sb3_ranch._validation import is_integer
-from sb3_ranch.experiments.algorithms import get_algorithm, paper_overrides
-from sb3_ranch.experiments.hparams import HPARAMS_DIR
+from sb3_ranch.experiments.algorithms import get_algorithm, paper_overrides, trains_on_joint_env
+from sb3_ranch.experiments.hparams import HPARAMS_DIR, env_options, hparams_path, read_file
 from sb3_ranch.experiments.paper import PAPER_ENV_KWARGS
 from sb3_ranch.experiments.spec import RunSpec
-from sb3_ranch.tasks import TASKS
+from sb3_ranch.tasks import TASKS, env_id_of
 
 PRESET_DIR = HPARAMS_DIR / "presets"
 PRESET_NAMES = ("smoke", "quick", "standard", "paper", "ablations", "variants")
@@ -192,25 +195,48 @@ def _plain(mapping: Mapping[str, Any]) -> dict[str, Any]:
     return json.loads(json.dumps(mapping, default=dict))
 
 
+def robots_per_timestep(algorithm: str, task: str, env_kwargs: Mapping[str, Any]) -> int:
+    """Robot transitions in one SB3 timestep of a row: a copy's robots for the rows that learn from joint
+    transitions (VDN, QMIX, MATD3), else 1.
+
+    :param algorithm: a row
+    :param task: one of :data:`sb3_ranch.tasks.TASKS`
+    :param env_kwargs: the preset's env kwargs (``n_robots`` there wins over the row's file, then the
+        env's default)
+    """
+    spec = get_algorithm(algorithm)
+    if spec.model_class is None or spec.hparams_key is None or not trains_on_joint_env(spec.model_class):
+        return 1
+    if "n_robots" in env_kwargs:
+        return int(env_kwargs["n_robots"])
+    file_kwargs = read_file(hparams_path(spec.hparams_key)).get(env_id_of(task), {}).get("env_kwargs", {})
+    return int(file_kwargs.get("n_robots", env_options(task)["n_robots"]))
+
+
 def grid_specs(preset: Preset) -> list[RunSpec]:
-    """The preset's runs, seed by seed (an interrupted grid leaves whole seeds finished first).
+    """The preset's runs, seed by seed (an interrupted grid leaves whole seeds finished first). The
+    budget is the preset's in robot transitions: a joint-transition row trains the same game steps
+    (:func:`robots_per_timestep`).
 
     :param preset: the grid
     """
-    return [
-        RunSpec(
-            algorithm=algorithm,
-            task=task,
-            seed=seed,
-            n_timesteps=preset.n_timesteps,
-            eval_episodes=preset.eval_episodes,
-            eval_freq=preset.eval_freq,
-            curve_episodes=preset.curve_episodes,
-            env_kwargs=_plain(preset.env_kwargs),
-            hyperparameters=_plain(preset.overrides_for(algorithm)),
-            checkpoint_freq=preset.checkpoint_freq,
-        )
-        for seed in preset.seeds
-        for task in preset.tasks
-        for algorithm in preset.algorithms
-    ]
+    specs = []
+    for seed in preset.seeds:
+        for task in preset.tasks:
+            for algorithm in preset.algorithms:
+                per_timestep = robots_per_timestep(algorithm, task, preset.env_kwargs)
+                specs.append(
+                    RunSpec(
+                        algorithm=algorithm,
+                        task=task,
+                        seed=seed,
+                        n_timesteps=max(preset.n_timesteps // per_timestep, 1),
+                        eval_episodes=preset.eval_episodes,
+                        eval_freq=preset.eval_freq // per_timestep,
+                        curve_episodes=preset.curve_episodes,
+                        env_kwargs=_plain(preset.env_kwargs),
+                        hyperparameters=_plain(preset.overrides_for(algorithm)),
+                        checkpoint_freq=preset.checkpoint_freq // per_timestep,
+                    )
+                )
+    return specs

@@ -15,7 +15,7 @@ from stable_baselines3 import DQN
 from sb3_ranch.experiments import runner
 from sb3_ranch.experiments.cli import main
 from sb3_ranch.experiments.paper import PAPER, paper_value
-from sb3_ranch.experiments.presets import grid_specs, load_preset
+from sb3_ranch.experiments.presets import grid_specs, load_preset, robots_per_timestep
 from sb3_ranch.experiments.results import load_finished, result_path
 from sb3_ranch.experiments.runner import resolve_grid, run_grid
 from sb3_ranch.experiments.spec import RunSpec, resolve_run
@@ -269,6 +269,16 @@ def test_shipped_presets():
     assert iddqn_runs and all(spec in grid_specs(ablations) for spec in iddqn_runs)  # reusable, equal specs
     for preset in (SMOKE, quick, standard, paper, ablations, variants):  # hyperparameters validate
         resolve_grid(grid_specs(preset)[: len(preset.algorithms) * len(preset.tasks)])  # raises if one fails
+
+
+def test_joint_rows_of_a_preset_train_the_same_game_steps():
+    paper = {(spec.algorithm, spec.task): spec for spec in grid_specs(load_preset("paper")) if spec.seed == 0}
+    for task in TASKS:
+        matd3, maddqn = paper["MATD3", task], paper["MADDQN", task]  # joint vs robot transitions
+        assert matd3.n_timesteps * 3 == maddqn.n_timesteps == 15_000_000
+        assert matd3.eval_freq * 3 == maddqn.eval_freq and matd3.checkpoint_freq * 3 == maddqn.checkpoint_freq
+    assert robots_per_timestep("VDN", "herding", {"n_robots": 4}) == 4  # the preset's robots win
+    assert robots_per_timestep("MAPPO", "herding", {}) == robots_per_timestep("Heuristic", "patrol", {}) == 1
 
 
 def test_preset_errors_name_the_problem(tmp_path):

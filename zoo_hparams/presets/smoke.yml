@@ -19,3 +19,5 @@ hyperparameters:
     train_freq: 1
     gradient_steps: 1
     learning_starts: 150
+  MATD3:                  # joint transitions: the same 50 game steps (its 450 timesteps become 150)
+    learning_starts: 50
