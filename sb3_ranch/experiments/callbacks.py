@@ -59,19 +59,32 @@ class LearningCurveCallback(BaseCallback):
     :param eval_freq: timesteps between evaluations (> 0).
     :param n_episodes: episodes per evaluation.
     :param seed: seed of the first evaluation episode (the same episodes at every evaluation).
+    :param robots_per_timestep: robot transitions in one of the model's timesteps (a joint-transition
+        learner's robots, else 1): a point's ``timesteps`` are robot transitions, one axis for every row.
     """
 
-    def __init__(self, eval_env: ParallelEnv, eval_freq: int, n_episodes: int, seed: int, verbose: int = 0):
+    def __init__(
+        self,
+        eval_env: ParallelEnv,
+        eval_freq: int,
+        n_episodes: int,
+        seed: int,
+        verbose: int = 0,
+        robots_per_timestep: int = 1,
+    ):
         super().__init__(verbose)
         if eval_freq < 1:
             raise ValueError(f"eval_freq must be >= 1, got {eval_freq}")
+        if robots_per_timestep < 1:
+            raise ValueError(f"robots_per_timestep must be >= 1, got {robots_per_timestep}")
         self.eval_env, self.eval_freq, self.n_episodes, self.seed = eval_env, eval_freq, n_episodes, seed
+        self.robots_per_timestep = robots_per_timestep
         self.curve: list[dict[str, float]] = []
         self._next_eval = 0
 
     def _evaluate(self) -> None:
         summary = summarize(evaluate(self.eval_env, model_policy(self.model), self.n_episodes, self.seed))
-        self.curve.append({"timesteps": float(self.num_timesteps), **summary})
+        self.curve.append({"timesteps": float(self.num_timesteps * self.robots_per_timestep), **summary})
         for key in ("team_return", "success_rate", "path_length", "completion_time", "collisions"):
             self.logger.record(f"eval/{key}", summary[key])
         for key in (
@@ -106,7 +119,7 @@ class LearningCurveCallback(BaseCallback):
         return True
 
     def _on_training_end(self) -> None:
-        if self.curve[-1]["timesteps"] < self.num_timesteps:
+        if self.curve[-1]["timesteps"] < self.num_timesteps * self.robots_per_timestep:
             self._evaluate()
 
 

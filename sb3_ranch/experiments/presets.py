@@ -48,11 +48,11 @@ from typing import Any
 import yaml
 
 from sb3_ranch._validation import is_integer
-from sb3_ranch.experiments.algorithms import get_algorithm, paper_overrides, trains_on_joint_env
-from sb3_ranch.experiments.hparams import HPARAMS_DIR, env_options, hparams_path, read_file
+from sb3_ranch.experiments.algorithms import get_algorithm, paper_overrides
+from sb3_ranch.experiments.hparams import HPARAMS_DIR
 from sb3_ranch.experiments.paper import PAPER_ENV_KWARGS
-from sb3_ranch.experiments.spec import RunSpec
-from sb3_ranch.tasks import TASKS, env_id_of
+from sb3_ranch.experiments.spec import RunSpec, robots_per_timestep
+from sb3_ranch.tasks import TASKS
 
 PRESET_DIR = HPARAMS_DIR / "presets"
 PRESET_NAMES = ("smoke", "quick", "standard", "paper", "ablations", "variants")
@@ -193,24 +193,6 @@ def load_preset(name_or_path: str | Path) -> Preset:
 def _plain(mapping: Mapping[str, Any]) -> dict[str, Any]:
     """A deep plain-``dict`` copy (picklable, JSON-equal to what a result file stores)."""
     return json.loads(json.dumps(mapping, default=dict))
-
-
-def robots_per_timestep(algorithm: str, task: str, env_kwargs: Mapping[str, Any]) -> int:
-    """Robot transitions in one SB3 timestep of a row: a copy's robots for the rows that learn from joint
-    transitions (VDN, QMIX, MATD3), else 1.
-
-    :param algorithm: a row
-    :param task: one of :data:`sb3_ranch.tasks.TASKS`
-    :param env_kwargs: the preset's env kwargs (``n_robots`` there wins over the row's file, then the
-        env's default)
-    """
-    spec = get_algorithm(algorithm)
-    if spec.model_class is None or spec.hparams_key is None or not trains_on_joint_env(spec.model_class):
-        return 1
-    if "n_robots" in env_kwargs:
-        return int(env_kwargs["n_robots"])
-    file_kwargs = read_file(hparams_path(spec.hparams_key)).get(env_id_of(task), {}).get("env_kwargs", {})
-    return int(file_kwargs.get("n_robots", env_options(task)["n_robots"]))
 
 
 def grid_specs(preset: Preset) -> list[RunSpec]:

@@ -89,7 +89,8 @@ NOTES = """- **Ours** = interquartile mean (IQM) over seeds of each run's mean o
   is not the paper's. **Return, training reward** sums the reward the run was trained on (the env's
   `reward_mode`; the tuned files use the shaped reward).
 - **Timesteps to 80 % SR** (sample efficiency): the first learning-curve evaluation whose greedy success
-  rate reaches 80 %, IQM over the seeds that reached it (n = how many did); needs `eval_freq` > 0.
+  rate reaches 80 %, IQM over the seeds that reached it (n = how many did), in robot transitions for every
+  row (a joint-transition row's timesteps times its robots); needs `eval_freq` > 0.
   **Heading change** (path smoothness): the team's summed absolute change of heading per metre travelled
   (rad/m; robots slower than 0.1 m/s have no heading), lower is smoother.
 - **Measured with** (under each table): each row's hyperparameter file and optimizer (from the runs'

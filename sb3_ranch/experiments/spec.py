@@ -26,13 +26,39 @@ from pettingzoo import ParallelEnv
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from sb3_ranch.envs import make_parallel_env
-from sb3_ranch.experiments.algorithms import get_algorithm
-from sb3_ranch.experiments.hparams import HyperparamEntry, check_env_kwargs, load_entry, merge_overrides
+from sb3_ranch.experiments.algorithms import get_algorithm, trains_on_joint_env
+from sb3_ranch.experiments.hparams import (
+    HyperparamEntry,
+    check_env_kwargs,
+    env_options,
+    hparams_path,
+    load_entry,
+    merge_overrides,
+    read_file,
+)
 from sb3_ranch.tasks import env_id_of
 
 #: evaluation episodes of seed ``s`` use env seeds ``EVAL_SEED_OFFSET + 1000 s + i``: never a training seed,
 #: and the same episodes for every row, so rows are compared on identical starts.
 EVAL_SEED_OFFSET = 1_000_000
+
+
+def robots_per_timestep(algorithm: str, task: str, env_kwargs: Mapping[str, Any]) -> int:
+    """Robot transitions in one SB3 timestep of a row: a copy's robots for the rows that learn from joint
+    transitions (VDN, QMIX, MATD3), else 1.
+
+    :param algorithm: a row
+    :param task: one of :data:`sb3_ranch.tasks.TASKS`
+    :param env_kwargs: a run's or preset's env kwargs (``n_robots`` there wins over the row's file,
+        then the env's default)
+    """
+    spec = get_algorithm(algorithm)
+    if spec.model_class is None or spec.hparams_key is None or not trains_on_joint_env(spec.model_class):
+        return 1
+    if "n_robots" in env_kwargs:
+        return int(env_kwargs["n_robots"])
+    file_kwargs = read_file(hparams_path(spec.hparams_key)).get(env_id_of(task), {}).get("env_kwargs", {})
+    return int(file_kwargs.get("n_robots", env_options(task)["n_robots"]))
 
 
 @dataclass(frozen=True)
@@ -109,6 +135,13 @@ class ResolvedRun:
     def is_heuristic(self) -> bool:
         """True for the scripted controller (nothing to train)."""
         return self.model_class is None
+
+    @property
+    def robots_per_timestep(self) -> int:
+        """Robot transitions in one of the model's timesteps (:func:`robots_per_timestep` of the resolved
+        env kwargs: without ``n_robots`` there, the env's default)."""
+        env_kwargs = {"n_robots": env_options(self.spec.task)["n_robots"], **self.env_kwargs}
+        return robots_per_timestep(self.spec.algorithm, self.spec.task, env_kwargs)
 
     @property
     def continuous_actions(self) -> bool:

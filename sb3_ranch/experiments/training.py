@@ -257,7 +257,11 @@ def train(run: ResolvedRun, out: Path, options: TrainOptions = TrainOptions()) -
     curve_callback = None
     if spec.eval_freq > 0:
         curve_callback = LearningCurveCallback(
-            run.make_eval_env(), spec.eval_freq, spec.curve_episodes, seed=spec.eval_seed
+            run.make_eval_env(),
+            spec.eval_freq,
+            spec.curve_episodes,
+            seed=spec.eval_seed,
+            robots_per_timestep=run.robots_per_timestep,
         )
         if "curve" in state.callbacks:
             curve_callback.load_state_dict(state.callbacks["curve"])
