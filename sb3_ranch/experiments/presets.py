@@ -9,14 +9,17 @@ Keys of a preset file (unknown keys are rejected, naming them):
 ``name``, ``description``
     label and one line of text for the report.
 ``algorithms``
-    rows of :data:`sb3_ranch.experiments.algorithms.ALGORITHMS`, e.g. ``[IDDQN, MADDQN, MADQN, MATD3]``.
+    rows of :data:`sb3_ranch.experiments.algorithms.ALGORITHMS`, e.g. ``[IDDQN, MADDQN, MADQN, ISTD3]``.
 ``tasks``
     subset of ``("patrol", "interception", "herding")``.
 ``seeds``
     a count ``n`` (seeds ``0 .. n-1``) or an explicit list.
 ``n_timesteps``
     training budget per run in SB3 timesteps. Under parameter sharing one env step of 3 robots is 3 SB3
-    timesteps, so 10^4 episodes x 500 steps x 3 robots = 1.5e7.
+    timesteps, so 10^4 episodes x 500 steps x 3 robots = 1.5e7. The rows that learn from joint
+    transitions (VDN, QMIX, MATD3: a timestep is one game step of a copy, all its robots) get
+    ``n_timesteps / n_robots`` of theirs, the same game steps (and ``eval_freq``, ``checkpoint_freq``
+    scaled alike): :func:`grid_specs`.
 ``eval_episodes``
     greedy episodes of the final evaluation of every run (the table's numbers).
 ``eval_freq``, ``curve_episodes``
@@ -48,7 +51,7 @@ from sb3_ranch._validation import is_integer
 from sb3_ranch.experiments.algorithms import get_algorithm, paper_overrides
 from sb3_ranch.experiments.hparams import HPARAMS_DIR
 from sb3_ranch.experiments.paper import PAPER_ENV_KWARGS
-from sb3_ranch.experiments.spec import RunSpec
+from sb3_ranch.experiments.spec import RunSpec, robots_per_timestep
 from sb3_ranch.tasks import TASKS
 
 PRESET_DIR = HPARAMS_DIR / "presets"
@@ -193,24 +196,29 @@ def _plain(mapping: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def grid_specs(preset: Preset) -> list[RunSpec]:
-    """The preset's runs, seed by seed (an interrupted grid leaves whole seeds finished first).
+    """The preset's runs, seed by seed (an interrupted grid leaves whole seeds finished first). The
+    budget is the preset's in robot transitions: a joint-transition row trains the same game steps
+    (:func:`robots_per_timestep`).
 
     :param preset: the grid
     """
-    return [
-        RunSpec(
-            algorithm=algorithm,
-            task=task,
-            seed=seed,
-            n_timesteps=preset.n_timesteps,
-            eval_episodes=preset.eval_episodes,
-            eval_freq=preset.eval_freq,
-            curve_episodes=preset.curve_episodes,
-            env_kwargs=_plain(preset.env_kwargs),
-            hyperparameters=_plain(preset.overrides_for(algorithm)),
-            checkpoint_freq=preset.checkpoint_freq,
-        )
-        for seed in preset.seeds
-        for task in preset.tasks
-        for algorithm in preset.algorithms
-    ]
+    specs = []
+    for seed in preset.seeds:
+        for task in preset.tasks:
+            for algorithm in preset.algorithms:
+                per_timestep = robots_per_timestep(algorithm, task, preset.env_kwargs)
+                specs.append(
+                    RunSpec(
+                        algorithm=algorithm,
+                        task=task,
+                        seed=seed,
+                        n_timesteps=max(preset.n_timesteps // per_timestep, 1),
+                        eval_episodes=preset.eval_episodes,
+                        eval_freq=preset.eval_freq // per_timestep,
+                        curve_episodes=preset.curve_episodes,
+                        env_kwargs=_plain(preset.env_kwargs),
+                        hyperparameters=_plain(preset.overrides_for(algorithm)),
+                        checkpoint_freq=preset.checkpoint_freq // per_timestep,
+                    )
+                )
+    return specs

@@ -89,15 +89,17 @@ NOTES = """- **Ours** = interquartile mean (IQM) over seeds of each run's mean o
   is not the paper's. **Return, training reward** sums the reward the run was trained on (the env's
   `reward_mode`; the tuned files use the shaped reward).
 - **Timesteps to 80 % SR** (sample efficiency): the first learning-curve evaluation whose greedy success
-  rate reaches 80 %, IQM over the seeds that reached it (n = how many did); needs `eval_freq` > 0.
+  rate reaches 80 %, IQM over the seeds that reached it (n = how many did), in robot transitions for every
+  row (a joint-transition row's timesteps times its robots); needs `eval_freq` > 0.
   **Heading change** (path smoothness): the team's summed absolute change of heading per metre travelled
   (rad/m; robots slower than 0.1 m/s have no heading), lower is smoother.
 - **Measured with** (under each table): each row's hyperparameter file and optimizer (from the runs'
   resolved hyperparameters), the budget, seeds, episodes and the code's commit.
 - **Paper** = the numbers in the paper's text (its figures are not read); – = not reported. The paper gives
   no seeds, spread or episode counts.
-- **MATD3** here is SB3 TD3 with one actor and twin critics shared by all robots (parameter sharing, each
-  network sees one robot's observation), not MATD3 with centralised critics. MADDQN = our `DDQN`, MADQN =
+- **ISTD3** is SB3 TD3 with one actor and twin critics shared by all robots (parameter sharing, each
+  network sees one robot's observation); **MATD3** is TD3 with centralised critics that see every robot's
+  observation and action (Ackermann et al. 2019). MADDQN = our `DDQN`, MADQN =
   SB3 `DQN`, both with parameter sharing.
 """
 

@@ -15,7 +15,7 @@ from stable_baselines3 import DQN
 from sb3_ranch.experiments import runner
 from sb3_ranch.experiments.cli import main
 from sb3_ranch.experiments.paper import PAPER, paper_value
-from sb3_ranch.experiments.presets import grid_specs, load_preset
+from sb3_ranch.experiments.presets import grid_specs, load_preset, robots_per_timestep
 from sb3_ranch.experiments.results import load_finished, result_path
 from sb3_ranch.experiments.runner import resolve_grid, run_grid
 from sb3_ranch.experiments.spec import RunSpec, resolve_run
@@ -44,7 +44,7 @@ def test_smoke_compare_writes_the_whole_report_and_resumes(tmp_path, monkeypatch
         main(["compare", "--preset", "smoke", "--out", str(smoke_dir), "--jobs", "2", "--no-progress"]) == 0
     )
     specs = grid_specs(SMOKE)
-    assert len(specs) == len(SMOKE.algorithms) * 3 * len(SMOKE.seeds) == 36
+    assert len(specs) == len(SMOKE.algorithms) * 3 * len(SMOKE.seeds) == 42
     results = [json.loads(result_path(smoke_dir, spec).read_text()) for spec in specs]
     for spec, result in zip(specs, results, strict=True):
         summary = result["summary"]
@@ -76,7 +76,7 @@ def test_smoke_compare_writes_the_whole_report_and_resumes(tmp_path, monkeypatch
     tests_section = text.split("## Statistics: IDDQN against each row", 1)[1].split("\n## ", 1)[0]
     assert tests_section.count("| patrol | ") == (len(SMOKE.algorithms) - 1) * 10
     schedule = text.split("## Target network schedule", 1)[1].split("\n## ", 1)[0]
-    assert "| patrol | IDDQN |" in schedule and "| patrol | MATD3 |" not in schedule  # TD3 logs no tau
+    assert "| patrol | IDDQN |" in schedule and "| patrol | ISTD3 |" not in schedule  # TD3 logs no tau
     assert "Timesteps to 80 % SR" in text and "Heading change (rad/m)" in text
     assert "success_curves.png" in text
     for name in (
@@ -86,9 +86,9 @@ def test_smoke_compare_writes_the_whole_report_and_resumes(tmp_path, monkeypatch
         *(f"trajectories_{t}" for t in SMOKE.tasks),
     ):
         assert (smoke_dir / "figures" / f"{name}.png").stat().st_size > 10_000
-    assert len((smoke_dir / "results.csv").read_text().splitlines()) == 37
+    assert len((smoke_dir / "results.csv").read_text().splitlines()) == 43
     tensorboard_runs = sorted(p.name for p in (smoke_dir / "tensorboard").iterdir())
-    assert len(tensorboard_runs) == 30 and "herding_MATD3_seed1_1" in tensorboard_runs
+    assert len(tensorboard_runs) == 36 and "herding_MATD3_seed1_1" in tensorboard_runs
     _check_rerun_skips_finished_runs_and_redoes_missing_ones(smoke_dir, monkeypatch)
 
 
@@ -254,7 +254,7 @@ def test_interrupted_compare_resumes(tmp_path):
 
 
 def test_shipped_presets():
-    assert set(SMOKE.algorithms) >= {"IDDQN", "MADDQN", "MATD3", "MADQN", "PER-DDQN", "Heuristic"}
+    assert set(SMOKE.algorithms) >= {"IDDQN", "MADDQN", "ISTD3", "MATD3", "MADQN", "PER-DDQN", "Heuristic"}
     assert set(SMOKE.tasks) == set(TASKS)  # the smoke grid touches every task
     standard, paper = load_preset("standard"), load_preset("paper")
     assert len(standard.seeds) >= 5 and set(standard.algorithms) == set(SMOKE.algorithms)
@@ -269,6 +269,16 @@ def test_shipped_presets():
     assert iddqn_runs and all(spec in grid_specs(ablations) for spec in iddqn_runs)  # reusable, equal specs
     for preset in (SMOKE, quick, standard, paper, ablations, variants):  # hyperparameters validate
         resolve_grid(grid_specs(preset)[: len(preset.algorithms) * len(preset.tasks)])  # raises if one fails
+
+
+def test_joint_rows_of_a_preset_train_the_same_game_steps():
+    paper = {(spec.algorithm, spec.task): spec for spec in grid_specs(load_preset("paper")) if spec.seed == 0}
+    for task in TASKS:
+        matd3, maddqn = paper["MATD3", task], paper["MADDQN", task]  # joint vs robot transitions
+        assert matd3.n_timesteps * 3 == maddqn.n_timesteps == 15_000_000
+        assert matd3.eval_freq * 3 == maddqn.eval_freq and matd3.checkpoint_freq * 3 == maddqn.checkpoint_freq
+    assert robots_per_timestep("VDN", "herding", {"n_robots": 4}) == 4  # the preset's robots win
+    assert robots_per_timestep("MAPPO", "herding", {}) == robots_per_timestep("Heuristic", "patrol", {}) == 1
 
 
 def test_preset_errors_name_the_problem(tmp_path):

@@ -112,7 +112,7 @@ def test_paper_rows_and_preset_keep_the_papers_literal_values():
         hyper = inputs["hyperparameters"]
         assert {k: hyper[k] for k in PAPER} == PAPER, spec.run_id
         assert inputs["env_kwargs"]["reward_mode"] == "paper" and hyper["n_envs"] == 1
-        if spec.algorithm != "MATD3":
+        if spec.algorithm not in ("MATD3", "ISTD3"):
             assert hyper["target_update_interval"] == 2
 
 
@@ -190,7 +190,7 @@ def test_unknown_nested_keys_are_named(tmp_path, entry, name):
         (_base(env_kwargs={"continuous_actions": True}), "continuous_actions must be false"),
         (_base(seed=3), "seed: pass the seed on the command line"),
         (_base(action_noise=0.1), "use noise_type and noise_std"),
-        (_base(noise_type="normal"), "only td3"),
+        (_base(noise_type="normal"), "only the TD3 files"),
         ({"policy": "MlpPolicy"}, "must set n_timesteps"),
     ],
 )
@@ -242,7 +242,7 @@ def test_overrides_merge_nested_mappings_key_by_key():
 
 def test_bad_algo_and_missing_id_are_clear_errors():
     with pytest.raises(HyperparamError, match="algo must be one of"):
-        load_hparams("ppo", "RanchHerding-v0")
+        load_hparams("a2c", "RanchHerding-v0")
     with pytest.raises(HyperparamError, match="CartPole-v1.*not in"):
         load_hparams("dqn", "CartPole-v1")
 
@@ -382,5 +382,6 @@ def test_the_paper_preset_reads_the_papers_settings_from_one_place():
     assert dict(preset.env_kwargs) == {**paper.PAPER_ENV_KWARGS, "max_cycles": 500}
     shared = dict(paper.PAPER_HYPERPARAMETERS)
     assert preset.overrides_for("MATD3") == {**shared, **paper.PAPER_TD3_HYPERPARAMETERS}
+    assert preset.overrides_for("ISTD3") == {**shared, **paper.PAPER_TD3_HYPERPARAMETERS}
     assert preset.overrides_for("maddqn") == {**shared, **paper.PAPER_DQN_HYPERPARAMETERS}
     assert preset.overrides_for("Heuristic") == shared
