@@ -1,0 +1,164 @@
+"""The hint ladder measured: how much of each task the env's hints carry, and how much the learners learn
+without them.
+
+    sb3-ranch compare --preset studies/ladder_local.yml --out results/ladder_local --jobs 2
+    sb3-ranch compare --preset studies/ladder_none.yml --out results/ladder_none --jobs 2
+    python studies/coordination_ladder.py --level local=results/ladder_local \
+        --level none=results/ladder_none --figure ladder.png --json ladder.json
+
+Each ``compare`` grid trains the learners (MADDQN, IDDQN: the shipped files' settings, only the level
+changed) on 5 seeds per task; the ``none`` grid also plays the scripted rows that read the same
+observation (``Greedy``: every robot to its nearest open target; ``Claim``: a decentralised coordination
+rule) and the true-state ``Heuristic``, on the same held-out episodes. This script adds the ``Follower``,
+which steers along the hint of the hinted levels (``direction``; herding ``target``, as its file), plays it
+on the same episodes, and prints one Markdown table per task: mean greedy success over the seeds with the
+per-seed values, ``distinct_targets``, and the exact two-sided rank-sum p value of each learner against
+``Greedy`` (5 seeds against Greedy's 5 evaluation sets; 0.0079 is the smallest p value 5 vs 5 can give).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sb3_ranch.envs import make_parallel_env
+from sb3_ranch.envs.episodes import run_episode
+from sb3_ranch.envs.fingerprint import TUNED
+from sb3_ranch.envs.scripted import make_controller
+from sb3_ranch.experiments.results import load_results
+from sb3_ranch.experiments.spec import EVAL_SEED_OFFSET
+from sb3_ranch.experiments.stats import ranksum_test
+from sb3_ranch.tasks import TASKS
+
+#: rows read from the grids, learners first
+LEARNERS = ("MADDQN", "IDDQN")
+SCRIPTED = ("Greedy", "Claim", "Heuristic")
+FOLLOWER = "Follower"
+
+
+def follower_level(task: str) -> str:
+    """The hinted level the follower reads: the role target's unit vector, herding the target itself."""
+    return "target" if task == "herding" else "direction"
+
+
+def grid_scores(levels: dict[str, Path]) -> dict[tuple[str, str, str], dict[int, dict[str, float]]]:
+    """``(row, level, task) -> {seed: {"success": ..., "distinct_targets": ...}}`` from the grids' results
+    (the scripted rows under the level their overrides play at, ``none``)."""
+    scores: dict[tuple[str, str, str], dict[int, dict[str, float]]] = {}
+    for level, out in levels.items():
+        results, _ = load_results(out)
+        for result in results:
+            spec, summary = result["spec"], result["summary"]
+            row = spec["algorithm"]
+            key = (row, "none" if row in SCRIPTED else level, spec["task"])
+            scores.setdefault(key, {})[spec["seed"]] = {
+                "success": summary["success_rate"],
+                "distinct_targets": summary.get("task/distinct_targets", float("nan")),
+            }
+    return scores
+
+
+def follower_scores(task: str, seeds: list[int], episodes: int) -> dict[int, dict[str, float]]:
+    """The follower on the evaluation episodes of each seed (env seeds of :data:`EVAL_SEED_OFFSET`)."""
+    kwargs = {key: value for key, value in TUNED[task].items() if not key.startswith("obs_role_")}
+    env = make_parallel_env(task, **kwargs, role_hints=follower_level(task))
+    policy = make_controller("follower", task)
+    out = {}
+    for seed in seeds:
+        first = EVAL_SEED_OFFSET + 1000 * seed
+        wins = [run_episode(env, policy.act, first + i).success for i in range(episodes)]
+        out[seed] = {"success": float(np.mean(wins)), "distinct_targets": float("nan")}
+    env.close()
+    return out
+
+
+def _cell(per_seed: dict[int, dict[str, float]], key: str) -> float:
+    return float(np.mean([v[key] for v in per_seed.values()]))
+
+
+def task_table(task: str, scores: dict, levels: list[str]) -> list[str]:
+    """The Markdown rows of one task."""
+    greedy = [v["success"] for v in scores.get(("Greedy", "none", task), {}).values()]
+    lines = [
+        f"| {task} | row | level | success (mean of seeds) | per seed | `distinct_targets` | p vs Greedy |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    keys = [(FOLLOWER, follower_level(task))]
+    keys += [(row, level) for level in levels for row in LEARNERS]
+    keys += [(row, "none") for row in SCRIPTED]
+    for row, level in keys:
+        per_seed = scores.get((row, level, task))
+        if not per_seed:
+            continue
+        values = [per_seed[s]["success"] for s in sorted(per_seed)]
+        pvalue = ranksum_test(values, greedy).pvalue if row in LEARNERS and greedy else float("nan")
+        distinct = _cell(per_seed, "distinct_targets")
+        lines.append(
+            f"| | {row} | {level} | {100 * np.mean(values):.0f} % | "
+            f"{' / '.join(f'{100 * v:.0f}' for v in values)} | "
+            f"{'-' if np.isnan(distinct) else f'{distinct:.2f}'} | "
+            f"{'-' if np.isnan(pvalue) else f'{pvalue:.4f}'} |"
+        )
+    return lines
+
+
+def write_figure(scores: dict, levels: list[str], path: Path) -> None:
+    """Success by row and level, one panel per task: bars at the seed mean, dots at the seeds."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(TASKS), figsize=(4.2 * len(TASKS), 3.6), sharey=True)
+    for ax, task in zip(axes, TASKS, strict=True):
+        keys = [(FOLLOWER, follower_level(task))] + [(r, lv) for lv in levels for r in LEARNERS]
+        keys += [(row, "none") for row in SCRIPTED]
+        keys = [k for k in keys if scores.get((*k, task))]
+        for x, (row, level) in enumerate(keys):
+            values = [v["success"] for v in scores[(row, level, task)].values()]
+            ax.bar(x, 100 * np.mean(values), color="tab:blue" if row in LEARNERS else "tab:gray")
+            ax.scatter(np.full(len(values), x), 100 * np.asarray(values), color="black", s=8, zorder=3)
+        ax.set_xticks(range(len(keys)), [f"{r}\n{lv}" for r, lv in keys], fontsize=7)
+        ax.set_title(task)
+        ax.axhline(80, color="tab:red", lw=0.8, ls="--")
+    axes[0].set_ylabel("greedy success (%)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main() -> None:
+    formatter = argparse.RawDescriptionHelpFormatter
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=formatter)
+    parser.add_argument("--level", action="append", required=True, help="LEVEL=OUT of a compare grid")
+    parser.add_argument("--episodes", type=int, default=20, help="follower episodes per seed (the grids' 20)")
+    parser.add_argument("--figure", type=Path, help="write the figure here (PNG)")
+    parser.add_argument("--json", type=Path, help="write the per-seed scores here")
+    args = parser.parse_args()
+    levels: dict[str, Path] = {}
+    for item in args.level:
+        level, _, out = item.partition("=")
+        if not out or not Path(out).is_dir():
+            parser.error(f"--level wants LEVEL=OUT with an existing folder, got {item!r}")
+        levels[level] = Path(out)
+    scores = grid_scores(levels)
+    for task in TASKS:
+        seeds = sorted({s for (row, _, t), per_seed in scores.items() if t == task for s in per_seed})
+        scores[(FOLLOWER, follower_level(task), task)] = follower_scores(task, seeds, args.episodes)
+        print("\n".join(task_table(task, scores, list(levels))), "\n")
+    if args.figure:
+        write_figure(scores, list(levels), args.figure)
+    if args.json:
+        flat: list[dict[str, Any]] = [
+            {"row": row, "level": level, "task": task, "seed": seed, **values}
+            for (row, level, task), per_seed in sorted(scores.items())
+            for seed, values in sorted(per_seed.items())
+        ]
+        args.json.write_text(json.dumps(flat, indent=1) + "\n", encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()
