@@ -9,7 +9,7 @@
 # n_timesteps and env_kwargs are MADDQN's tuned ones (ddqn.yml): the same robot transitions per run.
 # RL-Zoo format, read with yaml.safe_load.
 RanchPatrol-v0:
-  n_timesteps: 200000
+  n_timesteps: 300000
   n_envs: 4
   policy: MultiInputPolicy
   learning_rate: 0.0003
@@ -28,8 +28,7 @@ RanchPatrol-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    obs_role_target: true
-    obs_role_direction: true
+    role_hints: local
     reward_mode: shaped
     shaping_gamma: 0.95
 RanchInterception-v0:
@@ -52,8 +51,7 @@ RanchInterception-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    obs_role_target: true
-    obs_role_direction: true
+    role_hints: direction
     reward_mode: shaped
     shaping_gamma: 0.95
 RanchHerding-v0:
@@ -76,6 +74,6 @@ RanchHerding-v0:
     n_robots: 3
     decision_interval: 10
     obs_agent_id: true
-    obs_role_target: true
+    role_hints: target
     reward_mode: shaped
     shaping_gamma: 0.97

@@ -10,7 +10,7 @@
 # robot draws its own). policy_kwargs: net_arch as in td3.yml for actor and critics (a critic's input is
 # the 3 robots' observations and actions). RL-Zoo format, read with yaml.safe_load.
 RanchPatrol-v0:
-  n_timesteps: 66667
+  n_timesteps: 100000
   n_envs: 4
   policy: MultiInputPolicy
   learning_rate: 0.0005
@@ -32,8 +32,7 @@ RanchPatrol-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    obs_role_target: true
-    obs_role_direction: true
+    role_hints: local
     reward_mode: shaped
     shaping_gamma: 0.95
     continuous_actions: true
@@ -60,8 +59,7 @@ RanchInterception-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    obs_role_target: true
-    obs_role_direction: true
+    role_hints: direction
     reward_mode: shaped
     shaping_gamma: 0.95
     continuous_actions: true
@@ -88,7 +86,7 @@ RanchHerding-v0:
     n_robots: 3
     decision_interval: 10
     obs_agent_id: true
-    obs_role_target: true
+    role_hints: target
     reward_mode: shaped
     shaping_gamma: 0.97
     continuous_actions: true

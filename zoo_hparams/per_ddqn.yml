@@ -8,8 +8,11 @@
 # (IDDQN, MADDQN, MADQN, PER-DDQN): docs/experiments.md, "Measured results", and docs/tuning/ record every run.
 # The env kwargs switch on the learnable env settings (docs/environments.md, "Learnable settings"):
 # an action held for decision_interval control steps of 0.2 s (gamma is per decision), the robot's
-# one-hot index and role target in its observation, and the shaped reward (task events + potential
-# shaping with the learner's gamma). The paper's literal values (gamma 0.9, batch 128, lr 0.006,
+# one-hot index, the hint level role_hints (docs/environments.md, "The hint ladder": patrol `local`, no
+# joint assignment anywhere, the lowest level where the learners reach 80 %; interception `direction` and
+# herding `target`, the scripted role assignment's target in the observation, as `local` stays below 80 %
+# there) and the shaped reward (task events + potential shaping with the learner's gamma). The paper's
+# literal values (gamma 0.9, batch 128, lr 0.006,
 # tau 0.01, TN interval 2, 32x32, buffer 1e5, one decision per 0.2 s, eqs. (8)-(10) rewards) are the
 # rows IDDQN-paper / MADDQN-paper and the `paper` preset (sb3_ranch/experiments/algorithms.py).
 # One vec-env step of a ranch env is n_envs x n_robots SB3 timesteps (robot decisions).
@@ -17,7 +20,7 @@
 # gradient step, other rounding than the default loop, so other bits: a declared change with its learning
 # check in docs/benchmarks.md, "Design decisions"); needs torch >= 2.4 and CPU or CUDA tensors.
 RanchPatrol-v0:
-  n_timesteps: 200000
+  n_timesteps: 300000
   n_envs: 4
   policy: MlpPolicy
   learning_rate: 0.0005
@@ -45,8 +48,7 @@ RanchPatrol-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    obs_role_target: true
-    obs_role_direction: true
+    role_hints: local
     reward_mode: shaped
     shaping_gamma: 0.95
 RanchInterception-v0:
@@ -78,8 +80,7 @@ RanchInterception-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    obs_role_target: true
-    obs_role_direction: true
+    role_hints: direction
     reward_mode: shaped
     shaping_gamma: 0.95
 RanchHerding-v0:
@@ -111,6 +112,6 @@ RanchHerding-v0:
     n_robots: 3
     decision_interval: 10
     obs_agent_id: true
-    obs_role_target: true
+    role_hints: target
     reward_mode: shaped
     shaping_gamma: 0.97

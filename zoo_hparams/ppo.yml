@@ -8,7 +8,7 @@
 # n_timesteps and env_kwargs are MADDQN's tuned ones (ddqn.yml): the same robot transitions per run.
 # RL-Zoo format, read with yaml.safe_load.
 RanchPatrol-v0:
-  n_timesteps: 200000
+  n_timesteps: 300000
   n_envs: 4
   policy: MlpPolicy
   learning_rate: 0.0003
@@ -27,8 +27,7 @@ RanchPatrol-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    obs_role_target: true
-    obs_role_direction: true
+    role_hints: local
     reward_mode: shaped
     shaping_gamma: 0.95
 RanchInterception-v0:
@@ -51,8 +50,7 @@ RanchInterception-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    obs_role_target: true
-    obs_role_direction: true
+    role_hints: direction
     reward_mode: shaped
     shaping_gamma: 0.95
 RanchHerding-v0:
@@ -75,6 +73,6 @@ RanchHerding-v0:
     n_robots: 3
     decision_interval: 10
     obs_agent_id: true
-    obs_role_target: true
+    role_hints: target
     reward_mode: shaped
     shaping_gamma: 0.97

@@ -10,7 +10,7 @@
 # as in ddqn.yml; its one-hot robot index (agent_id, default on) repeats the env's obs_agent_id. RL-Zoo
 # format, read with yaml.safe_load.
 RanchPatrol-v0:
-  n_timesteps: 66667
+  n_timesteps: 100000
   n_envs: 4
   policy: MultiInputPolicy
   learning_rate: 0.0005
@@ -33,8 +33,7 @@ RanchPatrol-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    obs_role_target: true
-    obs_role_direction: true
+    role_hints: local
     reward_mode: shaped
     shaping_gamma: 0.95
 RanchInterception-v0:
@@ -61,8 +60,7 @@ RanchInterception-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    obs_role_target: true
-    obs_role_direction: true
+    role_hints: direction
     reward_mode: shaped
     shaping_gamma: 0.95
 RanchHerding-v0:
@@ -89,6 +87,6 @@ RanchHerding-v0:
     n_robots: 3
     decision_interval: 10
     obs_agent_id: true
-    obs_role_target: true
+    role_hints: target
     reward_mode: shaped
     shaping_gamma: 0.97

@@ -13,7 +13,7 @@
 # "noise variance of the target action 0.01" -> sqrt = 0.1; TD3's own 0.2 with tau 0.005 was worse). The
 # paper's "initial exploration variance 0.4" -> noise_std 0.632 stays selectable: the `paper` preset sets it.
 RanchPatrol-v0:
-  n_timesteps: 200000
+  n_timesteps: 300000
   n_envs: 4
   policy: MlpPolicy
   learning_rate: 0.0005
@@ -35,8 +35,7 @@ RanchPatrol-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    obs_role_target: true
-    obs_role_direction: true
+    role_hints: local
     reward_mode: shaped
     shaping_gamma: 0.95
     continuous_actions: true
@@ -63,8 +62,7 @@ RanchInterception-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    obs_role_target: true
-    obs_role_direction: true
+    role_hints: direction
     reward_mode: shaped
     shaping_gamma: 0.95
     continuous_actions: true
@@ -91,7 +89,7 @@ RanchHerding-v0:
     n_robots: 3
     decision_interval: 10
     obs_agent_id: true
-    obs_role_target: true
+    role_hints: target
     reward_mode: shaped
     shaping_gamma: 0.97
     continuous_actions: true
