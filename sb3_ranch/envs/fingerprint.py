@@ -37,7 +37,8 @@ __all__ = ["SETTINGS", "episode_fingerprints", "numerics_platform", "simd_level"
 X86_LEVELS = ("X86_V2", "X86_V3", "X86_V4")
 
 _TUNED_COMMON = {"obs_agent_id": True, "obs_role_target": True, "reward_mode": "shaped"}
-# env kwargs of zoo_hparams/iddqn.yml (and ddqn.yml) per task
+# the learnable settings of zoo_hparams/iddqn.yml (and ddqn.yml) per task at the hinted level `target`
+# (decision interval, agent id, shaped reward); the files themselves set each task's level (`role_hints`)
 TUNED = {
     "patrol": {**_TUNED_COMMON, "decision_interval": 5, "shaping_gamma": 0.95},
     "interception": {**_TUNED_COMMON, "decision_interval": 5, "shaping_gamma": 0.95},
