@@ -1,11 +1,12 @@
 # Quick preset: the README's main job. IDDQN and its baseline MADDQN on the three tasks, 2 seeds, with the
-# tuned hyperparameter files of zoo_hparams/ at a short budget, plus the scripted heuristic as the ceiling;
-# about 9 minutes on a 2-core CPU with --jobs 2 (`sb3-ranch compare --preset quick --out results/quick --jobs 2`).
-# Short runs: every task succeeds well above random actions (0-3 %): patrol 80-100 %, interception 50-90 %,
-# herding 20-80 % per seed; the full budget's numbers are in docs/experiments.md, "Measured results".
+# shipped hyperparameter files at a short budget (their own budgets are 300k timesteps), beside the scripted
+# rows: Greedy and Claim read each robot's observation at role_hints="none" (no coordination, a
+# decentralised coordination rule), Heuristic the true state. The files' levels: patrol `local` (no joint
+# assignment), interception `direction` and herding `target` (the scripted role target in the observation).
+# `sb3-ranch compare --preset quick --out results/quick --jobs 2`; its figures: README, results_record/quick.json.
 name: quick
-description: IDDQN and MADDQN on the three tasks, 2 seeds, 100k timesteps per run (tuned hyperparameters)
-algorithms: [IDDQN, MADDQN, Heuristic]
+description: IDDQN and MADDQN on the three tasks, 2 seeds, 100k timesteps per run (shipped files) beside Greedy, Claim and Heuristic
+algorithms: [IDDQN, MADDQN, Greedy, Claim, Heuristic]
 tasks: [patrol, interception, herding]
 seeds: 2
 n_timesteps: 100000
