@@ -12,8 +12,9 @@ observation (``Greedy``: every robot to its nearest open target; ``Claim``: a de
 rule) and the true-state ``Heuristic``, on the same held-out episodes. This script adds the ``Follower``,
 which steers along the hint of the hinted levels (``direction``; herding ``target``, as its file), plays it
 on the same episodes, and prints one Markdown table per task: mean greedy success over the seeds with the
-per-seed values, ``distinct_targets``, and the exact two-sided rank-sum p value of each learner against
-``Greedy`` (5 seeds against Greedy's 5 evaluation sets; 0.0079 is the smallest p value 5 vs 5 can give).
+per-seed values, ``distinct_targets``, each learner's lead over ``Greedy`` and the exact two-sided rank-sum
+p value of that difference (5 seeds against Greedy's 5 evaluation sets; 0.0079 is the smallest p value 5 vs
+5 can give).
 """
 
 from __future__ import annotations
@@ -84,8 +85,8 @@ def task_table(task: str, scores: dict, levels: list[str]) -> list[str]:
     """The Markdown rows of one task."""
     greedy = [v["success"] for v in scores.get(("Greedy", "none", task), {}).values()]
     lines = [
-        f"| {task} | row | level | success (mean of seeds) | per seed | `distinct_targets` | p vs Greedy |",
-        "|---|---|---|---|---|---|---|",
+        f"| {task} | row | level | success (seed mean) | per seed | `distinct_targets` | minus Greedy | p |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     keys = [(FOLLOWER, follower_level(task))]
     keys += [(row, level) for level in levels for row in LEARNERS]
@@ -95,12 +96,14 @@ def task_table(task: str, scores: dict, levels: list[str]) -> list[str]:
         if not per_seed:
             continue
         values = [per_seed[s]["success"] for s in sorted(per_seed)]
-        pvalue = ranksum_test(values, greedy).pvalue if row in LEARNERS and greedy else float("nan")
+        versus = row in LEARNERS and bool(greedy)
+        pvalue = ranksum_test(values, greedy).pvalue if versus else float("nan")
+        gap = f"{100 * (np.mean(values) - np.mean(greedy)):+.0f} points" if versus else "-"
         distinct = _cell(per_seed, "distinct_targets")
         lines.append(
             f"| | {row} | {level} | {100 * np.mean(values):.0f} % | "
             f"{' / '.join(f'{100 * v:.0f}' for v in values)} | "
-            f"{'-' if np.isnan(distinct) else f'{distinct:.2f}'} | "
+            f"{'-' if np.isnan(distinct) else f'{distinct:.2f}'} | {gap} | "
             f"{'-' if np.isnan(pvalue) else f'{pvalue:.4f}'} |"
         )
     return lines
