@@ -81,6 +81,12 @@ def _cell(per_seed: dict[int, dict[str, float]], key: str) -> float:
     return float(np.mean([v[key] for v in per_seed.values()]))
 
 
+def table_rows(task: str, levels: list[str]) -> list[tuple[str, str]]:
+    """``(row, level)`` in table order: the follower, the learners level by level, the scripted rows."""
+    learners = [(row, level) for level in levels for row in LEARNERS]
+    return [(FOLLOWER, follower_level(task)), *learners, *((row, "none") for row in SCRIPTED)]
+
+
 def task_table(task: str, scores: dict, levels: list[str]) -> list[str]:
     """The Markdown rows of one task."""
     greedy = [v["success"] for v in scores.get(("Greedy", "none", task), {}).values()]
@@ -88,10 +94,7 @@ def task_table(task: str, scores: dict, levels: list[str]) -> list[str]:
         f"| {task} | row | level | success (seed mean) | per seed | `distinct_targets` | minus Greedy | p |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    keys = [(FOLLOWER, follower_level(task))]
-    keys += [(row, level) for level in levels for row in LEARNERS]
-    keys += [(row, "none") for row in SCRIPTED]
-    for row, level in keys:
+    for row, level in table_rows(task, levels):
         per_seed = scores.get((row, level, task))
         if not per_seed:
             continue
@@ -118,9 +121,7 @@ def write_figure(scores: dict, levels: list[str], path: Path) -> None:
 
     fig, axes = plt.subplots(1, len(TASKS), figsize=(4.2 * len(TASKS), 3.6), sharey=True)
     for ax, task in zip(axes, TASKS, strict=True):
-        keys = [(FOLLOWER, follower_level(task))] + [(r, lv) for lv in levels for r in LEARNERS]
-        keys += [(row, "none") for row in SCRIPTED]
-        keys = [k for k in keys if scores.get((*k, task))]
+        keys = [key for key in table_rows(task, levels) if scores.get((*key, task))]
         for x, (row, level) in enumerate(keys):
             values = [v["success"] for v in scores[(row, level, task)].values()]
             ax.bar(x, 100 * np.mean(values), color="tab:blue" if row in LEARNERS else "tab:gray")

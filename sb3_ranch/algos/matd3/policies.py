@@ -26,7 +26,7 @@ from stable_baselines3.common.torch_layers import create_mlp, get_actor_critic_a
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
-from sb3_ranch.algos.vdn.policies import robot_observation_batch
+from sb3_ranch.algos.vdn.policies import robot_observation_batch, with_robot_index
 from sb3_ranch.envs.joint import AGENTS_KEY, STATE_KEY
 
 __all__ = ["CentralisedCritic", "MATD3Policy", "MultiInputPolicy", "SharedActor"]
@@ -65,10 +65,7 @@ class SharedActor(nn.Module):
 
         :param agent_obs: the robots' observations, ``(batch, n_agents, ...)``.
         """
-        inputs = agent_obs.flatten(start_dim=2).float()
-        if self.agent_id:
-            inputs = th.cat([inputs, self.agent_ids.expand(inputs.shape[0], -1, -1)], dim=2)
-        return self.mu(inputs)
+        return self.mu(with_robot_index(agent_obs, self.agent_ids if self.agent_id else None))
 
 
 class CentralisedCritic(nn.Module):

@@ -70,10 +70,7 @@ class AgentQNetwork(nn.Module):
 
         :param agent_obs: the robots' observations, ``(batch, n_agents, ...)``.
         """
-        inputs = agent_obs.flatten(start_dim=2).float()
-        if self.agent_id:
-            inputs = th.cat([inputs, self.agent_ids.expand(inputs.shape[0], -1, -1)], dim=2)
-        return self.mlp(inputs)
+        return self.mlp(with_robot_index(agent_obs, self.agent_ids if self.agent_id else None))
 
 
 class VDNMixer(nn.Module):
@@ -227,6 +224,17 @@ class JointQPolicy(BasePolicy):
         """
         self.q_net.train(mode)
         self.training = mode
+
+
+def with_robot_index(agent_obs: th.Tensor, agent_ids: th.Tensor | None) -> th.Tensor:
+    """The robots' flattened observations ``(batch, n_agents, obs)``, each followed by its robot's one-hot
+    index (a row of ``agent_ids``, ``(n_agents, n_agents)``) unless ``agent_ids`` is ``None``: the input of
+    a network shared by the robots.
+    """
+    inputs = agent_obs.flatten(start_dim=2).float()
+    if agent_ids is None:
+        return inputs
+    return th.cat([inputs, agent_ids.expand(inputs.shape[0], -1, -1)], dim=2)
 
 
 def robot_observation_batch(
