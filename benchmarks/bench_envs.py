@@ -5,6 +5,7 @@ Usage::
     python benchmarks/bench_envs.py [--steps 3000] [--repeats 3] [--chunk 200] [--n-envs 4] [--n-cattle 20]
                                     [--tuned]
     python benchmarks/bench_envs.py --growth [--steps 1000] [--repeats 3]
+    python benchmarks/bench_envs.py --reference CHECKOUT [--steps 2000] [--repeats 7] [--chunk 100]
 
 "Raw" is ``ParallelEnv.step`` with uniformly random actions for all robots (drawn before the timed loop),
 resets included when an episode ends; one env step moves every robot once. "Vector" is
@@ -28,6 +29,12 @@ shared machine do not enter it. In a raw run every env of the table steps ``--st
 to the next, and turns of 0.04-0.2 s let that hit every env alike). Each turn starts after ``gc.collect()``,
 so that the cyclic garbage of the other envs (every pymunk body is a reference cycle) is not collected on
 its clock; what the env under test leaves behind while it runs stays on it.
+
+``--reference CHECKOUT`` times this tree's raw step against another checkout's (imported in the same
+process, ``_reference_tree.py``) at the env kwargs of ``zoo_hparams/iddqn.yml`` (the default training
+env), the two envs of a task in alternated turns of ``--chunk`` steps on the same seeds and actions. It
+prints per task the speed-up (reference CPU time / this tree's) of every repeat, their median and range, and
+whether seeded episodes (random and heuristic actions, seeds 0 and 1) give the same bits in both trees.
 """
 
 from __future__ import annotations
@@ -35,6 +42,7 @@ from __future__ import annotations
 import argparse
 import functools
 import gc
+import importlib
 import statistics
 import time
 from collections.abc import Callable
@@ -43,13 +51,16 @@ from typing import Any
 
 import numpy as np
 import torch
+from _reference_tree import import_reference
 from gymnasium import spaces
 from mpe2 import simple_spread_v4, simple_tag_v4
 from pettingzoo import ParallelEnv
 
 from sb3_ranch.envs import TASKS, make_parallel_env
-from sb3_ranch.envs.fingerprint import TUNED
+from sb3_ranch.envs.fingerprint import TUNED, episode_digest, seeded_policy
 from sb3_ranch.envs.vector import make_vec_env
+from sb3_ranch.experiments.hparams import load_entry
+from sb3_ranch.tasks import env_id_of
 
 TARGET_RATIO = 4.0
 GROWTH_CATTLE = (20, 50, 100, 200)
@@ -183,6 +194,45 @@ def growth(args: argparse.Namespace) -> None:
         print(f"| {m} | " + " | ".join(cells) + f" | {us[-1] / us[0]:.2f}x |")
 
 
+def same_bits(task: str, kwargs: dict[str, Any], packages: list[str]) -> bool:
+    """Whether the envs of every package in ``packages`` (this one, the reference) give the same seeded
+    episodes under random and heuristic actions (each package's own policies)."""
+    digests = set()
+    for package in packages:
+        envs, heuristics = (importlib.import_module(f"{package}.envs{tail}") for tail in ("", ".heuristics"))
+        env = envs.make_parallel_env(task, **kwargs)
+        policies = [seeded_policy(task, name, heuristics) for name in ("random", "heuristic")]
+        digests.add(tuple(episode_digest(env, policy, (0, 1)) for policy in policies))
+        env.close()
+    return len(digests) == 1
+
+
+def versus(args: argparse.Namespace) -> None:
+    """This tree's raw step against ``args.reference``'s, per task at ``zoo_hparams/iddqn.yml``'s env
+    kwargs, alternated; prints the speed-up of each repeat and whether the bits are equal."""
+    package = import_reference(args.reference).__name__
+    reference = importlib.import_module(f"{package}.envs")
+    print(f"steps={args.steps} repeats={args.repeats} chunk={args.chunk}; reference {args.reference}\n")
+    print("| task | env kwargs | speed-up per repeat | median [min, max] | same bits |")
+    print("| --- | --- | --- | --- | --- |")
+    for task in TASKS:
+        kwargs = load_entry("iddqn", env_id_of(task)).env_kwargs
+        ours = Bench(task, functools.partial(make_parallel_env, task), kwargs)
+        theirs = Bench(task, functools.partial(reference.make_parallel_env, task), kwargs)
+        equal = same_bits(task, kwargs, ["sb3_ranch", package])  # also loads both trees' kernels
+        for seed in range(args.repeats):
+            time_raw_interleaved([theirs, ours], args, seed)
+        ratios = [new / old for new, old in zip(ours.raw, theirs.raw, strict=True)]
+        cells = [
+            task,
+            ", ".join(f"{k}={v}" for k, v in kwargs.items()),
+            " / ".join(f"{r:.2f}" for r in ratios),
+            f"**{statistics.median(ratios):.2f}x** [{min(ratios):.2f}, {max(ratios):.2f}]",
+            "yes" if equal else "NO",
+        ]
+        print("| " + " | ".join(cells) + " |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--steps", type=int, default=3000, help="env steps per timed run")
@@ -193,12 +243,18 @@ def main() -> None:
     parser.add_argument("--max-cycles", type=int, default=500, help="episode length of every env")
     parser.add_argument("--tuned", action="store_true", help="ranch tasks with the zoo_hparams env settings")
     parser.add_argument("--growth", action="store_true", help="herding growth table (cattle x robots)")
+    parser.add_argument(
+        "--reference", help="another checkout: its raw step against this tree's (zoo settings)"
+    )
     args = parser.parse_args()
     if args.chunk < 1 or args.steps < 1:
         parser.error("--chunk and --steps must be >= 1")
     torch.set_num_threads(1)
     if args.growth:
         growth(args)
+        return
+    if args.reference:
+        versus(args)
         return
     mpe = {"max_cycles": args.max_cycles}
     benches = [

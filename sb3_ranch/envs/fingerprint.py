@@ -22,6 +22,8 @@ from __future__ import annotations
 import hashlib
 import json
 import platform
+from collections.abc import Callable
+from types import ModuleType
 from typing import Any
 
 import numba
@@ -29,10 +31,18 @@ import numpy as np
 import pymunk
 
 from sb3_ranch.envs import TASKS, make_parallel_env
-from sb3_ranch.envs.heuristics import RandomPolicy, make_heuristic
+from sb3_ranch.envs import heuristics as own_heuristics
 from sb3_ranch.envs.vector import make_vec_env
 
-__all__ = ["SETTINGS", "episode_fingerprints", "numerics_platform", "simd_level", "vector_fingerprint"]
+__all__ = [
+    "SETTINGS",
+    "episode_digest",
+    "episode_fingerprints",
+    "numerics_platform",
+    "seeded_policy",
+    "simd_level",
+    "vector_fingerprint",
+]
 #: numpy's x86 SIMD levels, lowest first (numpy 2.4's names of its dispatch groups)
 X86_LEVELS = ("X86_V2", "X86_V3", "X86_V4")
 
@@ -106,19 +116,42 @@ def episode_fingerprints(
     out = {}
     for task, kwargs in SETTINGS[setting].items():
         for policy_name in policies:
-            digest = hashlib.sha256()
             env = make_parallel_env(task, **kwargs)
-            for seed in seeds:
-                policy = RandomPolicy(seed + 1000) if policy_name == "random" else make_heuristic(task)
-                observations, infos = env.reset(seed=seed)
-                _update(digest, observations, infos)
-                while env.agents:
-                    step = env.step(policy.act(env, observations))
-                    observations = step[0]
-                    _update(digest, *step)
+            out[f"{task}/{policy_name}"] = episode_digest(env, seeded_policy(task, policy_name), seeds)
             env.close()
-            out[f"{task}/{policy_name}"] = digest.hexdigest()
     return out
+
+
+def seeded_policy(task: str, policy_name: str, heuristics: ModuleType | None = None) -> Callable[[int], Any]:
+    """The policy of a fingerprint episode by its seed: ``"random"`` is ``RandomPolicy(seed + 1000)``,
+    ``"heuristic"`` the task's scripted controller.
+
+    :param heuristics: the module holding ``RandomPolicy`` and ``make_heuristic`` (default this package's
+        :mod:`sb3_ranch.envs.heuristics`; another checkout's for its envs)
+    """
+    module = heuristics or own_heuristics
+    if policy_name == "random":
+        return lambda seed: module.RandomPolicy(seed + 1000)
+    return lambda seed: module.make_heuristic(task)
+
+
+def episode_digest(env: Any, policy: Callable[[int], Any], seeds: tuple[int, ...]) -> str:
+    """SHA-256 of one seeded episode per seed of the ranch ``ParallelEnv`` ``env``.
+
+    :param policy: the acting policy by episode seed (:func:`seeded_policy`)
+    :param seeds: one full episode per seed, ``reset(seed=seed)``
+    :return: the hex digest
+    """
+    digest = hashlib.sha256()
+    for seed in seeds:
+        actor = policy(seed)
+        observations, infos = env.reset(seed=seed)
+        _update(digest, observations, infos)
+        while env.agents:
+            step = env.step(actor.act(env, observations))
+            observations = step[0]
+            _update(digest, *step)
+    return digest.hexdigest()
 
 
 def vector_fingerprint(setting: str, n_envs: int = 2, n_steps: int = 400, seed: int = 0) -> dict[str, str]:
