@@ -15,6 +15,7 @@ read; its direction is not). Nothing here assigns targets to robots.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -168,3 +169,46 @@ def target_local_features(
     unit = target_rel / np.maximum(distance, 1e-9)[..., None]
     columns = [distance, share, unit[..., 0], unit[..., 1]]
     return np.stack([np.where(on, column, 0.0) for column in columns], axis=-1)
+
+
+@functools.cache
+def local_feature_columns(features: tuple[str, ...]) -> np.ndarray:
+    """The positions in :data:`LOCAL_FEATURES` of ``features`` (the columns :func:`local_features_kernel`
+    writes), built once per layout."""
+    return np.array([LOCAL_FEATURES.index(name) for name in features], dtype=np.int64)
+
+
+@njit(cache=True)
+def local_features_kernel(
+    target_rel: np.ndarray,
+    target_present: np.ndarray,
+    mate_rel: np.ndarray,
+    mate_present: np.ndarray,
+    columns: np.ndarray,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
+    """:func:`target_local_features` for ``(n_robots, n_slots)`` blocks, written into ``out`` ``(n_robots,
+    n_slots, len(columns))`` with only the features at ``columns`` (:func:`local_feature_columns`): one
+    compiled call per block instead of ~25 numpy calls, with the same arithmetic (``np.hypot``, the count of
+    closer teammates over the teammate slots, the unit vector over ``max(distance, 1e-9)``), so the same
+    bits."""
+    n_robots, n_targets, n_mates = target_rel.shape[0], target_rel.shape[1], mate_rel.shape[1]
+    per_mate = max(n_mates, 1)
+    values = np.empty(len(LOCAL_FEATURES))
+    for i in range(n_robots):
+        for q in range(n_targets):
+            tx, ty = target_rel[i, q, 0], target_rel[i, q, 1]
+            distance = np.hypot(tx, ty)
+            closer = 0
+            for j in range(n_mates):
+                gap = np.hypot(tx - mate_rel[i, j, 0], ty - mate_rel[i, j, 1])
+                if gap < distance and mate_present[i, j] > 0:
+                    closer += 1
+            if target_present[i, q] > 0:
+                scale = max(distance, 1e-9)
+                values[0], values[1] = distance, closer / per_mate
+                values[2], values[3] = tx / scale, ty / scale
+            else:
+                values[:] = 0.0
+            for c in range(columns.shape[0]):
+                out[i, q, c] = values[columns[c]]

@@ -25,8 +25,8 @@ from sb3_ranch.envs.core.entity_obs import (
     entity_block,
     entity_slots_kernel,
     kept_features,
-    select_features,
-    target_local_features,
+    local_feature_columns,
+    local_features_kernel,
 )
 
 SELF_FEATURES = ("x", "y", "vx", "vy", "time_left")
@@ -129,5 +129,5 @@ def write_local_features(
     """
     targets, mates, out = views[name], views["teammates"], views[f"{name}_local"]
     rel = targets[..., :2] if target_rel is None else target_rel
-    values = target_local_features(rel, targets[..., -1], mates[..., :2], mates[..., -1])
-    out[:] = select_features(values, LOCAL_FEATURES, features)
+    columns = local_feature_columns(features)
+    local_features_kernel(rel, targets[..., -1], mates[..., :2], mates[..., -1], columns, out)
