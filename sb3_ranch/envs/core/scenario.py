@@ -34,6 +34,14 @@ from sb3_ranch.envs.core.entity_obs import Block
 TaskEvents = TypeVar("TaskEvents")
 
 
+def team_value(n_robots: int, value: float) -> np.ndarray:
+    """``(n_robots,)`` float64, ``value`` for every robot (a team event's term): ``np.full`` without its
+    Python layer (~1 us a call, several calls per control step), the same bits (``-0.0`` too)."""
+    out = np.empty(n_robots)
+    out.fill(value)
+    return out
+
+
 class ScenarioHooks(abc.ABC, Generic[TaskEvents]):
     """The scenario's part of a ranch env (module docs); ``RanchParallelEnv`` is the rest."""
 

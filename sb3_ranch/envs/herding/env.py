@@ -137,6 +137,7 @@ from sb3_ranch.envs.core.coverage import cover_cost
 from sb3_ranch.envs.core.entity_obs import Block, kept_features, select_features
 from sb3_ranch.envs.core.geometry import length, unit
 from sb3_ranch.envs.core.roles import greedy_assignment
+from sb3_ranch.envs.core.scenario import team_value
 from sb3_ranch.envs.herding import rewards
 from sb3_ranch.envs.herding.drive import (
     DRIVE_BEHIND,
@@ -328,7 +329,7 @@ class HerdingEnv(RanchParallelEnv[None]):
         ``ROLE_RANGE``, / ``ROLE_RANGE``): the drive line taken by whichever robots are nearest."""
         line, m = self.drive_line(), self.n_robots
         cost = cover_cost(self.pasture.robot_pos, line, np.ones(m, dtype=bool), ROLE_RANGE)
-        return np.full(m, self._herd_potential() + ROLE_SHAPING * m * (1.0 - cost))
+        return team_value(m, self._herd_potential() + ROLE_SHAPING * m * (1.0 - cost))
 
     def _event_terms(
         self, command: np.ndarray, step_length: np.ndarray, events: None
@@ -337,8 +338,8 @@ class HerdingEnv(RanchParallelEnv[None]):
         ring ``k`` it has not reached before in this episode (each ring pays once; 0 while the herd stays)."""
         m = self.n_robots
         return {
-            "progress": np.full(m, PROGRESS_BONUS * self._new_rings()),
-            "success": np.full(m, SUCCESS_BONUS * self.succeeded),
+            "progress": team_value(m, PROGRESS_BONUS * self._new_rings()),
+            "success": team_value(m, SUCCESS_BONUS * self.succeeded),
         }
 
     def _new_rings(self) -> int:
@@ -357,7 +358,7 @@ class HerdingEnv(RanchParallelEnv[None]):
         credit = pressing if np.count_nonzero(pressing) else np.ones(self.n_robots, dtype=bool)
         return {
             "progress": PROGRESS_BONUS * self._new_rings() * credit.astype(np.float64),
-            "success": np.full(self.n_robots, SUCCESS_BONUS * self.succeeded),
+            "success": team_value(self.n_robots, SUCCESS_BONUS * self.succeeded),
         }
 
     def _task_observation(self, out: np.ndarray) -> None:

@@ -153,6 +153,7 @@ from sb3_ranch.envs.core.entity_obs import Block, entity_block, entity_slots_ker
 from sb3_ranch.envs.core.entity_view import local_block, write_local_features
 from sb3_ranch.envs.core.geometry import length
 from sb3_ranch.envs.core.roles import ring_points
+from sb3_ranch.envs.core.scenario import team_value
 from sb3_ranch.envs.interception import rewards
 from sb3_ranch.envs.interception.kernels import (
     area_obs_kernel,
@@ -432,7 +433,7 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
         chase = r * cover_cost(pos, points, loose, SHAPING_RANGE)
         guard = cover_cost(pos, self._guard_ring(), np.ones(self.n_robots, dtype=bool), SHAPING_RANGE)
         cost = (chase + GUARD_WEIGHT * guard) / (r + GUARD_WEIGHT)
-        return np.full(self.n_robots, SHAPING_SCALE * self.n_robots * (1.0 - cost))
+        return team_value(self.n_robots, SHAPING_SCALE * self.n_robots * (1.0 - cost))
 
     def _free_event_terms(
         self, command: np.ndarray, step_length: np.ndarray, events: InterceptionEvents
@@ -449,8 +450,8 @@ class InterceptionEnv(RanchParallelEnv[InterceptionEvents]):
         )
         return {
             "turned": turned,
-            "success": np.full(m, SUCCESS_BONUS * self.succeeded),
-            "failure": np.full(m, -FAILURE_PENALTY * self.failed),
+            "success": team_value(m, SUCCESS_BONUS * self.succeeded),
+            "failure": team_value(m, -FAILURE_PENALTY * self.failed),
         }
 
     def _task_state(self) -> np.ndarray:

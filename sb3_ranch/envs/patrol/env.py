@@ -161,6 +161,7 @@ from sb3_ranch.envs.core.entity_obs import Block, entity_block, entity_slots_ker
 from sb3_ranch.envs.core.entity_view import local_block, write_local_features
 from sb3_ranch.envs.core.geometry import length, unit
 from sb3_ranch.envs.core.roles import greedy_assignment
+from sb3_ranch.envs.core.scenario import team_value
 from sb3_ranch.envs.patrol import rewards
 from sb3_ranch.envs.patrol.kernels import (
     open_targets_kernel,
@@ -380,8 +381,8 @@ class PatrolEnv(RanchParallelEnv[PatrolEvents]):
         m = self.n_robots
         return {
             "targets": TARGET_BONUS * (events.new_waypoints + events.new_detections),
-            "success": np.full(m, SUCCESS_BONUS * self.succeeded),
-            "failure": np.full(m, -FAILURE_PENALTY * self.failed),
+            "success": team_value(m, SUCCESS_BONUS * self.succeeded),
+            "failure": team_value(m, -FAILURE_PENALTY * self.failed),
         }
 
     def _task_observation(self, out: np.ndarray) -> None:
@@ -424,7 +425,7 @@ class PatrolEnv(RanchParallelEnv[PatrolEvents]):
         open targets, taken by whichever robot is nearest (mpe2's ``simple_spread``)."""
         points, is_open = self.coordination_targets()
         cost = cover_cost(self.pasture.robot_pos, points, is_open, self.world.size)
-        return np.full(self.n_robots, COVER_SHAPING * self.n_robots * (1.0 - cost))
+        return team_value(self.n_robots, COVER_SHAPING * self.n_robots * (1.0 - cost))
 
     def _free_event_terms(
         self, command: np.ndarray, step_length: np.ndarray, events: PatrolEvents
