@@ -146,7 +146,7 @@ from sb3_ranch.envs.herding.drive import (
     PEN_FEATURES,
     drive_local_features,
 )
-from sb3_ranch.envs.herding.kernels import box_distance_kernel, pen_obs_kernel
+from sb3_ranch.envs.herding.kernels import box_distance_kernel, nearest_mean_distance_kernel, pen_obs_kernel
 
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards"; module docs, "Shaped reward")
 ROLE_ORDER = "index"  # drive point j goes to robot j ("index") or by greedy distance ("greedy")
@@ -309,7 +309,7 @@ class HerdingEnv(RanchParallelEnv[None]):
         when the success rule holds (eq. (10)'s herd-to-pen distance, taken per animal so that the
         stragglers the success rule counts are in it)."""
         need = int(np.ceil(self.pen_fraction * self.n_cattle - 1e-9))
-        return float(np.sort(self.pen_distances())[:need].sum() / need)  # = .mean(), without its overhead
+        return nearest_mean_distance_kernel(self.pasture.cattle_pos, self.pen_low, self.pen_high, need)
 
     def _potential(self) -> np.ndarray:
         """``Phi_i = HERD_SHAPING (1 - D / size) + ROLE_SHAPING max(0, 1 - d_i / ROLE_RANGE)`` with ``D`` the

@@ -1,5 +1,5 @@
-"""Compiled (numba) pieces of the herding step: distances to the pen, the recent-speed spread and the
-scenario's observation block.
+"""Compiled (numba) pieces of the herding step: distances to the pen, the herd-to-pen distance of the
+success rule, the recent-speed spread and the scenario's observation block.
 
 They repeat the numpy code's arithmetic operation by operation, so seeded episodes stay bit-identical
 (``benchmarks/env_fingerprint.py``).
@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from sb3_ranch.envs.core.sums import numpy_sum
 
 
 @njit(cache=True)
@@ -27,6 +29,17 @@ def box_distance_kernel(
         if low[0] <= pos[j, 0] <= high[0] and low[1] <= pos[j, 1] <= high[1]:
             inside += 1
     return inside
+
+
+@njit(cache=True)
+def nearest_mean_distance_kernel(
+    pos: np.ndarray, low: np.ndarray, high: np.ndarray, need: int
+) -> float:  # pragma: no cover - compiled
+    """The mean box distance (:func:`box_distance_kernel`) of the ``need`` points nearest to the box:
+    ``np.sort(distances)[:need].sum() / need`` with numpy's summation order (``core/sums.py``)."""
+    distances = np.empty(pos.shape[0])
+    box_distance_kernel(pos, low, high, distances)
+    return numpy_sum(np.sort(distances)[:need]) / need
 
 
 @njit(cache=True)
