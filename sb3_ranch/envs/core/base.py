@@ -28,7 +28,7 @@ from sb3_ranch.envs.core.entity_view import (
     body_state,
     body_state_dim,
     common_blocks,
-    write_common_blocks,
+    common_blocks_kernel,
 )
 from sb3_ranch.envs.core.herd import Herd
 from sb3_ranch.envs.core.hints import ENTITY_LEVELS, resolve_role_hints
@@ -396,8 +396,9 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         time_left = self._time_left
         if self.obs_layout is not None:
             w, views = self.world, self._obs_views
-            write_common_blocks(
-                views, p.robot_pos, p.robot_vel, p.cattle_pos, p.cattle_vel, self.herd_centre, time_left,
+            common_blocks_kernel(
+                views["self"][:, 0], views["teammates"], views["herd"][:, 0], views["cattle"],
+                p.robot_pos, p.robot_vel, p.cattle_pos, p.cattle_vel, self.herd_centre, time_left,
                 w.size, w.robot_max_speed,
             )  # fmt: skip
             self._entity_observation(views)

@@ -18,6 +18,7 @@ velocities / top speed, all clipped to [-1, 1]):
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from sb3_ranch.envs.core.entity_obs import (
     LOCAL_FEATURES,
@@ -28,6 +29,7 @@ from sb3_ranch.envs.core.entity_obs import (
     local_feature_columns,
     local_features_kernel,
 )
+from sb3_ranch.envs.core.sums import numpy_sum
 
 SELF_FEATURES = ("x", "y", "vx", "vy", "time_left")
 HERD_FEATURES = ("rel_x", "rel_y", "vx", "vy", "spread")
@@ -48,8 +50,12 @@ def agent_id_block(n_robots: int) -> Block:
     return Block("agent_id", 1, tuple(f"robot_{i}" for i in range(n_robots)))
 
 
-def write_common_blocks(
-    layout_views: dict[str, np.ndarray],
+@njit(cache=True)
+def common_blocks_kernel(
+    own: np.ndarray,
+    teammates: np.ndarray,
+    herd: np.ndarray,
+    cattle: np.ndarray,
     robot_pos: np.ndarray,
     robot_vel: np.ndarray,
     cattle_pos: np.ndarray,
@@ -58,31 +64,38 @@ def write_common_blocks(
     time_left: float,
     size: float,
     vmax: float,
-) -> None:
-    """Fill ``self``, ``teammates``, ``herd`` and ``cattle`` (module docs).
+) -> None:  # pragma: no cover - compiled
+    """Fill the shared blocks ``self``, ``teammates``, ``herd`` and ``cattle`` (module docs) in one compiled
+    call: ``own`` and ``herd`` ``(n_robots, 5)`` (the blocks' single slot), ``teammates`` and ``cattle`` slots
+    (:func:`~sb3_ranch.envs.core.entity_obs.entity_slots_kernel`). The numpy expressions they replace,
+    operation by operation: ``(robot_pos - half) / half``, ``robot_vel / vmax``, the teammates' features
+    ``robot_vel / (2 * vmax)``, ``(herd_centre - robot_pos) / size``, ``cattle_vel.mean(axis=0) / vmax`` (an
+    axis-0 sum adds row after row from 0.0), the spread ``hypot(cattle_pos - herd_centre).mean() / (size /
+    4)`` (numpy's pairwise sum, ``core/sums.py``) and the animals' features ``cattle_vel / vmax``.
 
-    :param layout_views: block name -> ``(n_robots, n_slots, n_features)`` view into the observation buffer
     :param herd_centre: ``(2,)`` the herd's centre of mass (m)
     :param time_left: ``1 - 2 * steps / max_cycles``
     """
-    half, m = size / 2.0, len(robot_pos)
-    own = layout_views["self"][:, 0]
-    own[:, :2] = (robot_pos - half) / half
-    own[:, 2:4] = robot_vel / vmax
-    own[:, 4] = time_left
-    everyone = np.ones(m, dtype=np.bool_)
-    entity_slots_kernel(
-        robot_pos, robot_pos, robot_vel / (2.0 * vmax), everyone, True, True, size, layout_views["teammates"]
-    )
-    herd = layout_views["herd"][:, 0]
-    herd[:, :2] = (herd_centre - robot_pos) / size
-    herd[:, 2:4] = cattle_vel.mean(axis=0) / vmax
-    gap = cattle_pos - herd_centre
-    herd[:, 4] = np.hypot(gap[:, 0], gap[:, 1]).mean() / (size / 4.0)
-    animals = np.ones(len(cattle_pos), dtype=np.bool_)
-    entity_slots_kernel(
-        robot_pos, cattle_pos, cattle_vel / vmax, animals, False, False, size, layout_views["cattle"]
-    )
+    m, n = robot_pos.shape[0], cattle_pos.shape[0]
+    half, mate_scale = size / 2.0, 2.0 * vmax
+    vx, vy = 0.0, 0.0
+    for j in range(n):
+        vx += cattle_vel[j, 0]
+        vy += cattle_vel[j, 1]
+    vx, vy = vx / n / vmax, vy / n / vmax
+    gap = np.empty(n)
+    for j in range(n):
+        gap[j] = np.hypot(cattle_pos[j, 0] - herd_centre[0], cattle_pos[j, 1] - herd_centre[1])
+    spread = numpy_sum(gap) / n / (size / 4.0)
+    for i in range(m):
+        own[i, 0], own[i, 1] = (robot_pos[i, 0] - half) / half, (robot_pos[i, 1] - half) / half
+        own[i, 2], own[i, 3], own[i, 4] = robot_vel[i, 0] / vmax, robot_vel[i, 1] / vmax, time_left
+        herd[i, 0] = (herd_centre[0] - robot_pos[i, 0]) / size
+        herd[i, 1] = (herd_centre[1] - robot_pos[i, 1]) / size
+        herd[i, 2], herd[i, 3], herd[i, 4] = vx, vy, spread
+    everyone, animals = np.ones(m, dtype=np.bool_), np.ones(n, dtype=np.bool_)
+    entity_slots_kernel(robot_pos, robot_pos, robot_vel / mate_scale, everyone, True, True, size, teammates)
+    entity_slots_kernel(robot_pos, cattle_pos, cattle_vel / vmax, animals, False, False, size, cattle)
 
 
 def body_state(
