@@ -60,6 +60,8 @@ class Predators:
         :return: the velocities (``out``)
         """
         out = np.empty((self.n, 2)) if out is None else out
+        if not self.n:  # a scenario without predators: nothing to move, every control step
+            return out
         if np.count_nonzero(self.active):  # = active.any(), cheaper; the kernel writes every row
             predator_velocity_kernel(predator_pos, cattle_pos, self.active, self.config.speed, out)
         else:

@@ -4,8 +4,10 @@
 values one by one, up to 128 values in 8 interleaved partial sums combined as
 ``((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))`` and then the rest one by one, longer runs split in
 two halves (a multiple of 8 first); the result starts from 0.0, so a sum of ``-0.0`` is ``0.0``.
-:func:`numpy_sum` repeats that order, so a kernel that sums as numpy does keeps seeded results
-bit-identical (``tests/envs/test_sums.py`` compares it with numpy on random arrays of 0-4097 values).
+:func:`numpy_sum` repeats that order. Over the rows of a 2-D array of two columns or more (``axis=0``,
+the columns being the inner loop) numpy adds row after row from 0.0: :func:`numpy_column_sums`. A
+kernel that sums through them keeps seeded results bit-identical (``tests/envs/test_sums.py`` compares
+both with numpy on random arrays, contiguous and strided).
 """
 
 from __future__ import annotations
@@ -72,3 +74,17 @@ def numpy_sum(values: np.ndarray) -> float:  # pragma: no cover - compiled
             n_sums -= 1
             sums[n_sums - 1] = sums[n_sums - 1] + sums[n_sums]
     return 0.0 + sums[0]
+
+
+@njit(cache=True)
+def numpy_column_sums(values: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    """``np.add.reduce(values, axis=0)`` of an ``(n, k)`` float64 array (positions, velocities): for
+    ``k >= 2`` numpy adds the rows one after another, from 0.0 (module docs); one column is a 1-D sum."""
+    out = np.zeros(values.shape[1])
+    if values.shape[1] == 1:
+        out[0] = numpy_sum(values[:, 0].copy())
+        return out
+    for i in range(values.shape[0]):
+        for c in range(values.shape[1]):
+            out[c] += values[i, c]
+    return out
