@@ -16,6 +16,9 @@
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
+
+from sb3_ranch.envs.core.sums import numpy_sum
 
 #: a robot heads for a target if the cosine between its displacement and the target direction is above this
 HEADING_COS = 0.8
@@ -32,12 +35,30 @@ def cover_cost(robot_pos: np.ndarray, points: np.ndarray, is_open: np.ndarray, c
     :param is_open: ``(n_points,)`` bool: the point still needs a robot
     :param cap: distance (m) beyond which a point counts as uncovered (> 0)
     """
-    if not np.count_nonzero(is_open):
+    return cover_cost_kernel(robot_pos, points, is_open, cap)
+
+
+@njit(cache=True)
+def cover_cost_kernel(
+    robot_pos: np.ndarray, points: np.ndarray, is_open: np.ndarray, cap: float
+) -> float:  # pragma: no cover - compiled
+    """:func:`cover_cost` in one compiled call: the numpy expression ``np.minimum(np.hypot(robot_pos[:,
+    None] - points[is_open]).min(axis=0), cap).sum() / (cap * len(points))`` with the same ``hypot`` and
+    numpy's summation order (``core/sums.py``)."""
+    capped = np.empty(points.shape[0])
+    n_open = 0
+    for q in range(points.shape[0]):
+        if is_open[q]:
+            nearest = np.inf
+            for i in range(robot_pos.shape[0]):
+                nearest = min(
+                    nearest, np.hypot(robot_pos[i, 0] - points[q, 0], robot_pos[i, 1] - points[q, 1])
+                )
+            capped[n_open] = min(nearest, cap)
+            n_open += 1
+    if not n_open:
         return 0.0
-    open_points = points[is_open]
-    gap = robot_pos[:, None, :] - open_points[None, :, :]
-    nearest = np.hypot(gap[..., 0], gap[..., 1]).min(axis=0)
-    return float(np.minimum(nearest, cap).sum() / (cap * len(points)))
+    return numpy_sum(capped[:n_open]) / (cap * points.shape[0])
 
 
 def heading_targets(
@@ -54,15 +75,34 @@ def heading_targets(
     if not len(points) or not np.count_nonzero(is_open):
         return out
     motion = end - start
-    moved = np.hypot(motion[:, 0], motion[:, 1])
     to_target = points[None, :, :] - start[:, None, :]
-    reach = np.maximum(np.hypot(to_target[..., 0], to_target[..., 1]), 1e-9)
-    cosine = (to_target @ motion[:, :, None])[..., 0] / (reach * np.maximum(moved, 1e-9)[:, None])
-    cosine[:, ~is_open] = -np.inf
-    best = cosine.argmax(axis=1)
-    heading = (moved >= MIN_DISPLACEMENT) & (cosine[np.arange(len(start)), best] >= HEADING_COS)
-    out[heading] = best[heading]
+    # numpy's matmul dots through BLAS, whose rounding a compiled loop would not repeat: kept in numpy
+    dots = (to_target @ motion[:, :, None])[..., 0]
+    heading_choice_kernel(motion, to_target, dots, is_open, out)
     return out
+
+
+@njit(cache=True)
+def heading_choice_kernel(
+    motion: np.ndarray, to_target: np.ndarray, dots: np.ndarray, is_open: np.ndarray, out: np.ndarray
+) -> None:  # pragma: no cover - compiled
+    """The rest of :func:`heading_targets` per robot ``i``: the cosines ``dots[i] / (max(|to_target[i]|,
+    1e-9) * max(|motion[i]|, 1e-9))`` over the open targets (``np.hypot``, numpy's order of products), the
+    first largest (``argmax``), kept in ``out[i]`` if the robot moved ``MIN_DISPLACEMENT`` and the cosine
+    reaches ``HEADING_COS``."""
+    for i in range(motion.shape[0]):
+        moved = np.hypot(motion[i, 0], motion[i, 1])
+        scale = max(moved, 1e-9)
+        best, best_cosine = 0, -np.inf
+        for q in range(to_target.shape[1]):
+            if not is_open[q]:
+                continue
+            reach = max(np.hypot(to_target[i, q, 0], to_target[i, q, 1]), 1e-9)
+            cosine = dots[i, q] / (reach * scale)
+            if cosine > best_cosine:
+                best, best_cosine = q, cosine
+        if moved >= MIN_DISPLACEMENT and best_cosine >= HEADING_COS:
+            out[i] = best
 
 
 def distinct_share(heading: np.ndarray, n_open: int) -> float | None:
@@ -72,7 +112,7 @@ def distinct_share(heading: np.ndarray, n_open: int) -> float | None:
     most = min(len(targets), n_open)
     if most < 2:
         return None
-    return len(np.unique(targets)) / most
+    return len(set(targets.tolist())) / most  # = len(np.unique(targets)), without its sort
 
 
 class CoordinationTally:
