@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sb3_ranch.envs.core.sums import numpy_column_sums, numpy_sum
+from sb3_ranch.envs.core.sums import numpy_column_means, numpy_column_sums, numpy_sum
 
 
 @pytest.mark.parametrize("n", [*range(0, 140), 255, 256, 257, 1000, 4097])
@@ -35,3 +35,4 @@ def test_numpy_column_sums_give_numpys_bits_on_contiguous_and_strided_rows(n, co
         for values in (state[2 : 2 + n, :columns], state[2 : 2 + n, columns:], state[:n, :columns].copy()):
             expected = np.add.reduce(values, axis=0)
             assert numpy_column_sums(values).tobytes() == expected.tobytes()
+            assert numpy_column_means(values).tobytes() == values.mean(axis=0).tobytes()

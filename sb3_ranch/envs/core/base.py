@@ -37,7 +37,7 @@ from sb3_ranch.envs.core.pasture import Pasture
 from sb3_ranch.envs.core.predators import Predators
 from sb3_ranch.envs.core.scenario import ScenarioHooks, TaskEvents
 from sb3_ranch.envs.core.step_kernels import robot_bookkeeping_kernel, robot_velocity_kernel
-from sb3_ranch.envs.core.sums import numpy_column_sums
+from sb3_ranch.envs.core.sums import numpy_column_means
 
 RENDER_MODES = ("human", "rgb_array")
 REWARD_MODES = ("paper", "shaped")
@@ -386,8 +386,8 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
     def herd_centre(self) -> np.ndarray:
         """Centre of mass of the herd (cached per ``_state_version``)."""
         if self._centre_version != self._state_version:
-            # = cattle_pos.mean(axis=0): numpy's sum, in its order, then the division (~2 us less per step)
-            self._centre = numpy_column_sums(self.pasture.cattle_pos) / self.n_cattle
+            # = cattle_pos.mean(axis=0) in numpy's order, one compiled call (~3 us less per control step)
+            self._centre = numpy_column_means(self.pasture.cattle_pos)
             self._centre_version = self._state_version
         return self._centre
 

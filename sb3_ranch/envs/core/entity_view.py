@@ -29,7 +29,7 @@ from sb3_ranch.envs.core.entity_obs import (
     local_feature_columns,
     local_features_kernel,
 )
-from sb3_ranch.envs.core.sums import numpy_sum
+from sb3_ranch.envs.core.sums import numpy_column_means, numpy_sum
 
 SELF_FEATURES = ("x", "y", "vx", "vy", "time_left")
 HERD_FEATURES = ("rel_x", "rel_y", "vx", "vy", "spread")
@@ -69,20 +69,17 @@ def common_blocks_kernel(
     call: ``own`` and ``herd`` ``(n_robots, 5)`` (the blocks' single slot), ``teammates`` and ``cattle`` slots
     (:func:`~sb3_ranch.envs.core.entity_obs.entity_slots_kernel`). The numpy expressions they replace,
     operation by operation: ``(robot_pos - half) / half``, ``robot_vel / vmax``, the teammates' features
-    ``robot_vel / (2 * vmax)``, ``(herd_centre - robot_pos) / size``, ``cattle_vel.mean(axis=0) / vmax`` (an
-    axis-0 sum adds row after row from 0.0), the spread ``hypot(cattle_pos - herd_centre).mean() / (size /
-    4)`` (numpy's pairwise sum, ``core/sums.py``) and the animals' features ``cattle_vel / vmax``.
+    ``robot_vel / (2 * vmax)``, ``(herd_centre - robot_pos) / size``, ``cattle_vel.mean(axis=0) / vmax``,
+    the spread ``hypot(cattle_pos - herd_centre).mean() / (size / 4)`` (both means in numpy's summation
+    order, ``core/sums.py``) and the animals' features ``cattle_vel / vmax``.
 
     :param herd_centre: ``(2,)`` the herd's centre of mass (m)
     :param time_left: ``1 - 2 * steps / max_cycles``
     """
     m, n = robot_pos.shape[0], cattle_pos.shape[0]
     half, mate_scale = size / 2.0, 2.0 * vmax
-    vx, vy = 0.0, 0.0
-    for j in range(n):
-        vx += cattle_vel[j, 0]
-        vy += cattle_vel[j, 1]
-    vx, vy = vx / n / vmax, vy / n / vmax
+    mean_vel = numpy_column_means(cattle_vel)
+    vx, vy = mean_vel[0] / vmax, mean_vel[1] / vmax
     gap = np.empty(n)
     for j in range(n):
         gap[j] = np.hypot(cattle_pos[j, 0] - herd_centre[0], cattle_pos[j, 1] - herd_centre[1])

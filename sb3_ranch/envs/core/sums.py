@@ -88,3 +88,10 @@ def numpy_column_sums(values: np.ndarray) -> np.ndarray:  # pragma: no cover - c
         for c in range(values.shape[1]):
             out[c] += values[i, c]
     return out
+
+
+@njit(cache=True)
+def numpy_column_means(values: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    """``values.mean(axis=0)`` of an ``(n, k)`` float64 array: :func:`numpy_column_sums` divided by ``n``,
+    as numpy's mean divides its sum by the count."""
+    return numpy_column_sums(values) / values.shape[0]
