@@ -121,6 +121,7 @@ of the learned coordination they carry.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -238,7 +239,7 @@ class HerdingEnv(RanchParallelEnv[None]):
         self._role_version = -1  # the drive point cache (_role_targets) is empty
         self._update_task()
         if self.reward_mode == "shaped":
-            self._best_ring = int(np.ceil(self.herd_pen_distance() / PROGRESS_RING))
+            self._best_ring = math.ceil(self.herd_pen_distance() / PROGRESS_RING)
 
     def _update_task(self) -> None:
         """Herd in the pen: ``in_pen_fraction`` and success (the reward terms read the state, no events)."""
@@ -308,7 +309,7 @@ class HerdingEnv(RanchParallelEnv[None]):
         """Mean pen distance of the ``ceil(pen_fraction * n_cattle)`` animals nearest to the pen: 0 exactly
         when the success rule holds (eq. (10)'s herd-to-pen distance, taken per animal so that the
         stragglers the success rule counts are in it)."""
-        need = int(np.ceil(self.pen_fraction * self.n_cattle - 1e-9))
+        need = math.ceil(self.pen_fraction * self.n_cattle - 1e-9)
         return nearest_mean_distance_kernel(self.pasture.cattle_pos, self.pen_low, self.pen_high, need)
 
     def _potential(self) -> np.ndarray:
@@ -344,7 +345,7 @@ class HerdingEnv(RanchParallelEnv[None]):
 
     def _new_rings(self) -> int:
         """Progress rings (``PROGRESS_RING`` multiples of the herd-to-pen distance) first reached now."""
-        ring = int(np.ceil(self.herd_pen_distance() / PROGRESS_RING))
+        ring = math.ceil(self.herd_pen_distance() / PROGRESS_RING)
         new_rings = max(0, self._best_ring - ring)
         self._best_ring = min(self._best_ring, ring)
         return new_rings
