@@ -28,7 +28,7 @@ from sb3_ranch.envs.core.entity_view import (
     body_state,
     body_state_dim,
     common_blocks,
-    write_common_blocks,
+    common_blocks_kernel,
 )
 from sb3_ranch.envs.core.herd import Herd
 from sb3_ranch.envs.core.hints import ENTITY_LEVELS, resolve_role_hints
@@ -37,6 +37,7 @@ from sb3_ranch.envs.core.pasture import Pasture
 from sb3_ranch.envs.core.predators import Predators
 from sb3_ranch.envs.core.scenario import ScenarioHooks, TaskEvents
 from sb3_ranch.envs.core.step_kernels import robot_bookkeeping_kernel, robot_velocity_kernel
+from sb3_ranch.envs.core.sums import numpy_column_means
 
 RENDER_MODES = ("human", "rgb_array")
 REWARD_MODES = ("paper", "shaped")
@@ -385,8 +386,8 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
     def herd_centre(self) -> np.ndarray:
         """Centre of mass of the herd (cached per ``_state_version``)."""
         if self._centre_version != self._state_version:
-            # = cattle_pos.mean(axis=0) (numpy's mean is this sum and division), without its Python wrappers
-            self._centre = np.add.reduce(self.pasture.cattle_pos, axis=0) / self.n_cattle
+            # = cattle_pos.mean(axis=0) in numpy's order, one compiled call (~3 us less per control step)
+            self._centre = numpy_column_means(self.pasture.cattle_pos)
             self._centre_version = self._state_version
         return self._centre
 
@@ -396,8 +397,9 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         time_left = self._time_left
         if self.obs_layout is not None:
             w, views = self.world, self._obs_views
-            write_common_blocks(
-                views, p.robot_pos, p.robot_vel, p.cattle_pos, p.cattle_vel, self.herd_centre, time_left,
+            common_blocks_kernel(
+                views["self"][:, 0], views["teammates"], views["herd"][:, 0], views["cattle"],
+                p.robot_pos, p.robot_vel, p.cattle_pos, p.cattle_vel, self.herd_centre, time_left,
                 w.size, w.robot_max_speed,
             )  # fmt: skip
             self._entity_observation(views)

@@ -121,6 +121,7 @@ of the learned coordination they carry.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -137,6 +138,7 @@ from sb3_ranch.envs.core.coverage import cover_cost
 from sb3_ranch.envs.core.entity_obs import Block, kept_features, select_features
 from sb3_ranch.envs.core.geometry import length, unit
 from sb3_ranch.envs.core.roles import greedy_assignment
+from sb3_ranch.envs.core.scenario import team_value
 from sb3_ranch.envs.herding import rewards
 from sb3_ranch.envs.herding.drive import (
     DRIVE_BEHIND,
@@ -145,7 +147,7 @@ from sb3_ranch.envs.herding.drive import (
     PEN_FEATURES,
     drive_local_features,
 )
-from sb3_ranch.envs.herding.kernels import box_distance_kernel, pen_obs_kernel
+from sb3_ranch.envs.herding.kernels import box_distance_kernel, nearest_mean_distance_kernel, pen_obs_kernel
 
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards"; module docs, "Shaped reward")
 ROLE_ORDER = "index"  # drive point j goes to robot j ("index") or by greedy distance ("greedy")
@@ -237,7 +239,7 @@ class HerdingEnv(RanchParallelEnv[None]):
         self._role_version = -1  # the drive point cache (_role_targets) is empty
         self._update_task()
         if self.reward_mode == "shaped":
-            self._best_ring = int(np.ceil(self.herd_pen_distance() / PROGRESS_RING))
+            self._best_ring = math.ceil(self.herd_pen_distance() / PROGRESS_RING)
 
     def _update_task(self) -> None:
         """Herd in the pen: ``in_pen_fraction`` and success (the reward terms read the state, no events)."""
@@ -307,8 +309,8 @@ class HerdingEnv(RanchParallelEnv[None]):
         """Mean pen distance of the ``ceil(pen_fraction * n_cattle)`` animals nearest to the pen: 0 exactly
         when the success rule holds (eq. (10)'s herd-to-pen distance, taken per animal so that the
         stragglers the success rule counts are in it)."""
-        need = int(np.ceil(self.pen_fraction * self.n_cattle - 1e-9))
-        return float(np.sort(self.pen_distances())[:need].sum() / need)  # = .mean(), without its overhead
+        need = math.ceil(self.pen_fraction * self.n_cattle - 1e-9)
+        return nearest_mean_distance_kernel(self.pasture.cattle_pos, self.pen_low, self.pen_high, need)
 
     def _potential(self) -> np.ndarray:
         """``Phi_i = HERD_SHAPING (1 - D / size) + ROLE_SHAPING max(0, 1 - d_i / ROLE_RANGE)`` with ``D`` the
@@ -328,7 +330,7 @@ class HerdingEnv(RanchParallelEnv[None]):
         ``ROLE_RANGE``, / ``ROLE_RANGE``): the drive line taken by whichever robots are nearest."""
         line, m = self.drive_line(), self.n_robots
         cost = cover_cost(self.pasture.robot_pos, line, np.ones(m, dtype=bool), ROLE_RANGE)
-        return np.full(m, self._herd_potential() + ROLE_SHAPING * m * (1.0 - cost))
+        return team_value(m, self._herd_potential() + ROLE_SHAPING * m * (1.0 - cost))
 
     def _event_terms(
         self, command: np.ndarray, step_length: np.ndarray, events: None
@@ -337,13 +339,13 @@ class HerdingEnv(RanchParallelEnv[None]):
         ring ``k`` it has not reached before in this episode (each ring pays once; 0 while the herd stays)."""
         m = self.n_robots
         return {
-            "progress": np.full(m, PROGRESS_BONUS * self._new_rings()),
-            "success": np.full(m, SUCCESS_BONUS * self.succeeded),
+            "progress": team_value(m, PROGRESS_BONUS * self._new_rings()),
+            "success": team_value(m, SUCCESS_BONUS * self.succeeded),
         }
 
     def _new_rings(self) -> int:
         """Progress rings (``PROGRESS_RING`` multiples of the herd-to-pen distance) first reached now."""
-        ring = int(np.ceil(self.herd_pen_distance() / PROGRESS_RING))
+        ring = math.ceil(self.herd_pen_distance() / PROGRESS_RING)
         new_rings = max(0, self._best_ring - ring)
         self._best_ring = min(self._best_ring, ring)
         return new_rings
@@ -357,7 +359,7 @@ class HerdingEnv(RanchParallelEnv[None]):
         credit = pressing if np.count_nonzero(pressing) else np.ones(self.n_robots, dtype=bool)
         return {
             "progress": PROGRESS_BONUS * self._new_rings() * credit.astype(np.float64),
-            "success": np.full(self.n_robots, SUCCESS_BONUS * self.succeeded),
+            "success": team_value(self.n_robots, SUCCESS_BONUS * self.succeeded),
         }
 
     def _task_observation(self, out: np.ndarray) -> None:
