@@ -13,7 +13,7 @@ tasks:
 default_tasks: [CartPole-v1, MountainCar-v0]
 # tuning seeds choose configurations; report seeds, never used for a choice, confirm them
 seed_sets:
-  tuning: [100, 101, 102]
+  tuning: [100, 101, 102, 103, 104]
   report: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
 eval_episodes: 20   # greedy episodes after training, env seeds 1_000_000 + 1000 * seed + episode
 curve_episodes: 5   # greedy episodes per learning-curve point (timesteps to threshold)
@@ -40,3 +40,19 @@ rows:
   # repairs (docs/replay_buffer.md, "Repairs")
   IDDQN-admit-when-full: {algo: IDDQN, replay_buffer_kwargs: {admit_all_until_full: true}}
   IDDQN-unbiased: {algo: IDDQN, replay_buffer_kwargs: {admission_mode: thinning, importance_sampling: true}}
+  # staleness under memory pressure (MountainCar's full ER): admit-when-full with one ER-side mechanism changed
+  IDDQN-admit-when-full-fifo0.75:
+    algo: IDDQN
+    replay_buffer_kwargs: {admit_all_until_full: true, eviction_fifo_fraction: 0.75}
+  IDDQN-admit-when-full-fifo-eviction:
+    algo: IDDQN
+    replay_buffer_kwargs: {admit_all_until_full: true, use_value_eviction: false}
+  IDDQN-admit-when-full-uniform-sampling:
+    algo: IDDQN
+    replay_buffer_kwargs: {admit_all_until_full: true, use_balanced_sampling: false}
+  IDDQN-admit-when-full-age1:  # eq. (5) with the age repair: e times likelier to go per FIFO lifetime of age
+    algo: IDDQN
+    replay_buffer_kwargs: {admit_all_until_full: true, eviction_age_weight: 1.0}
+  IDDQN-admit-when-full-age3:
+    algo: IDDQN
+    replay_buffer_kwargs: {admit_all_until_full: true, eviction_age_weight: 3.0}

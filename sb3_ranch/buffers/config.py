@@ -50,6 +50,9 @@ class TSValueConfig:
     :param eviction_exponent: w of eq. (5), >= 0.
     :param eviction_offset: mu of eq. (5), >= 0.
     :param eviction_fifo_fraction: share of each flush's evictions taken in FIFO order (age guard), [0, 1].
+    :param eviction_age_weight: lambda, repair of eq. (5): ``lambda * age / L`` is added to its log-numerator
+        (age in ``add`` calls, ``L = capacity / n_envs`` the age at which FIFO overwrites), so a transition
+        one FIFO lifetime older is ``e^lambda`` times likelier to make way, >= 0 (0: the paper's eq. (5)).
     :param balance_weight: z of eq. (6), in [0, 1] (1: proportional to priority, 0: uniform).
     :param balance_epsilon: epsilon of eq. (6), > 0.
     :param count_diversified_sampling: variant: divide eq. (6)'s sampling weight by ``log(phi + m_i)``, so
@@ -77,6 +80,7 @@ class TSValueConfig:
     eviction_exponent: float = 1.0  # w, eq. (5)
     eviction_offset: float = 1e-3  # mu, eq. (5)
     eviction_fifo_fraction: float = 0.25
+    eviction_age_weight: float = 0.0  # lambda, repair of eq. (5) (not in the paper)
     balance_weight: float = 0.5  # z, eq. (6)
     balance_epsilon: float = 0.01  # epsilon, eq. (6)
     count_diversified_sampling: bool = False  # variant (not in the paper)
@@ -108,6 +112,7 @@ class TSValueConfig:
         check_range("eviction_exponent", self.eviction_exponent, 0.0, np.inf)
         check_range("eviction_offset", self.eviction_offset, 0.0, np.inf)
         check_range("eviction_fifo_fraction", self.eviction_fifo_fraction, 0.0, 1.0)
+        check_range("eviction_age_weight", self.eviction_age_weight, 0.0, np.inf)
         check_range("balance_weight", self.balance_weight, 0.0, 1.0)
         check_range("balance_epsilon", self.balance_epsilon, 0.0, np.inf, low_open=True)
         if self.refresh_size is not None:

@@ -37,6 +37,8 @@ from sb3_ranch.buffers.equations import (
 )
 from sb3_ranch.buffers.sum_tree import SumTree, add_one_at, assign_with_delta
 
+#: exp(-600) ~ 1e-261 is still a normal float64: the age repair rebases its leaves before they underflow
+_LOG_UNDERFLOW = 600.0
 _STORED_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
 
 
@@ -130,6 +132,8 @@ class TSValueReplayBuffer(PriorityReplayBase):
     # ------------------------------------------------------------------ state
     def _reset_ts_bookkeeping(self) -> None:
         self._initial_priority = np.zeros(self.capacity, dtype=np.float64)  # y_i of eq. (5)
+        self._eviction_log_odds = np.zeros(self.capacity, dtype=np.float64)  # age repair of eq. (5)
+        self._eviction_shift = 0.0
         self._counts = np.zeros(self.capacity, dtype=np.int64)  # m_i of eq. (4)
         # thinning variant: 1 / pi_i of each stored slot (0 while free), and its sum over the ER
         self._inverse_admission = np.zeros(self.capacity) if self.config.thinning else None
@@ -181,12 +185,33 @@ class TSValueReplayBuffer(PriorityReplayBase):
 
     def _set_initial_priority(self, slots: np.ndarray, priority: np.ndarray) -> None:
         self._initial_priority[slots] = priority
-        if self._eviction_tree is not None:  # eq. (5) numerators
-            cfg = self.config
-            log_w = eviction_log_weights(
-                priority, cfg.eviction_scale, cfg.eviction_exponent, cfg.eviction_offset
-            )
+        if self._eviction_tree is None:
+            return
+        cfg = self.config
+        log_w = eviction_log_weights(
+            priority, cfg.eviction_scale, cfg.eviction_exponent, cfg.eviction_offset
+        )  # eq. (5) numerators
+        if cfg.eviction_age_weight > 0.0:
+            self._assign_age_aware_eviction(slots, log_w)
+        else:
             self._eviction_tree.assign(slots, np.exp(log_w))
+
+    def _assign_age_aware_eviction(self, slots: np.ndarray, log_w: np.ndarray) -> None:
+        """Eq. (5) with the age repair: ``log_w - lambda * birth / L`` (a common ``+ lambda * now / L``
+        cancels in the normalisation, so stored leaves need no update as time passes).
+
+        Leaves hold ``exp(log_odds - shift)``; when the newest ones would underflow, the shift moves to the
+        largest stored log-odds and the tree is rebuilt once (about every ``600 / lambda`` FIFO lifetimes).
+        """
+        lifetime = self.capacity / self.n_envs
+        log_odds = log_w - self.config.eviction_age_weight * self._birth[slots] / lifetime
+        self._eviction_log_odds[slots] = log_odds
+        if log_odds.min() - self._eviction_shift < -_LOG_UNDERFLOW:
+            stored = self._eviction_log_odds[: self._count]  # slots [0, count) are filled, these included
+            self._eviction_shift = float(stored.max())
+            self._eviction_tree.rebuild(np.exp(stored - self._eviction_shift))
+            return
+        self._eviction_tree.assign(slots, np.exp(log_odds - self._eviction_shift))
 
     def _admit_slots(
         self, slots: np.ndarray, priority: np.ndarray, inverse_probability: np.ndarray | None = None

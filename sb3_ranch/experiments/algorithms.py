@@ -217,6 +217,7 @@ PAPER_IDDQN_MECHANISMS: Mapping[str, Any] = MappingProxyType(
             "eviction_exponent": 1.0,  # w, eq. (5)
             "eviction_offset": 1e-3,  # mu, eq. (5)
             "eviction_fifo_fraction": 0.25,
+            "eviction_age_weight": 0.0,  # eq. (5) as the paper has it: no age term
             "balance_weight": 0.5,  # z, eq. (6)
             "balance_epsilon": 0.01,  # epsilon, eq. (6)
             "count_diversified_sampling": False,

@@ -312,7 +312,7 @@ IDDQN_PAPER_MECHANISMS = {
         "balance_epsilon": 0.01, "count_diversified_sampling": False, "refresh_size": None,
         "importance_sampling": False, "beta0": 0.4, "use_ts_staging": True, "use_value_admission": True,
         "use_value_eviction": True, "use_balanced_sampling": True, "use_refresh": True,
-        "admit_all_until_full": False,
+        "admit_all_until_full": False, "eviction_age_weight": 0.0,
     },
     "adaptive_target_update": True,
     "target_update_kwargs": {
