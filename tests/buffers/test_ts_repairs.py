@@ -111,3 +111,20 @@ def test_eviction_age_weight_rejects_negative_values(feeder):
 
     with pytest.raises(ValueError, match="eviction_age_weight"):
         make(feeder, eviction_age_weight=-0.1)
+
+
+def test_eviction_age_weight_changes_nothing_until_the_er_is_full(feeder):
+    """The age term only enters eq. (5)'s draws, which happen only when a flush must evict: before that the
+    ER, its priorities and the training batches are the paper's (so CartPole's 1e5 ER, never full in 50k
+    steps, gives the same run with and without it)."""
+    buffers = [make(feeder, buffer_size=64, ts_size=8, admit_all_until_full=True, eviction_age_weight=w)
+               for w in (0.0, 3.0)]  # fmt: skip
+    sigmas = np.random.default_rng(2).normal(size=64)
+    for buffer in buffers:
+        feeder.next_id = 0
+        feeder.add_many(buffer, sigmas)
+    assert all(buffer.n_evicted == 0 for buffer in buffers)
+    first, second = (buffer.sample(16) for buffer in buffers)
+    np.testing.assert_array_equal(first.indices, second.indices)
+    np.testing.assert_array_equal(feeder.stored_ids(buffers[0]), feeder.stored_ids(buffers[1]))
+    np.testing.assert_array_equal(buffers[0]._priority, buffers[1]._priority)
