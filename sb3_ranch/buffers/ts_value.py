@@ -9,7 +9,8 @@ Data path: ``add`` writes one row into the TS (a plain array write). When the TS
 3. refresh: ``refresh_size`` ER transitions drawn by eq. (4) (which weighs the selection counts ``m_i``)
    get their TD errors re-evaluated (eq. (3), a second hook call), and so a new current and initial priority;
 4. eviction: admitted transitions fill free ER slots, then overwrite slots drawn by eq. (5) (softmin of the
-   initial priority), a ``eviction_fifo_fraction`` share of them in FIFO order so the ER cannot freeze;
+   initial priority), a ``eviction_fifo_fraction`` share of them in FIFO order so the ER cannot freeze
+   (``eviction_age_weight`` > 0 adds an age term to eq. (5): older transitions make way first);
 5. the TS is cleared.
 
 Training batches are drawn in proportion to eq. (6); after each gradient step the algorithm calls
@@ -65,9 +66,9 @@ class TSValueReplayBuffer(PriorityReplayBase):
         ``ts_size`` (K), ``admission_ratio`` (0.7), ``admit_all_until_full``, ``admission_exponent`` (chi),
         ``admission_offset`` (beta of eq. (4)), ``count_offset`` (phi), ``eviction_scale`` (eta),
         ``eviction_exponent`` (w), ``eviction_offset`` (mu), ``eviction_fifo_fraction``,
-        ``balance_weight`` (z), ``balance_epsilon`` (epsilon), ``refresh_size``, ``importance_sampling``,
-        ``beta0`` and the switches ``use_ts_staging``, ``use_value_admission``, ``use_value_eviction``,
-        ``use_balanced_sampling``, ``use_refresh``.
+        ``eviction_age_weight`` (lambda), ``balance_weight`` (z), ``balance_epsilon`` (epsilon),
+        ``refresh_size``, ``importance_sampling``, ``beta0`` and the switches ``use_ts_staging``,
+        ``use_value_admission``, ``use_value_eviction``, ``use_balanced_sampling``, ``use_refresh``.
     """
 
     #: relative drift of the mean priority n (eq. (6)) that triggers an O(N) rebuild of the sampling tree
