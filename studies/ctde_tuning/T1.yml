@@ -1,0 +1,17 @@
+# Tuning of the centralised-training rows (docs/tuning/ctde.md): setting T1, twice each file's learning rate.
+# sb3-ranch compare --preset studies/ctde_tuning/T1.yml --out results/ctde_tuning/T1 --jobs 2
+name: ctde-tuning-T1
+description: CTDE rows, learning rate x2, tuning seed 100, 150k timesteps
+algorithms: [VDN, QMIX, MATD3, IPPO, MAPPO]
+tasks: [patrol, interception, herding]
+seeds: [100]            # tuning seed: never a reported seed
+n_timesteps: 150000     # robot transitions (the joint rows run the same game steps: 50,000 joint transitions)
+eval_episodes: 20
+eval_freq: 50000
+curve_episodes: 3
+hyperparameters:
+  VDN: {learning_rate: 0.001}
+  QMIX: {learning_rate: 0.001}
+  MATD3: {learning_rate: 0.001}
+  IPPO: {learning_rate: 0.0006}
+  MAPPO: {learning_rate: 0.0006}
