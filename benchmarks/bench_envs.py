@@ -113,10 +113,16 @@ def time_raw_interleaved(benches: list[Bench], args: argparse.Namespace, seed: i
 
 
 def time_vec_env(
-    task: str | Callable[..., ParallelEnv], n_envs: int, n_steps: int, seed: int, **env_kwargs
+    task: str | Callable[..., ParallelEnv],
+    n_envs: int,
+    n_steps: int,
+    seed: int,
+    monitor: bool = False,
+    **env_kwargs: Any,
 ) -> float:
-    """Env steps/s (vector steps x ``n_envs``) of ``make_vec_env(task, n_envs)`` under random actions."""
-    vec_env = make_vec_env(task, n_envs=n_envs, seed=seed, monitor=False, **env_kwargs)
+    """Env steps/s (vector steps x ``n_envs``) of ``make_vec_env(task, n_envs)`` under random actions
+    (``monitor``: with SB3's ``VecMonitor``, as in training)."""
+    vec_env = make_vec_env(task, n_envs=n_envs, seed=seed, monitor=monitor, **env_kwargs)
     actions = random_actions(vec_env.action_space, (n_steps, vec_env.num_envs), np.random.default_rng(seed))
     vec_env.reset()
     gc.collect()

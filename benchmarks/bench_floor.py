@@ -202,8 +202,19 @@ def profile_shares(model: Any, timesteps: int) -> dict[str, float]:
     return shares
 
 
-def build(algo: str, task: str, seed: int, timesteps: int) -> tuple[Any, dict[str, Any], int]:
-    run = resolve_run(RunSpec(algorithm=algo, task=task, seed=seed, n_timesteps=timesteps, eval_episodes=0))
+def build(
+    algo: str, task: str, seed: int, timesteps: int, hyperparameters: dict[str, Any] | None = None
+) -> tuple[Any, dict[str, Any], int]:
+    """(model, env kwargs, env copies) of the default run, ``hyperparameters`` overriding the file's."""
+    spec = RunSpec(
+        algorithm=algo,
+        task=task,
+        seed=seed,
+        n_timesteps=timesteps,
+        eval_episodes=0,
+        hyperparameters=dict(hyperparameters or {}),
+    )
+    run = resolve_run(spec)
     model = build_model(run, device="cpu")
     env_kwargs = {key: value for key, value in run.env_kwargs.items() if key != "continuous_actions"}
     return model, env_kwargs, run.entry.n_envs
