@@ -2,7 +2,8 @@
 
 Usage::
 
-    python benchmarks/bench_scaling.py [--tasks patrol interception herding] [--train-tasks patrol]
+    python benchmarks/bench_scaling.py [--tasks patrol interception herding]
+                                       [--train-tasks patrol interception herding]
                                        [--n-envs 1 4 16 64] [--robots 1 3 6 10] [--cattle-factors 1 2 4 8]
                                        [--vector-steps 150] [--repeats 3] [--chunk 3072] [--rounds 3]
                                        [--seed 0] [--figure docs/figures/scaling.png]
@@ -55,6 +56,8 @@ from sb3_ranch.tasks import env_id_of
 
 ALGO = "IDDQN"
 SCHEDULES = ("file", "per-timestep")
+#: the figure's line style of each measurement (a task keeps its colour)
+STYLES = {"vector env": "-", f"{ALGO}, file schedule": "--", f"{ALGO}, per-timestep schedule": ":"}
 
 
 @dataclass
@@ -134,7 +137,7 @@ def measure_training(task: str, args: argparse.Namespace) -> tuple[dict[str, Cur
         model, _, _ = build(ALGO, task, args.seed, 0, {"n_envs": n_envs, **settings})
         model.learn(model.learning_starts + args.chunk)  # untimed: past learning_starts, kernels loaded
         models[schedule, n_envs] = model
-    curves = {s: Curve(task, f"{task}, {ALGO} {s} schedule", args.n_envs[0]) for s in SCHEDULES}
+    curves = {s: Curve(task, f"{task}, {ALGO}, {s} schedule", args.n_envs[0]) for s in SCHEDULES}
     keys = list(models)
     for round_ in range(args.rounds):
         for key in keys if round_ % 2 == 0 else keys[::-1]:
@@ -157,29 +160,33 @@ def print_table(axis: str, points: list[int], curves: list[Curve], reference: st
 
 
 def write_figure(panels: dict[str, list[tuple[Curve, str]]], path: Path, caption: str) -> None:
-    """One log-log panel per sweep; a task keeps its colour, the line style tells the measurement."""
+    """One log-log panel per sweep of (curve, measurement) lines: colour by task, style by measurement."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
     colours = dict(zip(TASKS, ("tab:blue", "tab:orange", "tab:green"), strict=True))
-    fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 4.4), sharey=True)
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 4.6), sharey=True)
     for ax, (xlabel, lines) in zip(axes, panels.items(), strict=True):
-        for curve, style in lines:
+        for curve, measurement in lines:
             points = sorted(curve.rates)
             rates = [curve.rate(point) for point in points]
-            ax.plot(points, rates, style, color=colours[curve.task], label=curve.label, marker="o", ms=3)
+            ax.plot(points, rates, STYLES[measurement], color=colours[curve.task], marker="o", ms=3)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xticks(points, [str(point) for point in points])
         ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
         ax.set_xlabel(xlabel)
         ax.grid(True, which="both", lw=0.3)
-        ax.legend(fontsize=7)
     axes[0].set_ylabel("SB3 timesteps per CPU-second")
+    drawn = {item for lines in panels.values() for curve, kind in lines for item in (curve.task, kind)}
+    handles = [Line2D([], [], color=colours[task], label=task) for task in TASKS if task in drawn]
+    handles += [Line2D([], [], color="k", ls=STYLES[kind], label=kind) for kind in STYLES if kind in drawn]
+    fig.legend(handles=handles, loc="upper center", ncol=len(handles), fontsize=8, frameon=False)
     fig.text(0.01, 0.01, caption, fontsize=7)
-    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    fig.tight_layout(rect=(0, 0.07, 1, 0.94))
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
 
@@ -187,7 +194,7 @@ def write_figure(panels: dict[str, list[tuple[Curve, str]]], path: Path, caption
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--tasks", nargs="+", default=list(TASKS), choices=TASKS, help="vector env sweeps")
-    parser.add_argument("--train-tasks", nargs="*", default=["patrol"], choices=TASKS, help="training sweeps")
+    parser.add_argument("--train-tasks", nargs="*", default=list(TASKS), choices=TASKS, help="IDDQN runs")
     parser.add_argument("--n-envs", nargs="+", type=int, default=[1, 4, 16, 64], help="copies (first: ref.)")
     parser.add_argument("--robots", nargs="+", type=int, default=[1, 3, 6, 10], help="must hold the file's")
     parser.add_argument("--cattle-factors", nargs="+", type=int, default=[1, 2, 4, 8], help="must hold 1")
@@ -209,7 +216,8 @@ def main() -> None:
     loads = f"load average {load:.1f} / {os.getloadavg()[0]:.1f} at start / end on {os.cpu_count()} cores"
     commit = source_commit() or "unknown commit"
     print(f"CPU time of this process, one torch thread, niceness {os.nice(0)}; {loads}")
-    print("measured under load: other processes shared the cores (read the ratios, not the rates)")
+    if load >= 1.0:  # a 1-minute average: this process had hardly started when it was read
+        print("measured under load: other processes shared the cores (read the ratios, not the rates)")
     print(f"commit {commit}; env kwargs: zoo_hparams/{ALGO.lower()}.yml; seed {args.seed}\n")
 
     print(f"Vector env (make_vec_env, VecMonitor): {args.vector_steps} vector steps x {args.repeats}\n")
@@ -230,13 +238,13 @@ def main() -> None:
         print()
         print_table("n_envs", args.n_envs, list(curves.values()), f"n_envs={args.n_envs[0]}")
 
-    panels: dict[str, list[tuple[Curve, str]]] = {
-        "env copies (n_envs)": [(vector[t]["copies"], "-") for t in args.tasks],
-        "robots (file's copies)": [(vector[t]["robots"], "-") for t in args.tasks],
-        "cattle (file's copies)": [(vector[t]["cattle"], "-") for t in args.tasks],
+    panels = {
+        "env copies (n_envs)": [(vector[t]["copies"], "vector env") for t in args.tasks],
+        "robots per copy (the file's copies)": [(vector[t]["robots"], "vector env") for t in args.tasks],
+        "cattle per copy (the file's copies)": [(vector[t]["cattle"], "vector env") for t in args.tasks],
     }
     for curves, _ in training.values():
-        panels["env copies (n_envs)"] += [(curves["file"], "--"), (curves["per-timestep"], ":")]
+        panels["env copies (n_envs)"] += [(curves[s], f"{ALGO}, {s} schedule") for s in SCHEDULES]
     caption = (
         f"python benchmarks/bench_scaling.py {' '.join(sys.argv[1:])}\n{commit[:12]}, seed {args.seed}, "
         f"medians of {args.repeats} repeats / {args.rounds} rounds; CPU time of one process on a loaded "
