@@ -9,7 +9,7 @@
 tasks:
   CartPole-v1: {threshold: 475, eval_freq: 5000}
   MountainCar-v0: {threshold: -110, eval_freq: 10000}
-  LunarLander-v3: {threshold: 200, eval_freq: 10000}  # needs gymnasium[box2d]
+  LunarLander-v3: {threshold: 200, eval_freq: 10000}  # needs Box2D: pip install -e ".[box2d]"
 default_tasks: [CartPole-v1, MountainCar-v0]
 # tuning seeds choose configurations; report seeds, never used for a choice, confirm them
 seed_sets:

@@ -107,12 +107,15 @@ def test_diagnosis_table_averages_the_replay_figures_over_seeds():
     assert ddqn[column["replay ratio"]] == "-"  # no probe figure: shown as missing, not as zero
 
 
-def test_the_docs_show_the_committed_records_tables():
+@pytest.mark.parametrize(
+    ("block", "record"), [("suite-tables", "suite_report.json"), ("suite-tuning-tables", "suite_tuning.json")]
+)
+def test_the_docs_show_the_committed_records_tables(block, record):
     root = Path(__file__).resolve().parents[1]
     page = (root / "docs" / "replay_buffer.md").read_text(encoding="utf-8")
-    shown = re.search(r"<!-- suite-tables -->\n(.*?)\n<!-- /suite-tables -->", page, re.S)
-    assert shown, "docs/replay_buffer.md lacks the <!-- suite-tables --> block"
-    recorded = suite.read_record(root / "results_record" / "studies" / "suite_report.json")
+    shown = re.search(rf"<!-- {block} -->\n(.*?)\n<!-- /{block} -->", page, re.S)
+    assert shown, f"docs/replay_buffer.md lacks the <!-- {block} --> block"
+    recorded = suite.read_record(root / "results_record" / "studies" / record)
     expected = (
         suite.table(recorded, suite.Study.read().reference_row) + "\n\n" + suite.diagnosis_table(recorded)
     )
