@@ -50,6 +50,10 @@ class Herd:
         self.disturbed = np.zeros(n_cattle, dtype=np.bool_)
         self._no_runaway = np.zeros(n_cattle, dtype=np.bool_)
         self._no_direction = np.zeros((n_cattle, 2))
+        # the step's draws, filled in place: standard_normal(out=) / random(out=) take the generator's draws
+        # in the order normal(size=) / random(size) do, without two new arrays per step; the values are the
+        # same (normal() returns 0.0 + 1.0 * x: only an exact -0.0 draw, p ~ 2**-53, would differ in sign)
+        self._noise, self._graze_u = np.empty((n_cattle, 2)), np.empty(n_cattle)
         values = {f.name: getattr(config, f.name) for f in fields(config)}
         values["blind_cos"] = np.cos(config.blind_spot / 2.0)
         self.params = np.zeros(1, dtype=HERD_PARAMS)  # the kernel's named parameters, one record
@@ -79,8 +83,9 @@ class Herd:
         """
         n = len(pos)
         out = np.empty((n, 2)) if out is None else out
-        noise = rng.normal(size=(n, 2))
-        graze_u = rng.random(n)
+        noise, graze_u = self._noise, self._graze_u
+        rng.standard_normal(out=noise)
+        rng.random(out=graze_u)
         herd_kernel(
             pos,
             vel,

@@ -11,7 +11,7 @@ import numpy as np
 
 from sb3_ranch.envs.core.config import PredatorConfig
 from sb3_ranch.envs.core.pasture import Pasture, parked_position
-from sb3_ranch.envs.core.step_kernels import detect_kernel, predator_velocity_kernel, reached_kernel
+from sb3_ranch.envs.core.step_kernels import predator_velocity_kernel
 
 
 def fence_point(rng: np.random.Generator, size: float, margin: float) -> np.ndarray:
@@ -68,23 +68,8 @@ class Predators:
             out[:] = 0.0
         return out
 
-    def detect(self, pasture: Pasture, sensor_range: float) -> np.ndarray:
-        """Detect active predators inside a robot's sensor range; drive them off.
-
-        :return: ``(n_robots,)`` number of predators each robot detected this step
-        """
-        counts = np.zeros(pasture.n_robots)
-        if not np.count_nonzero(self.active):
-            return counts
-        newly = np.empty(self.n, dtype=bool)
-        if detect_kernel(
-            pasture.robot_pos, pasture.predator_pos, sensor_range, self.active, self.detected, newly, counts
-        ):
-            for k in np.flatnonzero(newly):
-                pasture.place_predator(int(k), parked_position(int(k)))
-        return counts
-
-    def check_reached(self, predator_pos: np.ndarray, cattle_pos: np.ndarray) -> None:
-        """Flag active predators that came within ``reach_distance`` of an animal."""
-        if np.count_nonzero(self.active):
-            reached_kernel(predator_pos, cattle_pos, self.active, self.config.reach_distance, self.reached)
+    def drive_off(self, pasture: Pasture, newly: np.ndarray) -> None:
+        """Park the predators just detected (``newly``, bool ``(n,)``; the env's task update marks them
+        detected and inactive) outside the pasture."""
+        for k in np.flatnonzero(newly):
+            pasture.place_predator(int(k), parked_position(int(k)))

@@ -165,7 +165,7 @@ from sb3_ranch.envs.core.scenario import team_value
 from sb3_ranch.envs.patrol import rewards
 from sb3_ranch.envs.patrol.kernels import (
     open_targets_kernel,
-    patrol_targets_kernel,
+    patrol_update_kernel,
     relative_slots_kernel,
     target_distances_kernel,
 )
@@ -286,6 +286,7 @@ class PatrolEnv(RanchParallelEnv[PatrolEvents]):
         self._dist = np.empty((self.n_robots, n_targets))  # robots to waypoints, then predators (scratch)
         target_distances_kernel(p.robot_pos, self.waypoints, p.predator_pos, self._dist)
         self._open, self._target_dist = self._open_targets(self._dist)
+        self._newly_detected = np.zeros(self.n_predators, dtype=bool)  # scratch of _update_task
         self._role_key: bytes | None = None  # role assignment cache (_role_targets)
 
     def _open_targets(self, dist: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -301,23 +302,27 @@ class PatrolEnv(RanchParallelEnv[PatrolEvents]):
         return np.maximum(length(self.pasture.robot_pos - self.herd_centre) - GUARD_RADIUS, 0.0)
 
     def _update_task(self) -> PatrolEvents:
-        p, m = self.pasture, self.n_robots
-        nearest, new_waypoints = np.empty(m), np.empty(m, dtype=np.int64)
+        p, m, predators = self.pasture, self.n_robots, self.predators
+        nearest, target_dist = np.empty(m), np.empty(m)
+        new_waypoints, new_detections = np.empty(m, dtype=np.int64), np.empty(m)
         # distances to the targets; progress toward the ones that were open before this step (a predator
-        # appearing is no progress); the waypoints reached become visited
-        if not patrol_targets_kernel(
-            p.robot_pos, self.waypoints, p.predator_pos, self._open, self.waypoint_radius, self.visited,
-            self._dist, nearest, new_waypoints,
-        ):  # fmt: skip
+        # appearing is no progress); the waypoints reached become visited; predators detected or at the herd
+        was_open, now_open, n_detected = patrol_update_kernel(
+            p.robot_pos, self.waypoints, p.predator_pos, p.cattle_pos, self.waypoint_radius,
+            self.world.sensor_range, predators.config.reach_distance, self.visited, predators.active,
+            predators.detected, predators.reached, self._open, self._dist, nearest, target_dist,
+            new_waypoints, self._newly_detected, new_detections,
+        )  # fmt: skip
+        if not was_open:
             nearest = self._guard_ring_distance()
         progress = self._target_dist - nearest
-        new_detections = self.predators.detect(p, self.world.sensor_range)
+        if n_detected:
+            predators.drive_off(p, self._newly_detected)
         self.detected_by += new_detections
-        self.predators.check_reached(p.predator_pos, p.cattle_pos)
-        self.failed = bool(np.count_nonzero(self.predators.reached))
-        done = np.count_nonzero(self.visited) + np.count_nonzero(self.predators.detected)  # all of both?
+        self.failed = bool(np.count_nonzero(predators.reached))
+        done = np.count_nonzero(self.visited) + np.count_nonzero(predators.detected)  # all of both?
         self.succeeded = bool(not self.failed and done == self.n_waypoints + self.n_predators)
-        self._open, self._target_dist = self._open_targets(self._dist)
+        self._target_dist = target_dist if now_open else self._guard_ring_distance()
         return PatrolEvents(progress, new_waypoints, new_detections)
 
     def _reward_terms(

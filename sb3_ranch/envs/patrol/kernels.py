@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from sb3_ranch.envs.core.step_kernels import detect_kernel, reached_kernel
+
 
 @njit(cache=True)
 def distance_matrix_kernel(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
@@ -102,6 +104,53 @@ def open_targets_kernel(
     for k in range(active.shape[0]):
         is_open[n_waypoints + k] = active[k]
     return nearest_open_kernel(dist, is_open, nearest)
+
+
+@njit(cache=True)
+def patrol_update_kernel(
+    robot_pos: np.ndarray,
+    waypoints: np.ndarray,
+    predator_pos: np.ndarray,
+    cattle_pos: np.ndarray,
+    radius: float,
+    sensor_range: float,
+    reach: float,
+    visited: np.ndarray,
+    active: np.ndarray,
+    detected: np.ndarray,
+    reached: np.ndarray,
+    is_open: np.ndarray,
+    dist: np.ndarray,
+    nearest: np.ndarray,
+    target_dist: np.ndarray,
+    new_waypoints: np.ndarray,
+    newly: np.ndarray,
+    new_detections: np.ndarray,
+) -> tuple[bool, bool, int]:  # pragma: no cover - compiled
+    """Patrol's task update after a physics step, the calls of ``PatrolEnv._update_task`` in their order in
+    one compiled call: :func:`patrol_targets_kernel` against the targets open before the step (``is_open``,
+    ``nearest``), the predators inside a robot's sensor range (``detect_kernel``: ``newly``,
+    ``new_detections`` per robot; none without an active predator), those within ``reach`` of an animal
+    (``reached_kernel``), then the targets open now (:func:`open_targets_kernel`: ``is_open``,
+    ``target_dist``). Returns whether a target was open before the step (else ``nearest`` is left alone),
+    whether one is open now (else ``target_dist`` is) and how many predators were detected."""
+    was_open = patrol_targets_kernel(
+        robot_pos, waypoints, predator_pos, is_open, radius, visited, dist, nearest, new_waypoints
+    )
+    any_active = False
+    for k in range(active.shape[0]):
+        any_active = any_active or active[k]
+    n_detected = 0
+    if any_active:
+        n_detected = detect_kernel(
+            robot_pos, predator_pos, sensor_range, active, detected, newly, new_detections
+        )
+        # the detected predators are inactive now: where the caller parks them does not matter here
+        reached_kernel(predator_pos, cattle_pos, active, reach, reached)
+    else:
+        new_detections[:] = 0.0
+    now_open = open_targets_kernel(dist, visited, active, is_open, target_dist)
+    return was_open, now_open, n_detected
 
 
 @njit(cache=True)
