@@ -1,10 +1,11 @@
-"""numpy_sum and numpy_column_sums add in numpy's order: the same bits as np.add.reduce."""
+"""numpy_sum, numpy_column_sums and TermSums add in numpy's order: the same bits as numpy's own sums."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from sb3_ranch.envs.core.scenario import TermSums
 from sb3_ranch.envs.core.sums import numpy_column_means, numpy_column_sums, numpy_sum
 
 
@@ -36,3 +37,36 @@ def test_numpy_column_sums_give_numpys_bits_on_contiguous_and_strided_rows(n, co
             expected = np.add.reduce(values, axis=0)
             assert numpy_column_sums(values).tobytes() == expected.tobytes()
             assert numpy_column_means(values).tobytes() == values.mean(axis=0).tobytes()
+
+
+def test_term_sums_add_each_term_in_step_order_with_numpys_bits():
+    """TermSums gives the per-term left fold of the step arrays (signed zeros, int and bool rows too)."""
+    rng = np.random.default_rng(5)
+    steps = [
+        {
+            "float": rng.normal(size=3) * 10.0 ** rng.integers(-8, 8, size=3),
+            "zero": np.full(3, -0.0),
+            "count": rng.integers(0, 3, size=3),
+            "flag": rng.random(3) < 0.5,
+        }
+        for _ in range(7)
+    ]
+    sums = TermSums()
+    for terms in steps:
+        sums.add(terms)
+    expected = {}
+    for terms in steps:
+        for name, value in terms.items():
+            expected[name] = expected[name] + value if name in expected else np.asarray(value, np.float64)
+    got = sums.lists()
+    assert list(got) == list(expected)
+    for name, value in expected.items():
+        assert np.array(got[name]).tobytes() == value.tobytes()
+    assert np.signbit(got["zero"]).all()
+
+
+def test_term_sums_reject_other_terms_within_a_decision():
+    sums = TermSums()
+    sums.add({"a": np.zeros(2), "b": np.ones(2)})
+    with pytest.raises(ValueError, match="reward terms changed"):
+        sums.add({"b": np.ones(2), "a": np.zeros(2)})

@@ -35,7 +35,7 @@ from sb3_ranch.envs.core.hints import ENTITY_LEVELS, resolve_role_hints
 from sb3_ranch.envs.core.obs_kernels import clip_obs_kernel, observe_kernel, target_obs_kernel
 from sb3_ranch.envs.core.pasture import Pasture
 from sb3_ranch.envs.core.predators import Predators
-from sb3_ranch.envs.core.scenario import ScenarioHooks, TaskEvents
+from sb3_ranch.envs.core.scenario import ScenarioHooks, TaskEvents, TermSums
 from sb3_ranch.envs.core.step_kernels import robot_bookkeeping_kernel, robot_velocity_kernel
 from sb3_ranch.envs.core.sums import numpy_column_means
 
@@ -267,7 +267,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         if self._coordination is not None:  # the coordination metric: where the robots head this decision
             start = self.pasture.robot_pos.copy()
             points, is_open = (np.array(a) for a in self.coordination_targets())
-        sums: dict[str, np.ndarray] = {}
+        sums = TermSums()
         for _ in range(self.decision_interval):  # the action is held for decision_interval control steps
             step_length = self._advance(command)
             events = self._update_task()
@@ -277,17 +277,16 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
                 else self._reward_terms(command, step_length, events)
             )
             self.prev_action = command
-            for name, value in terms.items():
-                sums[name] = sums[name] + value if name in sums else np.asarray(value, dtype=np.float64)
+            sums.add(terms)
             if self.succeeded or self.failed or self.steps >= self.max_cycles:
                 break
         done = self.succeeded or self.failed
+        terms_lists = sums.lists()
         if shaped:
             # Ng et al. (1999): F = gamma * Phi(s') - Phi(s), Phi = 0 at a terminal state
             self._potential_now = None if done else potential()  # the next decision's Phi(s)
             potential_after = 0.0 if done else self._potential_now
-            sums["shaping"] = self.shaping_gamma * potential_after - potential_before
-        terms_lists = {name: value.tolist() for name, value in sums.items()}
+            terms_lists["shaping"] = (self.shaping_gamma * potential_after - potential_before).tolist()
         total = [sum(column) for column in zip(*terms_lists.values(), strict=True)]
         truncated = not done and self.steps >= self.max_cycles
         if self._coordination is not None:

@@ -24,6 +24,7 @@ builds the pasture, herd and predators), ``_reset_task``; in every control step 
 from __future__ import annotations
 
 import abc
+from collections.abc import Mapping
 from typing import Any, Generic, TypeVar
 
 import numpy as np
@@ -40,6 +41,30 @@ def team_value(n_robots: int, value: float) -> np.ndarray:
     out = np.empty(n_robots)
     out.fill(value)
     return out
+
+
+class TermSums:
+    """One decision's reward terms, each summed over the decision's control steps in step order: the
+    per-step arrays of every term added as numpy adds them one by one (the same bits), in one
+    ``(n_terms, n_robots)`` array, so a control step costs one add instead of one per term."""
+
+    def __init__(self) -> None:
+        self._names: list[str] = []
+        self._sums: np.ndarray | None = None
+
+    def add(self, terms: Mapping[str, Any]) -> None:
+        """Add one control step's terms (name -> ``(n_robots,)`` values; the same names every step)."""
+        if self._sums is None:
+            self._names, self._sums = list(terms), np.array(list(terms.values()), dtype=np.float64)
+            return
+        if list(terms) != self._names:
+            raise ValueError(f"reward terms changed within a decision: {list(terms)} after {self._names}")
+        self._sums += np.array(list(terms.values()))
+
+    def lists(self) -> dict[str, list[float]]:
+        """The sums by term name as Python floats per robot."""
+        rows = [] if self._sums is None else self._sums.tolist()
+        return dict(zip(self._names, rows, strict=True))
 
 
 class ScenarioHooks(abc.ABC, Generic[TaskEvents]):
