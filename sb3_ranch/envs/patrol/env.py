@@ -303,25 +303,23 @@ class PatrolEnv(RanchParallelEnv[PatrolEvents]):
 
     def _update_task(self) -> PatrolEvents:
         p, m, predators = self.pasture, self.n_robots, self.predators
-        nearest, target_dist = np.empty(m), np.empty(m)
+        nearest, progress, target_dist = np.empty(m), np.empty(m), np.empty(m)
         new_waypoints, new_detections = np.empty(m, dtype=np.int64), np.empty(m)
         # distances to the targets; progress toward the ones that were open before this step (a predator
         # appearing is no progress); the waypoints reached become visited; predators detected or at the herd
-        was_open, now_open, n_detected = patrol_update_kernel(
+        was_open, now_open, n_detected, failed, all_done = patrol_update_kernel(
             p.robot_pos, self.waypoints, p.predator_pos, p.cattle_pos, self.waypoint_radius,
             self.world.sensor_range, predators.config.reach_distance, self.visited, predators.active,
-            predators.detected, predators.reached, self._open, self._dist, nearest, target_dist,
-            new_waypoints, self._newly_detected, new_detections,
+            predators.detected, predators.reached, self.detected_by, self._open, self._dist,
+            self._target_dist, nearest, progress, target_dist, new_waypoints, self._newly_detected,
+            new_detections,
         )  # fmt: skip
         if not was_open:
-            nearest = self._guard_ring_distance()
-        progress = self._target_dist - nearest
+            progress = self._target_dist - self._guard_ring_distance()
         if n_detected:
             predators.drive_off(p, self._newly_detected)
-        self.detected_by += new_detections
-        self.failed = bool(np.count_nonzero(predators.reached))
-        done = np.count_nonzero(self.visited) + np.count_nonzero(predators.detected)  # all of both?
-        self.succeeded = bool(not self.failed and done == self.n_waypoints + self.n_predators)
+        self.failed = failed
+        self.succeeded = not failed and all_done
         self._target_dist = target_dist if now_open else self._guard_ring_distance()
         return PatrolEvents(progress, new_waypoints, new_detections)
 

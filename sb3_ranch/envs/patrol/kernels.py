@@ -119,24 +119,35 @@ def patrol_update_kernel(
     active: np.ndarray,
     detected: np.ndarray,
     reached: np.ndarray,
+    detected_by: np.ndarray,
     is_open: np.ndarray,
     dist: np.ndarray,
-    nearest: np.ndarray,
     target_dist: np.ndarray,
+    nearest: np.ndarray,
+    progress: np.ndarray,
+    next_target_dist: np.ndarray,
     new_waypoints: np.ndarray,
     newly: np.ndarray,
     new_detections: np.ndarray,
-) -> tuple[bool, bool, int]:  # pragma: no cover - compiled
-    """Patrol's task update after a physics step, the calls of ``PatrolEnv._update_task`` in their order in
-    one compiled call: :func:`patrol_targets_kernel` against the targets open before the step (``is_open``,
-    ``nearest``), the predators inside a robot's sensor range (``detect_kernel``: ``newly``,
-    ``new_detections`` per robot; none without an active predator), those within ``reach`` of an animal
-    (``reached_kernel``), then the targets open now (:func:`open_targets_kernel`: ``is_open``,
-    ``target_dist``). Returns whether a target was open before the step (else ``nearest`` is left alone),
-    whether one is open now (else ``target_dist`` is) and how many predators were detected."""
+) -> tuple[bool, bool, int, bool, bool]:  # pragma: no cover - compiled
+    """Patrol's task update after a physics step, the steps of ``PatrolEnv._update_task`` in their order in
+    one compiled call: :func:`patrol_targets_kernel` against the targets open before the step (``is_open``:
+    ``nearest``, and ``progress = target_dist - nearest``), the predators inside a robot's sensor range
+    (``detect_kernel``: ``newly``, ``new_detections`` per robot, added to ``detected_by``; none without an
+    active predator), those within ``reach`` of an animal (``reached_kernel``), then the targets open now
+    (:func:`open_targets_kernel`: ``is_open``, ``next_target_dist``).
+
+    :return: whether a target was open before the step (else ``nearest`` and ``progress`` are left alone),
+        whether one is open now (else ``next_target_dist`` is), how many predators were detected, whether
+        a predator reached the herd (failure) and whether every waypoint is visited and every predator
+        detected
+    """
     was_open = patrol_targets_kernel(
         robot_pos, waypoints, predator_pos, is_open, radius, visited, dist, nearest, new_waypoints
     )
+    if was_open:
+        for i in range(nearest.shape[0]):
+            progress[i] = target_dist[i] - nearest[i]
     any_active = False
     for k in range(active.shape[0]):
         any_active = any_active or active[k]
@@ -149,8 +160,16 @@ def patrol_update_kernel(
         reached_kernel(predator_pos, cattle_pos, active, reach, reached)
     else:
         new_detections[:] = 0.0
-    now_open = open_targets_kernel(dist, visited, active, is_open, target_dist)
-    return was_open, now_open, n_detected
+    for i in range(detected_by.shape[0]):
+        detected_by[i] += new_detections[i]
+    failed, all_done = False, True
+    for k in range(reached.shape[0]):
+        failed = failed or reached[k]
+        all_done = all_done and detected[k]
+    for j in range(visited.shape[0]):
+        all_done = all_done and visited[j]
+    now_open = open_targets_kernel(dist, visited, active, is_open, next_target_dist)
+    return was_open, now_open, n_detected, failed, all_done
 
 
 @njit(cache=True)
