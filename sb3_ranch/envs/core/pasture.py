@@ -48,11 +48,10 @@ class Pasture:
         self._circles = [self._make_circle(self._bodies[i], kind, i) for i, kind in enumerate(kinds)]
         self.step_collisions = np.zeros(self.n_robots, dtype=np.int64)
         self._read_buffer = batch.Buffer()
-        self._read_rows: np.ndarray | None = None  # the read buffer's storage, set at the first reset()
         self.space: pymunk.Space | None = None
         self.reset(robot_pos, cattle_pos)
         # one velocity row per batch row; the rows are the same in every space reset() builds
-        self._velocity_out = np.zeros((self._n_rows, 2))
+        self._velocity_out = np.zeros((self._batch_rows(), 2))
         self._write_buffer = batch.Buffer()
         self._write_buffer.set_float_buf(self._velocity_out)
         # its rows of our bodies: the velocities the next step() applies, written there by the env's robot,
@@ -97,14 +96,6 @@ class Pasture:
         self.space.on_collision(ROBOT, ROBOT, begin=self._count_robot_robot)
         self.space.on_collision(ROBOT, CATTLE, begin=self._count_robot_other)
         self.space.on_collision(ROBOT, FENCE, begin=self._count_robot_other)
-        if self._read_rows is None:
-            self._n_rows = self._batch_rows()
-            # pymunk.batch reads straight into this array (no cffi buffer, frombuffer and reshape per read).
-            # A read appends one record per body and pymunk grows (reallocates) its array once a push comes
-            # within two values of the end, which an array it does not own cannot survive: one spare row
-            # keeps every read of the fixed set of bodies clear of that
-            self._read_rows = np.zeros((self._n_rows + 1, 4))
-            self._read_buffer.set_float_buf(self._read_rows)
         self._read_state()
 
     def _add_fences(self) -> None:
@@ -151,7 +142,7 @@ class Pasture:
     def _read_state(self) -> None:
         self._read_buffer.clear()
         batch.get_space_bodies(self.space, _READ, self._read_buffer)
-        state = self._read_rows[: self._n_rows].copy()  # new arrays: the env keeps the last step's positions
+        state = np.frombuffer(self._read_buffer.float_buf(), dtype=np.float64).reshape(-1, 4).copy()
         m, n = self.n_robots, self.n_cattle
         self.robot_pos, self.robot_vel = state[:m, :2], state[:m, 2:]
         self.cattle_pos, self.cattle_vel = state[m : m + n, :2], state[m : m + n, 2:]
