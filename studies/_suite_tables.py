@@ -3,7 +3,8 @@
 :func:`table` gives per task and row the IQM of the final returns with a 95 % stratified bootstrap
 interval, the solve rate, the median timesteps to threshold and the exact rank-sum p against the reference
 row; :func:`diagnosis_table` the seed means of the replay probe (``studies/_replay_probe.py``);
-:func:`write_record` / :func:`read_record` the JSON record both rebuild from.
+:func:`curve_data` / :func:`write_figure` the learning curves; :func:`write_record` / :func:`read_record`
+the JSON record all of them rebuild from.
 """
 
 from __future__ import annotations
@@ -34,6 +35,42 @@ def summary_rows(results: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         }
         for r in results
     ]
+
+
+def curve_data(results: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]:
+    """Per row and task, the curve's timesteps and the per-seed greedy returns at them, the input of
+    :func:`sb3_ranch.experiments.charts.learning_curves`; a cell's runs must share their evaluation points."""
+    cells: dict[str, dict[str, list[Mapping[str, Any]]]] = {}
+    for result in results:
+        cells.setdefault(result["spec"]["row"], {}).setdefault(result["spec"]["task"], []).append(result)
+    data: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {}
+    for row, per_task in sorted(cells.items()):
+        for task, cell in per_task.items():
+            points = [
+                np.asarray(r["curve"], dtype=float) for r in sorted(cell, key=lambda r: r["spec"]["seed"])
+            ]
+            steps = points[0][:, 0]
+            if any(p.shape != points[0].shape or not np.array_equal(p[:, 0], steps) for p in points):
+                raise ValueError(f"{task} {row}: the runs' curves have different evaluation points")
+            data.setdefault(row, {})[task] = (steps, np.stack([p[:, 1] for p in points]))
+    return data
+
+
+def write_figure(results: Sequence[Mapping[str, Any]], path: Path | None) -> None:
+    """The learning curves (mean and min-max over seeds), one panel per task, the threshold dashed."""
+    if path is None:
+        return
+    from sb3_ranch.experiments.charts import learning_curves
+
+    thresholds = {r["spec"]["task"]: float(r["spec"]["threshold"]) for r in results}
+    learning_curves(
+        curve_data(results),
+        sorted(thresholds),
+        path,
+        reference_lines={"threshold": thresholds},
+        ylabel="greedy return per episode",
+        xlabel="timesteps",
+    )
 
 
 def write_record(results: Sequence[Mapping[str, Any]], path: Path) -> None:

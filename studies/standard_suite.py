@@ -39,7 +39,7 @@ import numpy as np
 import torch as th
 import yaml
 from _replay_probe import ProbedTSBuffer, replay_figures
-from _suite_tables import diagnosis_table, read_record, summary_rows, table, write_record
+from _suite_tables import diagnosis_table, read_record, summary_rows, table, write_figure, write_record
 from stable_baselines3 import DQN
 from stable_baselines3.common.callbacks import BaseCallback
 
@@ -302,10 +302,12 @@ def main() -> None:
     parser.add_argument("--table-only", action="store_true", help="print the table of finished runs only")
     parser.add_argument("--record", type=Path, help="also write the runs' results to this JSON file")
     parser.add_argument("--from-record", type=Path, help="print the table of a record file; train nothing")
+    parser.add_argument("--figure", type=Path, help="also draw the learning curves of the runs to this PNG")
     args = parser.parse_args()
     if args.from_record is not None:
         recorded = read_record(args.from_record)
         print(table(recorded, study.reference_row), diagnosis_table(recorded), sep="\n\n")
+        write_figure(recorded, args.figure)
         return
     if args.seed_set is None:
         parser.error("--seed-set is required (unless --from-record)")
@@ -340,6 +342,7 @@ def main() -> None:
     if args.record is not None:
         write_record(results, args.record)
     print(table(results, study.reference_row), diagnosis_table(results), sep="\n\n")
+    write_figure(results, args.figure)
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "studies"))
+import _suite_tables as tables  # noqa: E402
 import standard_suite as suite  # noqa: E402
 
 
@@ -105,6 +106,34 @@ def test_diagnosis_table_averages_the_replay_figures_over_seeds():
     assert iddqn[column["replay ratio"]] == "45" and iddqn[column["terminal kept"]] == "0.9"
     assert iddqn[column["tau at the end"]].startswith("0.8")
     assert ddqn[column["replay ratio"]] == "-"  # no probe figure: shown as missing, not as zero
+
+
+def _curve_result(row, seed, curve):
+    spec = {"task": "CartPole-v1", "row": row, "seed": seed, "threshold": 475}
+    return {"spec": spec, "curve": curve}
+
+
+def test_curve_data_stacks_each_cells_seeds_in_seed_order():
+    results = [
+        _curve_result("A", 1, [[5000, 30.0], [10000, 40.0]]),
+        _curve_result("A", 0, [[5000, 10.0], [10000, 20.0]]),
+    ]
+    steps, values = tables.curve_data(results)["A"]["CartPole-v1"]
+    assert steps.tolist() == [5000, 10000] and values.tolist() == [[10.0, 20.0], [30.0, 40.0]]
+
+
+def test_curve_data_rejects_runs_with_other_evaluation_points():
+    results = [_curve_result("A", 0, [[5000, 1.0]]), _curve_result("A", 1, [[4000, 1.0]])]
+    with pytest.raises(ValueError, match="different evaluation points"):
+        tables.curve_data(results)
+
+
+def test_write_figure_draws_a_png_and_nothing_without_a_path(tmp_path):
+    results = [_curve_result("A", s, [[5000, 10.0 * s], [10000, 500.0]]) for s in range(2)]
+    tables.write_figure(results, None)
+    assert not list(tmp_path.iterdir())
+    tables.write_figure(results, tmp_path / "suite.png")
+    assert (tmp_path / "suite.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.mark.parametrize(

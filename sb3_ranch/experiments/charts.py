@@ -43,11 +43,14 @@ def learning_curves(
     path: Path,
     reference_lines: Mapping[str, Mapping[str, float]] | None = None,
     ylabel: str = "team return per episode",
+    xlabel: str = "timesteps (robot transitions)",
 ) -> Path:
     """One panel per task: mean over seeds (line) and min-max over seeds (band) of each learner's curve.
 
     :param curves: per row and task, the evaluation timesteps and the per-seed values at them.
     :param reference_lines: per row and task, a constant drawn dashed (e.g. the heuristic's mean).
+    :param ylabel: the y axis label of every panel.
+    :param xlabel: the x axis label of every panel.
     """
     rows = list(curves) + [r for r in (reference_lines or {}) if r not in curves]
     colors = _colors(rows)
@@ -63,11 +66,14 @@ def learning_curves(
             if task in per_task and np.isfinite(per_task[task]):
                 ax.axhline(per_task[task], color=colors[row], linestyle="--", label=row)
         ax.set_title(task)
-        ax.set_xlabel("timesteps (robot transitions)")
+        ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-    if axes[0][-1].get_legend_handles_labels()[0]:
-        axes[0][-1].legend(fontsize=8, loc="best")
+    legend = {}  # every row of every panel once, so a row missing from the last panel is still named
+    for ax in axes[0]:
+        legend.update(zip(*reversed(ax.get_legend_handles_labels()), strict=True))
+    if legend:
+        axes[0][-1].legend(list(legend.values()), list(legend), fontsize=8, loc="best")
     fig.suptitle("Greedy evaluation during training (line: mean over seeds, band: min-max)")
     return _save(fig, path)
 
