@@ -1,5 +1,6 @@
-"""The ranch herding scenario: the env (``env.py``, its documentation), its reward terms
-(``rewards.py``) and compiled kernels (``kernels.py``).
+"""The ranch herding scenario: the env (``env.py``, its documentation) on its task (``task.py``: the pen,
+the herd's share in it, success), its reward terms (``rewards.py``) and compiled kernels (``kernels.py``),
+the drive point a robot computes from its own observation (``drive.py``).
 
 Importing the package gives the names of ``env.py``.
 """

@@ -122,18 +122,11 @@ of the learned coordination they carry.
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
-from sb3_ranch.envs.core.base import SPEED_HISTORY, RanchParallelEnv
-from sb3_ranch.envs.core.config import (
-    HerdConfig,
-    HerdingRewardConfig,
-    PredatorConfig,
-    WorldConfig,
-    check_range,
-)
+from sb3_ranch.envs.core.base import SPEED_HISTORY
+from sb3_ranch.envs.core.config import HerdConfig, HerdingRewardConfig, PredatorConfig, WorldConfig
 from sb3_ranch.envs.core.coverage import cover_cost
 from sb3_ranch.envs.core.entity_obs import Block, kept_features, select_features
 from sb3_ranch.envs.core.geometry import length, unit
@@ -147,7 +140,8 @@ from sb3_ranch.envs.herding.drive import (
     PEN_FEATURES,
     drive_local_features,
 )
-from sb3_ranch.envs.herding.kernels import box_distance_kernel, nearest_mean_distance_kernel, pen_obs_kernel
+from sb3_ranch.envs.herding.kernels import pen_obs_kernel
+from sb3_ranch.envs.herding.task import HerdingTask
 
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards"; module docs, "Shaped reward")
 ROLE_ORDER = "index"  # drive point j goes to robot j ("index") or by greedy distance ("greedy")
@@ -159,8 +153,10 @@ PROGRESS_RING = 5.0  # herd-progress event: the herd-to-pen distance reaches a n
 PROGRESS_BONUS = 2.0  # ... for the first time in the episode: this much per ring, to every robot
 
 
-class HerdingEnv(RanchParallelEnv[None]):
-    metadata = {**RanchParallelEnv.metadata, "name": "herding_v0"}
+class HerdingEnv(HerdingTask):
+    """The herding env: the task of ``task.py`` with its observation and its rewards (module docs)."""
+
+    metadata = {**HerdingTask.metadata, "name": "herding_v0"}
 
     def __init__(
         self,
@@ -208,45 +204,11 @@ class HerdingEnv(RanchParallelEnv[None]):
             reward=reward,
         )
 
-    def _configure_task(
-        self, pen_size: float, pen_fraction: float, reward: HerdingRewardConfig | None
-    ) -> None:
-        check_range("pen_size", pen_size, 5.0, 50.0)
-        check_range("pen_fraction", pen_fraction, 1e-6, 1.0)
-        if reward is not None and not isinstance(reward, HerdingRewardConfig):
-            raise ValueError(f"reward must be a HerdingRewardConfig or None, got {type(reward).__name__}")
-        self.pen_size, self.pen_fraction = pen_size, pen_fraction
-        self.reward_config = reward or HerdingRewardConfig()
-        self.task_obs_dim = 5
-        self.task_state_dim = 4
-
-    def _place_landmarks(self) -> None:
-        size = self.world.size
-        corner = self.np_random.integers(2, size=2)  # (0|1, 0|1): which corner holds the pen
-        low = corner * (size - self.pen_size)
-        self.pen_low, self.pen_high = low, low + self.pen_size
-        self.pen_centre = low + self.pen_size / 2.0
-
-    def _initial_positions(self) -> tuple[np.ndarray, np.ndarray]:
-        rng, size = self.np_random, self.world.size
-        herd_centre = rng.uniform(0.35 * size, 0.65 * size, 2)
-        angle = rng.uniform(0, 2 * np.pi, self.n_robots)
-        ring = rng.uniform(15.0, 25.0, self.n_robots)
-        robots = herd_centre + ring[:, None] * np.stack([np.cos(angle), np.sin(angle)], axis=1)
-        return np.clip(robots, 2.0, size - 2.0), self.herd_disc(herd_centre)
-
     def _reset_task(self) -> None:
+        super()._reset_task()
         self._role_version = -1  # the drive point cache (_role_targets) is empty
-        self._update_task()
         if self.reward_mode == "shaped":
             self._best_ring = math.ceil(self.herd_pen_distance() / PROGRESS_RING)
-
-    def _update_task(self) -> None:
-        """Herd in the pen: ``in_pen_fraction`` and success (the reward terms read the state, no events)."""
-        distances = np.empty(self.n_cattle)
-        inside = box_distance_kernel(self.pasture.cattle_pos, self.pen_low, self.pen_high, distances)
-        self.in_pen_fraction = inside / self.n_cattle
-        self.succeeded = self.in_pen_fraction >= self.pen_fraction
 
     def _reward_terms(
         self, command: np.ndarray, step_length: np.ndarray, events: None
@@ -298,19 +260,6 @@ class HerdingEnv(RanchParallelEnv[None]):
         offsets = (np.arange(m) - (m - 1) / 2.0) * DRIVE_SPACING
         slots = centre - (rear + DRIVE_BEHIND) * to_pen + offsets[:, None] * side
         return np.clip(slots, 1.0, self.world.size - 1.0)
-
-    def pen_distances(self) -> np.ndarray:
-        """``(n_cattle,)`` distance (m) of every animal centre to the pen square (0 inside)."""
-        out = np.empty(self.n_cattle)
-        box_distance_kernel(self.pasture.cattle_pos, self.pen_low, self.pen_high, out)
-        return out
-
-    def herd_pen_distance(self) -> float:
-        """Mean pen distance of the ``ceil(pen_fraction * n_cattle)`` animals nearest to the pen: 0 exactly
-        when the success rule holds (eq. (10)'s herd-to-pen distance, taken per animal so that the
-        stragglers the success rule counts are in it)."""
-        need = math.ceil(self.pen_fraction * self.n_cattle - 1e-9)
-        return nearest_mean_distance_kernel(self.pasture.cattle_pos, self.pen_low, self.pen_high, need)
 
     def _potential(self) -> np.ndarray:
         """``Phi_i = HERD_SHAPING (1 - D / size) + ROLE_SHAPING max(0, 1 - d_i / ROLE_RANGE)`` with ``D`` the
@@ -390,17 +339,3 @@ class HerdingEnv(RanchParallelEnv[None]):
     def coordination_targets(self) -> tuple[np.ndarray, np.ndarray]:
         """The drive points (:meth:`drive_line`), all open."""
         return self.drive_line(), np.ones(self.n_robots, dtype=bool)
-
-    def _task_state(self) -> np.ndarray:
-        half = self.world.size / 2.0
-        pen = [self.pen_size / self.world.size, self.in_pen_fraction]
-        return np.concatenate([(self.pen_centre - half) / half, pen])
-
-    def _task_metrics(self) -> dict[str, Any]:
-        return {"herd_in_pen_fraction": self.in_pen_fraction}
-
-    def _task_load(self) -> float:
-        return self.n_cattle / 10  # the herd moves as a flock: one target per ten animals
-
-    def _render_targets(self) -> list[tuple]:
-        return [("rect", self.pen_low, self.pen_high, (60, 110, 200), 3)]
