@@ -22,17 +22,12 @@ from sb3_ranch._validation import check_bool, is_integer
 from sb3_ranch.envs.core.actions import decode_actions, robot_action_space
 from sb3_ranch.envs.core.config import HerdConfig, PredatorConfig, WorldConfig, check_int, check_range
 from sb3_ranch.envs.core.coverage import CoordinationTally
-from sb3_ranch.envs.core.entity_obs import ObsLayout
-from sb3_ranch.envs.core.entity_view import (
-    agent_id_block,
-    body_state,
-    body_state_dim,
-    common_blocks,
-    common_blocks_kernel,
-)
+from sb3_ranch.envs.core.entity_view import body_state, body_state_dim
 from sb3_ranch.envs.core.herd import Herd
 from sb3_ranch.envs.core.hints import ENTITY_LEVELS, resolve_role_hints
-from sb3_ranch.envs.core.obs_kernels import clip_obs_kernel, observe_kernel, target_obs_kernel
+from sb3_ranch.envs.core.observation import ROLE_DIRECTION_DIM as ROLE_DIRECTION_DIM  # re-exported
+from sb3_ranch.envs.core.observation import ROLE_OBS_DIM as ROLE_OBS_DIM  # re-exported
+from sb3_ranch.envs.core.observation import ObservationRows
 from sb3_ranch.envs.core.pasture import Pasture
 from sb3_ranch.envs.core.predators import Predators
 from sb3_ranch.envs.core.scenario import ScenarioHooks, TaskEvents, TermSums
@@ -41,9 +36,6 @@ from sb3_ranch.envs.core.sums import numpy_column_means
 
 RENDER_MODES = ("human", "rgb_array")
 REWARD_MODES = ("paper", "shaped")
-ROLE_OBS_DIM = 3  # assigned target: relative position (2) / world size, distance / world size
-ROLE_DIRECTION_DIM = 2  # unit vector toward the assigned target (obs_role_direction)
-ROLE_COLUMNS = {"direction": ROLE_OBS_DIM + ROLE_DIRECTION_DIM, "target": ROLE_OBS_DIM}  # per role_hints
 SPEED_HISTORY = 64  # steps of robot speed kept for the speed-smoothness term
 HEADING_MIN_SPEED = 0.1  # m/s: slower robots have no heading (the smoothness metric skips them)
 
@@ -170,14 +162,14 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         self.possible_agents = [f"robot_{i}" for i in range(n_robots)]
         self._agent_index = {agent: i for i, agent in enumerate(self.possible_agents)}
         self.agents: list[str] = []
-        dim = self._layout_observation()
-        self._obs_buffer = np.zeros((n_robots, dim))
-        if obs_agent_id:
-            self._obs_buffer[:, dim - n_robots :] = np.eye(n_robots)  # constant: never overwritten
-        if self.obs_layout is not None:  # block name -> (n_robots, n_slots, n_features) view of the buffer
-            names = [block.name for block in self.obs_layout.blocks]
-            self._obs_views = {name: self.obs_layout.view(self._obs_buffer, name) for name in names}
-        obs_space = spaces.Box(-1.0, 1.0, (dim,), np.float32)
+        entity_blocks = self._entity_blocks(self.role_hints == "local") if self.assignment_free else None
+        self._obs_rows = ObservationRows(
+            n_robots, self.k_nearest, self.role_hints, obs_agent_id, self.task_obs_dim, entity_blocks
+        )
+        # the layout, read by the scenario hooks and the observation-reading controllers (envs/scripted.py):
+        # the entity levels' named blocks, or the hinted levels' role target columns (None without one)
+        self.obs_layout, self.role_columns = self._obs_rows.layout, self._obs_rows.role_columns
+        obs_space = spaces.Box(-1.0, 1.0, (self._obs_rows.dim,), np.float32)
         state_dim = body_state_dim(n_robots, n_cattle, self.n_predators) + self.task_state_dim
         self.state_space = spaces.Box(-1.0, 1.0, (state_dim,), np.float32)
         self.observation_spaces = dict.fromkeys(self.possible_agents, obs_space)
@@ -192,22 +184,6 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         # terminated, truncated) of the last step, the same for every agent but the rewards
         self.flat_observations: np.ndarray | None = None
         self.flat_step: tuple[list[float], bool, bool] | None = None
-
-    def _layout_observation(self) -> int:
-        """Set ``obs_layout`` (entity levels) or the role target's ``role_columns`` (hinted levels; ``None``
-        without a role target) and return the observation length."""
-        m, agent_id = self.n_robots, self.obs_agent_id
-        self.obs_layout, self.role_columns = None, None
-        if self.assignment_free:
-            blocks = [*common_blocks(m, self.k_nearest), *self._entity_blocks(self.role_hints == "local")]
-            self.obs_layout = ObsLayout([*blocks, *([agent_id_block(m)] if agent_id else [])])
-            return self.obs_layout.dim
-        self._common_obs_dim = 5 + 4 * (m - 1) + 5 + 4 * self.k_nearest
-        task_end = self._common_obs_dim + self.task_obs_dim
-        role_dim = ROLE_COLUMNS.get(self.role_hints, 0)
-        if role_dim:
-            self.role_columns = slice(task_end, task_end + role_dim)
-        return task_end + role_dim + m * agent_id
 
     # ------------------------------------------------------------------ PettingZoo API
     def observation_space(self, agent: str) -> spaces.Space:
@@ -391,35 +367,19 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         return self._centre
 
     def _observations(self) -> dict[str, np.ndarray]:
-        """Shared observation part + the scenario block, clipped to [-1, 1] (layout: see module docs)."""
-        p, out = self.pasture, self._obs_buffer
-        time_left = self._time_left
-        if self.obs_layout is not None:
-            w, views = self.world, self._obs_views
-            common_blocks_kernel(
-                views["self"][:, 0], views["teammates"], views["herd"][:, 0], views["cattle"],
-                p.robot_pos, p.robot_vel, p.cattle_pos, p.cattle_vel, self.herd_centre, time_left,
-                w.size, w.robot_max_speed,
-            )  # fmt: skip
-            self._entity_observation(views)
-            return self._clipped(out)
-        observe_kernel(
-            p.robot_pos, p.robot_vel, p.cattle_pos, p.cattle_vel, time_left, self.world.size,
-            self.world.robot_max_speed, self.k_nearest, out,
-        )  # fmt: skip
-        task_end = self._common_obs_dim + self.task_obs_dim
-        if self.task_obs_dim:
-            self._task_observation(out[:, self._common_obs_dim : task_end])
-        if self.role_columns is not None:
-            target_obs_kernel(self._role_targets(), p.robot_pos, self.world.size, out[:, self.role_columns])
-        return self._clipped(out)
-
-    def _clipped(self, out: np.ndarray) -> dict[str, np.ndarray]:
-        """``out`` clipped to [-1, 1] as float32 rows, kept as ``flat_observations``, by agent."""
-        obs = np.empty(out.shape, np.float32)
-        clip_obs_kernel(out, obs)  # np.minimum(out, 1, out=out); np.maximum(out, -1, out=obs)
-        self.flat_observations = obs
-        return dict(zip(self.possible_agents, obs, strict=True))
+        """The shared part (``core/observation.py``) and the scenario's (its hooks), clipped to [-1, 1]; the
+        rows are kept as ``flat_observations`` and returned by agent."""
+        p, rows, time_left = self.pasture, self._obs_rows, self._time_left
+        if rows.layout is not None:
+            self._entity_observation(rows.write_shared_blocks(p, self.herd_centre, time_left, self.world))
+        else:
+            out = rows.write_shared_columns(p, time_left, self.world)
+            if self.task_obs_dim:
+                self._task_observation(out[:, rows.task_columns])
+            if rows.role_columns is not None:
+                rows.write_role_targets(self._role_targets(), p.robot_pos, self.world.size)
+        self.flat_observations = rows.clipped()
+        return dict(zip(self.possible_agents, self.flat_observations, strict=True))
 
     def _infos(self, terms: dict[str, list[float]], episode_end: bool) -> dict[str, dict]:
         infos = {}
