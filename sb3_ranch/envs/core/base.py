@@ -2,13 +2,14 @@
 
 A scenario subclasses ``RanchParallelEnv[TaskEvents]`` and implements the hooks of
 :class:`sb3_ranch.envs.core.scenario.ScenarioHooks` (landmarks, initial positions, task state, rewards, its
-observation block and metrics); actions are decoded by :mod:`sb3_ranch.envs.core.actions`. Everything else
-(physics, herd, predators, observations of the shared part, validation, infos, rendering) lives here.
+observation block and metrics); actions are decoded by :mod:`sb3_ranch.envs.core.actions`, the observation
+rows and their shared part are :mod:`sb3_ranch.envs.core.observation`'s, and ``render()``, ``close()``,
+``state()`` and ``scene()`` come from the mixin :mod:`sb3_ranch.envs.core.inspection`. Everything else
+(physics, herd, predators, validation, the step pipeline, infos) lives here.
 """
 
 from __future__ import annotations
 
-import warnings
 from collections import deque
 from collections.abc import Mapping
 from typing import Any, ClassVar
@@ -22,9 +23,10 @@ from sb3_ranch._validation import check_bool, is_integer
 from sb3_ranch.envs.core.actions import decode_actions, robot_action_space
 from sb3_ranch.envs.core.config import HerdConfig, PredatorConfig, WorldConfig, check_int, check_range
 from sb3_ranch.envs.core.coverage import CoordinationTally
-from sb3_ranch.envs.core.entity_view import body_state, body_state_dim
+from sb3_ranch.envs.core.entity_view import body_state_dim
 from sb3_ranch.envs.core.herd import Herd
 from sb3_ranch.envs.core.hints import ENTITY_LEVELS, resolve_role_hints
+from sb3_ranch.envs.core.inspection import EnvInspection
 from sb3_ranch.envs.core.observation import ROLE_DIRECTION_DIM as ROLE_DIRECTION_DIM  # re-exported
 from sb3_ranch.envs.core.observation import ROLE_OBS_DIM as ROLE_OBS_DIM  # re-exported
 from sb3_ranch.envs.core.observation import ObservationRows
@@ -50,7 +52,7 @@ def check_reset_arguments(seed: object, options: object) -> None:
         raise ValueError(f"options must be None or a dict, got {type(options).__name__}")
 
 
-class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
+class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
     """Base class; see a scenario (``patrol/env.py``, ``interception/env.py``, ``herding/env.py``) for docs.
 
     :param n_robots: number of robots (1-10)
@@ -176,7 +178,6 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         self.action_spaces = dict.fromkeys(self.possible_agents, robot_action_space(continuous_actions))
         self.np_random, self._np_random_seed = seeding.np_random(None)
         self.pasture: Pasture | None = None
-        self._renderer = None
         # bumped whenever the bodies move (reset, each control step, a teleport): per-state caches key on it
         self._state_version, self._centre_version = 0, -1
         # the last reset's / step's results in possible_agents order, for FlatConcatVecEnv (no dict round
@@ -309,35 +310,6 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
             self.trails.append(p.robot_pos.copy())
         return step_length
 
-    def render(self) -> np.ndarray | None:
-        if self.render_mode is None:
-            warnings.warn("render() called without a render_mode; pass render_mode=...", stacklevel=2)
-            return None
-        if self.pasture is None:
-            raise RuntimeError("render() needs reset() first")
-        if self._renderer is None:
-            # lazy: render.py imports pygame, which an env without a render_mode never needs
-            from sb3_ranch.envs.core.render import Renderer
-
-            self._renderer = Renderer(self.world.size, self.render_mode, self.metadata["render_fps"])
-        return self._renderer.draw(self)
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-
-    def state(self) -> np.ndarray:
-        """Global state in ``state_space``: every body's position and velocity and the time left
-        (:func:`~sb3_ranch.envs.core.entity_view.body_state`), then the task's state (targets, their
-        flags, the pen: the scenario's docs), clipped to [-1, 1]."""
-        p, w = self.pasture, self.world
-        bodies = body_state(
-            p.robot_pos, p.robot_vel, p.cattle_pos, p.cattle_vel, p.predator_pos, self._time_left,
-            w.size, w.robot_max_speed,
-        )  # fmt: skip
-        return np.clip(np.concatenate([bodies, self._task_state()]), -1.0, 1.0).astype(np.float32)
-
     def set_positions(
         self, robot_pos: np.ndarray | None = None, cattle_pos: np.ndarray | None = None
     ) -> None:
@@ -413,16 +385,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         load = float(self._task_load())
         return load / (load + self.n_robots)
 
-    # ------------------------------------------------------------------ the scene (plots), herd placement
-    def scene(self) -> list[tuple]:
-        """The scenario's landmarks now (waypoints, intrusion area, runaway markers, pen) as primitives
-        ``("circle", centre, radius, rgb, width)`` / ``("rect", low, high, rgb, width)``, metres and 0-255
-        colours: what the renderer draws under the animals, for plots of the same scene."""
-        return [
-            (kind, *(np.asarray(v, dtype=float).tolist() if isinstance(v, np.ndarray) else v for v in rest))
-            for kind, *rest in self._render_targets()
-        ]
-
+    # ------------------------------------------------------------------ herd placement
     def herd_disc(self, centre: np.ndarray, spacing: float = 1.6) -> np.ndarray:
         """Initial herd positions: a jittered sunflower disc around ``centre`` (no overlapping bodies)."""
         n = self.n_cattle
