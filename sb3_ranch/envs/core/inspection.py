@@ -2,9 +2,10 @@
 the global state of a centralised critic (``state()``) and the scene's drawing primitives for plots
 (``scene()``).
 
-:class:`EnvInspection` is a mixin of :class:`~sb3_ranch.envs.core.base.RanchParallelEnv` and reads only
-the env's fields declared on it and the scenario hooks ``_task_state`` and ``_render_targets``
-(``core/scenario.py``); it keeps no state but the renderer, built on the first frame.
+:class:`EnvInspection` is a mixin of :class:`~sb3_ranch.envs.core.base.RanchParallelEnv`: it reads the
+env's fields declared on it and the scenario hooks ``_task_state`` and ``_render_targets``
+(``core/scenario.py``), hands the whole env to the renderer (``core/render.py`` draws it), and keeps no
+state but that renderer, built on the first frame.
 """
 
 from __future__ import annotations
