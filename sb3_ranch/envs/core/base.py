@@ -2,13 +2,14 @@
 
 A scenario subclasses ``RanchParallelEnv[TaskEvents]`` and implements the hooks of
 :class:`sb3_ranch.envs.core.scenario.ScenarioHooks` (landmarks, initial positions, task state, rewards, its
-observation block and metrics); actions are decoded by :mod:`sb3_ranch.envs.core.actions`. Everything else
-(physics, herd, predators, observations of the shared part, validation, infos, rendering) lives here.
+observation block and metrics); actions are decoded by :mod:`sb3_ranch.envs.core.actions`, the observation
+rows and their shared part are :mod:`sb3_ranch.envs.core.observation`'s, and ``render()``, ``close()``,
+``state()`` and ``scene()`` come from the mixin :mod:`sb3_ranch.envs.core.inspection`. Everything else
+(physics, herd, predators, validation, the step pipeline, infos) lives here.
 """
 
 from __future__ import annotations
 
-import warnings
 from collections import deque
 from collections.abc import Mapping
 from typing import Any, ClassVar
@@ -22,17 +23,13 @@ from sb3_ranch._validation import check_bool, is_integer
 from sb3_ranch.envs.core.actions import decode_actions, robot_action_space
 from sb3_ranch.envs.core.config import HerdConfig, PredatorConfig, WorldConfig, check_int, check_range
 from sb3_ranch.envs.core.coverage import CoordinationTally
-from sb3_ranch.envs.core.entity_obs import ObsLayout
-from sb3_ranch.envs.core.entity_view import (
-    agent_id_block,
-    body_state,
-    body_state_dim,
-    common_blocks,
-    common_blocks_kernel,
-)
+from sb3_ranch.envs.core.entity_view import body_state_dim
 from sb3_ranch.envs.core.herd import Herd
 from sb3_ranch.envs.core.hints import ENTITY_LEVELS, resolve_role_hints
-from sb3_ranch.envs.core.obs_kernels import clip_obs_kernel, observe_kernel, target_obs_kernel
+from sb3_ranch.envs.core.inspection import EnvInspection
+from sb3_ranch.envs.core.observation import ROLE_DIRECTION_DIM as ROLE_DIRECTION_DIM  # re-exported
+from sb3_ranch.envs.core.observation import ROLE_OBS_DIM as ROLE_OBS_DIM  # re-exported
+from sb3_ranch.envs.core.observation import ObservationRows
 from sb3_ranch.envs.core.pasture import Pasture
 from sb3_ranch.envs.core.predators import Predators
 from sb3_ranch.envs.core.scenario import ScenarioHooks, TaskEvents, TermSums
@@ -41,9 +38,6 @@ from sb3_ranch.envs.core.sums import numpy_column_means
 
 RENDER_MODES = ("human", "rgb_array")
 REWARD_MODES = ("paper", "shaped")
-ROLE_OBS_DIM = 3  # assigned target: relative position (2) / world size, distance / world size
-ROLE_DIRECTION_DIM = 2  # unit vector toward the assigned target (obs_role_direction)
-ROLE_COLUMNS = {"direction": ROLE_OBS_DIM + ROLE_DIRECTION_DIM, "target": ROLE_OBS_DIM}  # per role_hints
 SPEED_HISTORY = 64  # steps of robot speed kept for the speed-smoothness term
 HEADING_MIN_SPEED = 0.1  # m/s: slower robots have no heading (the smoothness metric skips them)
 
@@ -58,7 +52,7 @@ def check_reset_arguments(seed: object, options: object) -> None:
         raise ValueError(f"options must be None or a dict, got {type(options).__name__}")
 
 
-class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
+class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
     """Base class; see a scenario (``patrol/env.py``, ``interception/env.py``, ``herding/env.py``) for docs.
 
     :param n_robots: number of robots (1-10)
@@ -170,21 +164,20 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         self.possible_agents = [f"robot_{i}" for i in range(n_robots)]
         self._agent_index = {agent: i for i, agent in enumerate(self.possible_agents)}
         self.agents: list[str] = []
-        dim = self._layout_observation()
-        self._obs_buffer = np.zeros((n_robots, dim))
-        if obs_agent_id:
-            self._obs_buffer[:, dim - n_robots :] = np.eye(n_robots)  # constant: never overwritten
-        if self.obs_layout is not None:  # block name -> (n_robots, n_slots, n_features) view of the buffer
-            names = [block.name for block in self.obs_layout.blocks]
-            self._obs_views = {name: self.obs_layout.view(self._obs_buffer, name) for name in names}
-        obs_space = spaces.Box(-1.0, 1.0, (dim,), np.float32)
+        entity_blocks = self._entity_blocks(self.role_hints == "local") if self.assignment_free else None
+        self._obs_rows = ObservationRows(
+            n_robots, self.k_nearest, self.role_hints, obs_agent_id, self.task_obs_dim, entity_blocks
+        )
+        # the layout, read by the scenario hooks and the observation-reading controllers (envs/scripted.py):
+        # the entity levels' named blocks, or the hinted levels' role target columns (None without one)
+        self.obs_layout, self.role_columns = self._obs_rows.layout, self._obs_rows.role_columns
+        obs_space = spaces.Box(-1.0, 1.0, (self._obs_rows.dim,), np.float32)
         state_dim = body_state_dim(n_robots, n_cattle, self.n_predators) + self.task_state_dim
         self.state_space = spaces.Box(-1.0, 1.0, (state_dim,), np.float32)
         self.observation_spaces = dict.fromkeys(self.possible_agents, obs_space)
         self.action_spaces = dict.fromkeys(self.possible_agents, robot_action_space(continuous_actions))
         self.np_random, self._np_random_seed = seeding.np_random(None)
         self.pasture: Pasture | None = None
-        self._renderer = None
         # bumped whenever the bodies move (reset, each control step, a teleport): per-state caches key on it
         self._state_version, self._centre_version = 0, -1
         # the last reset's / step's results in possible_agents order, for FlatConcatVecEnv (no dict round
@@ -192,22 +185,6 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         # terminated, truncated) of the last step, the same for every agent but the rewards
         self.flat_observations: np.ndarray | None = None
         self.flat_step: tuple[list[float], bool, bool] | None = None
-
-    def _layout_observation(self) -> int:
-        """Set ``obs_layout`` (entity levels) or the role target's ``role_columns`` (hinted levels; ``None``
-        without a role target) and return the observation length."""
-        m, agent_id = self.n_robots, self.obs_agent_id
-        self.obs_layout, self.role_columns = None, None
-        if self.assignment_free:
-            blocks = [*common_blocks(m, self.k_nearest), *self._entity_blocks(self.role_hints == "local")]
-            self.obs_layout = ObsLayout([*blocks, *([agent_id_block(m)] if agent_id else [])])
-            return self.obs_layout.dim
-        self._common_obs_dim = 5 + 4 * (m - 1) + 5 + 4 * self.k_nearest
-        task_end = self._common_obs_dim + self.task_obs_dim
-        role_dim = ROLE_COLUMNS.get(self.role_hints, 0)
-        if role_dim:
-            self.role_columns = slice(task_end, task_end + role_dim)
-        return task_end + role_dim + m * agent_id
 
     # ------------------------------------------------------------------ PettingZoo API
     def observation_space(self, agent: str) -> spaces.Space:
@@ -333,35 +310,6 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
             self.trails.append(p.robot_pos.copy())
         return step_length
 
-    def render(self) -> np.ndarray | None:
-        if self.render_mode is None:
-            warnings.warn("render() called without a render_mode; pass render_mode=...", stacklevel=2)
-            return None
-        if self.pasture is None:
-            raise RuntimeError("render() needs reset() first")
-        if self._renderer is None:
-            # lazy: render.py imports pygame, which an env without a render_mode never needs
-            from sb3_ranch.envs.core.render import Renderer
-
-            self._renderer = Renderer(self.world.size, self.render_mode, self.metadata["render_fps"])
-        return self._renderer.draw(self)
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-
-    def state(self) -> np.ndarray:
-        """Global state in ``state_space``: every body's position and velocity and the time left
-        (:func:`~sb3_ranch.envs.core.entity_view.body_state`), then the task's state (targets, their
-        flags, the pen: the scenario's docs), clipped to [-1, 1]."""
-        p, w = self.pasture, self.world
-        bodies = body_state(
-            p.robot_pos, p.robot_vel, p.cattle_pos, p.cattle_vel, p.predator_pos, self._time_left,
-            w.size, w.robot_max_speed,
-        )  # fmt: skip
-        return np.clip(np.concatenate([bodies, self._task_state()]), -1.0, 1.0).astype(np.float32)
-
     def set_positions(
         self, robot_pos: np.ndarray | None = None, cattle_pos: np.ndarray | None = None
     ) -> None:
@@ -391,35 +339,19 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         return self._centre
 
     def _observations(self) -> dict[str, np.ndarray]:
-        """Shared observation part + the scenario block, clipped to [-1, 1] (layout: see module docs)."""
-        p, out = self.pasture, self._obs_buffer
-        time_left = self._time_left
-        if self.obs_layout is not None:
-            w, views = self.world, self._obs_views
-            common_blocks_kernel(
-                views["self"][:, 0], views["teammates"], views["herd"][:, 0], views["cattle"],
-                p.robot_pos, p.robot_vel, p.cattle_pos, p.cattle_vel, self.herd_centre, time_left,
-                w.size, w.robot_max_speed,
-            )  # fmt: skip
-            self._entity_observation(views)
-            return self._clipped(out)
-        observe_kernel(
-            p.robot_pos, p.robot_vel, p.cattle_pos, p.cattle_vel, time_left, self.world.size,
-            self.world.robot_max_speed, self.k_nearest, out,
-        )  # fmt: skip
-        task_end = self._common_obs_dim + self.task_obs_dim
-        if self.task_obs_dim:
-            self._task_observation(out[:, self._common_obs_dim : task_end])
-        if self.role_columns is not None:
-            target_obs_kernel(self._role_targets(), p.robot_pos, self.world.size, out[:, self.role_columns])
-        return self._clipped(out)
-
-    def _clipped(self, out: np.ndarray) -> dict[str, np.ndarray]:
-        """``out`` clipped to [-1, 1] as float32 rows, kept as ``flat_observations``, by agent."""
-        obs = np.empty(out.shape, np.float32)
-        clip_obs_kernel(out, obs)  # np.minimum(out, 1, out=out); np.maximum(out, -1, out=obs)
-        self.flat_observations = obs
-        return dict(zip(self.possible_agents, obs, strict=True))
+        """The shared part (``core/observation.py``) and the scenario's (its hooks), clipped to [-1, 1]; the
+        rows are kept as ``flat_observations`` and returned by agent."""
+        p, rows, time_left = self.pasture, self._obs_rows, self._time_left
+        if rows.layout is not None:
+            self._entity_observation(rows.write_shared_blocks(p, self.herd_centre, time_left, self.world))
+        else:
+            out = rows.write_shared_columns(p, time_left, self.world)
+            if self.task_obs_dim:
+                self._task_observation(out[:, rows.task_columns])
+            if rows.role_columns is not None:
+                rows.write_role_targets(self._role_targets(), p.robot_pos, self.world.size)
+        self.flat_observations = rows.clipped()
+        return dict(zip(self.possible_agents, self.flat_observations, strict=True))
 
     def _infos(self, terms: dict[str, list[float]], episode_end: bool) -> dict[str, dict]:
         infos = {}
@@ -453,16 +385,7 @@ class RanchParallelEnv(ParallelEnv, EzPickle, ScenarioHooks[TaskEvents]):
         load = float(self._task_load())
         return load / (load + self.n_robots)
 
-    # ------------------------------------------------------------------ the scene (plots), herd placement
-    def scene(self) -> list[tuple]:
-        """The scenario's landmarks now (waypoints, intrusion area, runaway markers, pen) as primitives
-        ``("circle", centre, radius, rgb, width)`` / ``("rect", low, high, rgb, width)``, metres and 0-255
-        colours: what the renderer draws under the animals, for plots of the same scene."""
-        return [
-            (kind, *(np.asarray(v, dtype=float).tolist() if isinstance(v, np.ndarray) else v for v in rest))
-            for kind, *rest in self._render_targets()
-        ]
-
+    # ------------------------------------------------------------------ herd placement
     def herd_disc(self, centre: np.ndarray, spacing: float = 1.6) -> np.ndarray:
         """Initial herd positions: a jittered sunflower disc around ``centre`` (no overlapping bodies)."""
         n = self.n_cattle
