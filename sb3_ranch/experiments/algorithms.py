@@ -310,6 +310,11 @@ for _spec in (
         "thinning admission and eq. (6) importance weights",
     ),
     _variant("diversified", {"count_diversified_sampling": True}, "eq. (6) weight / log(phi + m_i)"),
+    _variant(
+        "admit-when-full-fifo-eviction",
+        {"admit_all_until_full": True, "use_value_eviction": False},
+        "eq. (4) admission only once the ER is full, FIFO eviction (the standard suite's choice)",
+    ),
     _paper_row(_IDDQN, PAPER_IDDQN_MECHANISMS),
     _paper_row(_MADDQN, PAPER_DDQN_MECHANISMS),
     AlgorithmSpec("VDN", VDN, "vdn", description="value decomposition: team Q = sum of the robots' Q"),

@@ -13,6 +13,7 @@ VARIANTS = {
     "IDDQN-thinning": {"admission_mode": "thinning"},
     "IDDQN-unbiased": {"admission_mode": "thinning", "importance_sampling": True},
     "IDDQN-diversified": {"count_diversified_sampling": True},
+    "IDDQN-admit-when-full-fifo-eviction": {"admit_all_until_full": True, "use_value_eviction": False},
 }
 SMALL = {"learning_starts": 60, "buffer_size": 2000, "n_envs": 1}
 
