@@ -1,0 +1,56 @@
+"""The centralised-training rows' tuning table (studies/ctde_tuning.py): the choice rule on hand-made
+records, and the table in docs/tuning/ctde.md is the committed records'."""
+
+import json
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "studies"))
+import ctde_tuning  # noqa: E402
+
+MARKED = re.compile(r"<!-- ctde-tuning-results -->\n(.*?)\n<!-- /ctde-tuning-results -->", re.S)
+
+
+def write_record(path: Path, setting: str, runs: list[tuple[str, str, float, float]]) -> Path:
+    records = [
+        {"algorithm": row, "task": task, "seed": 100, "success_rate": success, "paper_return": ret}
+        for row, task, success, ret in runs
+    ]
+    path.write_text(json.dumps({"preset": f"ctde-tuning-{setting}", "records": records}), encoding="utf-8")
+    return path
+
+
+def test_choice_is_success_then_return_then_the_earlier_setting():
+    assert ctde_tuning.choose({"T0": (0.5, 1.0), "T1": (0.6, 0.0)}, ["T0", "T1"]) == "T1"
+    assert ctde_tuning.choose({"T0": (0.5, 1.0), "T1": (0.5, 2.0)}, ["T0", "T1"]) == "T1"
+    assert ctde_tuning.choose({"T0": (0.5, 1.0), "T2": (0.5, 1.0)}, ["T0", "T2"]) == "T0"
+
+
+def test_table_shows_every_setting_and_marks_missing_ones(tmp_path):
+    t0 = write_record(
+        tmp_path / "a.json", "T0", [("VDN", "patrol", 0.55, 3.25), ("QMIX", "patrol", 0.2, 1.0)]
+    )
+    t1 = write_record(tmp_path / "b.json", "T1", [("VDN", "patrol", 0.7, 2.0)])
+    settings = dict(ctde_tuning.read_setting(p) for p in (t0, t1))
+    lines = ctde_tuning.table(settings).splitlines()
+    assert lines[0] == "| row | task | T0 | T1 | chosen |"
+    assert "| QMIX | patrol | 20 % [1.0] | - | T0 |" in lines
+    assert "| VDN | patrol | 55 % [3.2] | 70 % [2.0] | T1 |" in lines
+
+
+def test_a_setting_with_two_seeds_of_one_cell_is_refused(tmp_path):
+    path = write_record(tmp_path / "a.json", "T0", [("VDN", "patrol", 0.5, 1.0), ("VDN", "patrol", 0.6, 1.0)])
+    with pytest.raises(ValueError, match="more than one run"):
+        ctde_tuning.read_setting(path)
+
+
+def test_the_docs_show_the_committed_records_table():
+    shown = MARKED.search((ROOT / "docs" / "tuning" / "ctde.md").read_text(encoding="utf-8"))
+    assert shown, "docs/tuning/ctde.md lacks the <!-- ctde-tuning-results --> block"
+    records = sorted((ROOT / "results_record" / "ctde_tuning").glob("T*.json"))
+    assert records, "no committed tuning records"
+    assert shown.group(1) == ctde_tuning.table(dict(ctde_tuning.read_setting(p) for p in records))
