@@ -60,7 +60,7 @@ def write_figure(results: Sequence[Mapping[str, Any]], path: Path | None) -> Non
     """The learning curves (mean and min-max over seeds), one panel per task, the threshold dashed."""
     if path is None:
         return
-    from sb3_ranch.experiments.charts import learning_curves
+    from sb3_ranch.experiments.charts import learning_curves  # matplotlib only when a figure is asked for
 
     thresholds = {r["spec"]["task"]: float(r["spec"]["threshold"]) for r in results}
     learning_curves(
