@@ -40,8 +40,7 @@ class EnvInspection:
         if self.pasture is None:
             raise RuntimeError("render() needs reset() first")
         if self._renderer is None:
-            # lazy: render.py imports pygame, which an env without a render_mode never needs
-            from sb3_ranch.envs.core.render import Renderer
+            from sb3_ranch.envs.core.render import Renderer  # lazy: see the TYPE_CHECKING import
 
             self._renderer = Renderer(self.world.size, self.render_mode, self.metadata["render_fps"])
         return self._renderer.draw(self)

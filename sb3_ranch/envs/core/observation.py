@@ -54,6 +54,7 @@ class ObservationRows:
             self.layout = ObsLayout([*common_blocks(m, k_nearest), *entity_blocks, *agent_id])
             dim = self.layout.dim
         else:
+            # observe_kernel's columns: self 5, each teammate 4, herd 5, each listed animal 4
             shared = 5 + 4 * (m - 1) + 5 + 4 * k_nearest
             self.task_columns = slice(shared, shared + task_obs_dim)
             role_dim = ROLE_COLUMNS.get(role_hints, 0)
