@@ -17,6 +17,7 @@ import torch
 from torch import nn
 
 from sb3_ranch._validation import is_bool, is_integer, is_number
+from sb3_ranch.algos.entity_features import EntityPolarExtractor
 
 
 class HyperparamError(ValueError):
@@ -121,6 +122,11 @@ def _optimizer(name: str) -> type:
     return _pick("policy_kwargs.optimizer_class", name, table)
 
 
+def _features_extractor(name: str) -> type:
+    # resolved into SB3's features_extractor_class / _kwargs by the loader, which knows the env's layout
+    return _pick("policy_kwargs.features_extractor", name, {"entity_polar": EntityPolarExtractor})
+
+
 def _pick(name: str, value: Any, table: Mapping[str, Any]) -> Any:
     if not isinstance(value, str) or value not in table:
         raise HyperparamError(f"{name} must be one of {', '.join(table)}, got {value!r}")
@@ -165,6 +171,7 @@ _POLICY_KWARGS: dict[str, Callable[[Any], Any]] = {
     "net_arch": _net_arch,
     "activation_fn": _activation,
     "optimizer_class": _optimizer,
+    "features_extractor": _features_extractor,
     "n_critics": lambda v: _Range(int, 1).check("policy_kwargs.n_critics", v),
     "share_features_extractor": lambda v: _Range(bool).check("policy_kwargs.share_features_extractor", v),
     "normalize_images": lambda v: _Range(bool).check("policy_kwargs.normalize_images", v),

@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 import yaml
-from stable_baselines3 import TD3
+from stable_baselines3 import DQN, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
@@ -286,6 +286,8 @@ def parse_entry(algo: str, env_id: str, mapping: Mapping[str, Any]) -> Hyperpara
         else:
             kwargs[key] = _check_by_default(key, value, ctor[key])
     env_kwargs = _env_kwargs(raw.get("env_kwargs", {}), env_id)
+    if "features_extractor" in kwargs.get("policy_kwargs", {}):
+        kwargs["policy_kwargs"] = _entity_extractor(algo, env_id, env_kwargs, kwargs["policy_kwargs"])
     noise_type = raw.get("noise_type")
     if noise_type is not None:
         if "action_noise" not in ctor:
@@ -305,6 +307,30 @@ def parse_entry(algo: str, env_id: str, mapping: Mapping[str, Any]) -> Hyperpara
         raw=raw,
         derived=derived,
     )
+
+
+def _entity_extractor(
+    algo: str, env_id: str, env_kwargs: Mapping[str, Any], policy_kwargs: Mapping[str, Any]
+) -> dict[str, Any]:
+    """``policy_kwargs.features_extractor`` (a whitelisted class) as SB3's ``features_extractor_class`` and
+    ``features_extractor_kwargs``: the slot columns come from the entity layout of the env the run trains on
+    (built once with the entry's env kwargs, ~1 ms)."""
+    name = f"{algo}.yml[{env_id}]: policy_kwargs.features_extractor"
+    if not issubclass(algorithm_class(algo), DQN):
+        raise HyperparamError(f"{name}: only the DQN-family rows (SB3 DQN's Q-network policies) take it")
+    task = task_of(env_id)
+    if task is None:
+        raise HyperparamError(f"{name}: reads a ranch env's entity slots, {env_id} has none")
+    env = make_parallel_env(task, **env_kwargs)
+    layout = env.obs_layout
+    env.close()
+    if layout is None:
+        level = env_kwargs.get("role_hints", "the default")
+        raise HyperparamError(f"{name}: needs role_hints local or none (entity slots), not {level}")
+    rest = {key: value for key, value in policy_kwargs.items() if key != "features_extractor"}
+    extractor = {"xy_columns": layout.position_columns()}
+    extractor_class = policy_kwargs["features_extractor"]
+    return {**rest, "features_extractor_class": extractor_class, "features_extractor_kwargs": extractor}
 
 
 def _match_shaping_gamma(env_kwargs: dict[str, Any], gamma: Any) -> dict[str, str]:

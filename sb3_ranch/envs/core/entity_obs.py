@@ -87,6 +87,16 @@ class ObsLayout:
         """The column range of block ``name``."""
         return slice(self._start[name], self._start[name] + self.block(name).width)
 
+    def position_columns(self) -> list[int]:
+        """The ``rel_x`` column of every slot that starts with a relative position (``rel_x``, ``rel_y``), in
+        column order: the entities a robot can take range and bearing of."""
+        columns = []
+        for block in self.blocks:
+            if block.features[:2] == ("rel_x", "rel_y"):
+                start, width = self._start[block.name], len(block.features)
+                columns += [start + slot * width for slot in range(block.n_slots)]
+        return columns
+
     def view(self, obs: np.ndarray, name: str) -> np.ndarray:
         """Block ``name`` of observations ``(..., dim)`` as ``(..., n_slots, n_features)`` (a view)."""
         block = self.block(name)

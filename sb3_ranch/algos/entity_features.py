@@ -1,0 +1,55 @@
+"""A features extractor for the entity observations (``role_hints="local"`` / ``"none"``): range and bearing.
+
+An entity slot holds the entity's position relative to the robot divided by the pasture size, so a target
+a few metres away is a pair of numbers of a few hundredths, and the direction toward it, which is what a
+robot steers by, is a ratio of two small numbers: hard for a small MLP to read. The ``local`` level computes
+distance and unit vector in the env; this extractor computes the same range and bearing inside the network,
+from the slots the robot observes at ``"none"``, for every slot that has a relative position (teammates,
+herd centre, cattle, waypoints, predators, runaways, the interception area, the pen). It compares no two
+slots (no teammate is set against a target), so it adds no coordination feature: it is a change of the
+learner's input encoding, not of what the env hands over, and the scripted rows that read the same
+observation (``Greedy``, ``Claim``) stay the reference.
+
+Use it through a hyperparameter file (``policy_kwargs: {features_extractor: entity_polar}``); the runner fills
+in the columns from the env's layout (``ObsLayout.position_columns``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.preprocessing import get_flattened_obs_dim
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+#: a slot closer than this (in pasture sizes) has no bearing: its unit vector is zero (empty slots are all 0)
+MIN_RANGE = 1e-6
+
+
+class EntityPolarExtractor(BaseFeaturesExtractor):
+    """The flat observation followed by every listed slot's range, then its unit vector (x, then y).
+
+    :param observation_space: the robot's ``Box`` observation space
+    :param xy_columns: the column of each slot's relative x (its relative y is the next column)
+    """
+
+    def __init__(self, observation_space: spaces.Box, xy_columns: Sequence[int]) -> None:
+        columns = [int(c) for c in xy_columns]
+        dim = get_flattened_obs_dim(observation_space)
+        if not columns:
+            raise ValueError("EntityPolarExtractor needs at least one slot (xy_columns is empty)")
+        if min(columns) < 0 or max(columns) + 1 >= dim:
+            raise ValueError(f"xy_columns must lie in [0, {dim - 2}] ({dim} columns), got {columns}")
+        super().__init__(observation_space, features_dim=dim + 3 * len(columns))
+        self.xy_columns = columns
+        # index tensors move with the module (.to(device)) but stay out of the state dict: they are fixed
+        self.register_buffer("_x_index", th.as_tensor(columns, dtype=th.long), persistent=False)
+        self.register_buffer("_y_index", th.as_tensor(columns, dtype=th.long) + 1, persistent=False)
+
+    def forward(self, observations: th.Tensor) -> th.Tensor:
+        flat = th.flatten(observations, start_dim=1)
+        x, y = flat[:, self._x_index], flat[:, self._y_index]
+        distance = th.sqrt(x * x + y * y)
+        inverse = th.where(distance > MIN_RANGE, 1.0 / distance.clamp_min(MIN_RANGE), th.zeros_like(distance))
+        return th.cat([flat, distance, x * inverse, y * inverse], dim=1)
