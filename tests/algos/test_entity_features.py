@@ -1,0 +1,96 @@
+"""The range-and-bearing features extractor: hand-computed features, the columns the loader takes from the
+env's layout, the loader's errors, and a DDQN that trains, saves and loads with it on a ranch env."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+
+from sb3_ranch import DDQN
+from sb3_ranch.algos.entity_features import EntityPolarExtractor
+from sb3_ranch.envs import make_parallel_env, make_vec_env
+from sb3_ranch.experiments.hparams import HyperparamError, load_entry
+
+POLAR = {"policy_kwargs": {"features_extractor": "entity_polar"}}
+
+
+def test_range_and_unit_vector_by_hand():
+    space = gym.spaces.Box(-1.0, 1.0, (6,), np.float32)
+    extractor = EntityPolarExtractor(space, xy_columns=[0, 3])
+    obs = th.tensor([[0.3, -0.4, 0.9, 0.0, 0.0, 0.7]])  # slot 1 empty: (0, 0)
+    features = extractor(obs)
+    assert extractor.features_dim == 6 + 3 * 2
+    expected = [0.3, -0.4, 0.9, 0.0, 0.0, 0.7, 0.5, 0.0, 0.6, 0.0, -0.8, 0.0]
+    np.testing.assert_allclose(features.numpy()[0], expected, atol=1e-6)
+    assert not list(extractor.state_dict())  # nothing learned or saved: the columns are fixed
+
+
+@pytest.mark.parametrize("columns", [[], [-1], [5]])
+def test_bad_columns_are_refused(columns):
+    space = gym.spaces.Box(-1.0, 1.0, (6,), np.float32)
+    with pytest.raises(ValueError, match="xy_columns"):
+        EntityPolarExtractor(space, xy_columns=columns)
+
+
+@pytest.mark.parametrize("task", ["patrol", "interception", "herding"])
+def test_layout_columns_hold_every_relative_position(task):
+    env = make_parallel_env(task, role_hints="none", obs_agent_id=True)
+    obs, _ = env.reset(seed=3)
+    layout, row = env.obs_layout, obs[env.agents[0]]
+    expected = []
+    for block in layout.blocks:
+        if block.features[:2] == ("rel_x", "rel_y"):
+            start = layout.columns(block.name).start
+            expected += [start + q * len(block.features) for q in range(block.n_slots)]
+            view = layout.view(row, block.name)
+            columns = [start + q * len(block.features) for q in range(block.n_slots)]
+            np.testing.assert_array_equal(row[columns], view[:, 0])
+            np.testing.assert_array_equal(row[np.add(columns, 1)], view[:, 1])
+    assert layout.position_columns() == expected
+    names = {block.name for block in layout.blocks if block.features[:2] == ("rel_x", "rel_y")}
+    assert {"teammates", "herd", "cattle"} <= names  # the shared entities, and never the robot's own x, y
+    assert "self" not in names
+    env.close()
+
+
+def test_loader_fills_the_columns_of_the_runs_level():
+    entry = load_entry("ddqn", "RanchPatrol-v0", overrides={**POLAR, "env_kwargs": {"role_hints": "none"}})
+    policy_kwargs = entry.constructor_kwargs()["policy_kwargs"]
+    assert policy_kwargs["features_extractor_class"] is EntityPolarExtractor
+    env = make_parallel_env("patrol", **entry.env_kwargs)
+    assert policy_kwargs["features_extractor_kwargs"] == {"xy_columns": env.obs_layout.position_columns()}
+    assert policy_kwargs["net_arch"] == [64, 64]  # the file's other policy kwargs are kept
+    assert entry.raw["policy_kwargs"]["features_extractor"] == "entity_polar"  # the record keeps the name
+
+
+@pytest.mark.parametrize(
+    ("algo", "env_id", "overrides", "message"),
+    [
+        ("ddqn", "RanchInterception-v0", POLAR, "role_hints local or none"),  # the file's level: direction
+        ("ddqn", "RanchPatrol-v0", {"policy_kwargs": {"features_extractor": "attention"}}, "entity_polar"),
+        ("vdn", "RanchPatrol-v0", POLAR, "DQN-family"),
+    ],
+)
+def test_loader_errors_name_the_problem(algo, env_id, overrides, message):
+    with pytest.raises(HyperparamError, match=message):
+        load_entry(algo, env_id, overrides=overrides)
+
+
+def test_ddqn_trains_saves_and_loads_with_the_extractor(tmp_path):
+    th.set_num_threads(1)
+    overrides = {**POLAR, "env_kwargs": {"role_hints": "none"}, "learning_starts": 50, "n_envs": 1}
+    entry = load_entry("ddqn", "RanchHerding-v0", overrides=overrides)
+    env = make_vec_env("herding", n_envs=1, seed=0, **entry.env_kwargs)
+    model = DDQN(env=env, seed=0, **entry.constructor_kwargs())
+    assert isinstance(model.q_net.features_extractor, EntityPolarExtractor)
+    model.learn(120)
+    model.save(tmp_path / "model")
+    loaded = DDQN.load(tmp_path / "model")
+    obs = env.reset()
+    np.testing.assert_array_equal(
+        model.predict(obs, deterministic=True)[0], loaded.predict(obs, deterministic=True)[0]
+    )
+    for name, tensor in model.q_net.state_dict().items():
+        assert th.equal(tensor, loaded.q_net.state_dict()[name]), name
