@@ -257,7 +257,9 @@ def test_shipped_presets():
     assert set(SMOKE.algorithms) >= {"IDDQN", "MADDQN", "ISTD3", "MATD3", "MADQN", "PER-DDQN", "Heuristic"}
     assert set(SMOKE.tasks) == set(TASKS)  # the smoke grid touches every task
     standard, paper = load_preset("standard"), load_preset("paper")
-    assert len(standard.seeds) >= 5 and set(standard.algorithms) == set(SMOKE.algorithms)
+    assert len(standard.seeds) >= 5 and set(standard.algorithms) >= set(SMOKE.algorithms)
+    assert {"VDN", "QMIX", "IPPO", "MAPPO", "Greedy", "Claim"} <= set(standard.algorithms)
+    assert not set(standard.seeds) & {100, 101}  # tuning seeds are never reported
     assert paper.n_timesteps == 10**4 * 500 * 3 and paper.env_kwargs["max_cycles"] == 500
     ablations, quick = load_preset("ablations"), load_preset("quick")
     assert len(ablations.algorithms) == 7 and all(row.startswith("IDDQN") for row in ablations.algorithms)

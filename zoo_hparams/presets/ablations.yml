@@ -1,23 +1,23 @@
 # Ablation preset: IDDQN against itself with each improvement switched off alone, at the standard
-# preset's budget (250k timesteps, tuned files):
+# preset's report seeds (200-204) and budget (300k timesteps, tuned files):
 # `sb3-ranch compare --preset ablations --out results/ablations --jobs 2`. The switches
 # are in sb3_ranch/experiments/algorithms.py (replay_buffer_kwargs use_* and adaptive_target_update).
-# 7 rows x 3 tasks x 5 seeds = 105 runs: about 2.6 hours on the 2-core CPU with --jobs 2 (estimated from
-# standard's IDDQN runs, ~3 CPU-min each; a rerun resumes).
+# 7 rows x 3 tasks x 5 seeds = 105 runs: about 3 hours on the 2-core CPU with --jobs 2 (IDDQN
+# runs take 3-4 CPU-min each; a rerun resumes).
 # Buffer 1e5 (the paper's size) instead of the files' 2e5, so that eq. (5) eviction acts: with admission
-# 0.7 the ER fills at ~143k of the 250k timesteps and eq. (5) then picks what is overwritten (about 75 % of it
-# by the end); IDDQN-no-value-admission fills at 100k. With 2e5 the buffer never filled at this budget and
-# IDDQN-no-value-eviction was the same run as IDDQN. The TS-buffer variants (IDDQN-thinning,
+# 0.7 the ER fills at ~143k of the 300k timesteps and eq. (5) then picks what is overwritten;
+# IDDQN-no-value-admission fills at 100k. With 2e5 the buffer would not fill at this budget and
+# IDDQN-no-value-eviction would be the same run as IDDQN. The TS-buffer variants (IDDQN-thinning,
 # -unbiased, -diversified) are rows of variants.yml, at this budget and buffer.
 name: ablations
-description: IDDQN and its six one-switch-off ablations, 5 seeds, 250k timesteps per run (tuned files)
+description: IDDQN and its six one-switch-off ablations, 5 report seeds, 300k timesteps per run (tuned files)
 algorithms: [IDDQN, IDDQN-no-ts-staging, IDDQN-no-value-admission, IDDQN-no-value-eviction,
              IDDQN-no-balanced-sampling, IDDQN-no-refresh, IDDQN-no-adaptive-target]
 tasks: [patrol, interception, herding]
-seeds: 5
-n_timesteps: 250000
+seeds: [200, 201, 202, 203, 204]
+n_timesteps: 300000
 eval_episodes: 20
-eval_freq: 25000          # learning curve: 11 points (0, 25k, ..., 250k) of 5 greedy episodes each
+eval_freq: 50000          # learning curve: 7 points (0, 50k, ..., 300k) of 5 greedy episodes each
 curve_episodes: 5
 hyperparameters:
   "*":

@@ -1,19 +1,21 @@
-# Standard preset: the full comparison (the paper's four rows with the centralised MATD3, ISTD3, PER-DDQN and
-# the heuristic) with 5 seeds at a common budget where the rows learn: the hyperparameter files of
-# zoo_hparams/ (decision interval, observation extras, shaped reward; shared values tuned on MADDQN, TD3's
-# own on ISTD3; matd3.yml untuned) at 250k SB3 timesteps per run (MATD3: 83333 joint transitions, the same
-# game steps; the files' own budgets are 200k-300k). Measured (docs/experiments.md): 2.1-3.8
-# CPU-min per learner run, the DQN rows 153 CPU-min in all, ~2 h 10 min wall with --jobs 2, ISTD3's 15 runs
-# 47 CPU-min more; MATD3 not yet run
-# (`sb3-ranch compare --preset standard --out results/standard --jobs 2`; a rerun resumes).
-# docs/experiments.md has the results and the previous definition (50 episodes at the paper's settings).
-# The IDDQN ablations at the same budget: ablations.yml.
+# Standard preset: the full comparison. The paper's rows (IDDQN, MADDQN, MADQN, the centralised-critic MATD3),
+# the other independent learners (PER-DDQN, ISTD3), the centralised-training rows (VDN, QMIX, MAPPO) and the
+# on-policy IPPO, beside the scripted rows (Greedy, Claim: the robot's own observation at role_hints="none";
+# Heuristic: the true state). Every learner runs its hyperparameter file (zoo_hparams/; the DQN family's
+# shared values tuned on MADDQN, ISTD3's on itself, the CTDE rows' on their own equal budget,
+# docs/tuning/ctde.md) at the files' levels (patrol `local`, interception `direction`, herding `target`) and
+# budget (300k robot transitions; the joint rows the same game steps), on the report seeds 200-204 (tuning
+# used seeds 100-101). MADDQN and IDDQN are the runs of studies/default_levels.yml (equal specs: copying
+# results/default_levels/runs/*/{MADDQN,IDDQN} into the out folder reuses them).
+# 10 learner rows x 3 tasks x 5 seeds = 150 runs at 2-5 CPU-min each (about 8 CPU-h; a rerun resumes):
+# `sb3-ranch compare --preset standard --out results/standard --jobs 2`.
+# The IDDQN ablations and variants run on the same seeds and budget: ablations.yml, variants.yml.
 name: standard
-description: full comparison, 5 seeds, 250k timesteps per run with the tuned hyperparameter files
-algorithms: [IDDQN, MADDQN, MATD3, ISTD3, MADQN, PER-DDQN, Heuristic]
+description: full comparison, 5 report seeds, the files' 300k timesteps and levels, independent, centralised-training and scripted rows
+algorithms: [IDDQN, MADDQN, MADQN, PER-DDQN, ISTD3, MATD3, VDN, QMIX, IPPO, MAPPO, Greedy, Claim, Heuristic]
 tasks: [patrol, interception, herding]
-seeds: 5
-n_timesteps: 250000
+seeds: [200, 201, 202, 203, 204]
+n_timesteps: 300000
 eval_episodes: 20
-eval_freq: 25000          # learning curve: 11 points (0, 25k, ..., 250k) of 5 greedy episodes each
+eval_freq: 50000          # learning curve: 7 points (0, 50k, ..., 300k) of 5 greedy episodes each
 curve_episodes: 5

@@ -8,17 +8,17 @@
 #   IDDQN-no-value-admission (variant (b), value eviction only) is a row of the ablations preset.
 # Buffer 1e5 for every row (the ablations preset's size), so IDDQN's runs are the same runs as there
 # (equal specs: copy results/ablations/runs/*/IDDQN into the out folder to reuse them) and the uniform and
-# PER rows fill their buffer at 100k of the 250k timesteps.
-# 6 rows x 3 tasks x 5 seeds = 90 runs, 75 without IDDQN's: ~4.0 CPU-h, ~2 h wall with --jobs 2
-# (2.5-3.9 CPU-min per run).
+# PER rows fill their buffer at 100k of the 300k timesteps.
+# 6 rows x 3 tasks x 5 seeds = 90 runs, 75 without IDDQN's: ~4.5 CPU-h, ~2.3 h wall with --jobs 2
+# (3-4 CPU-min per run).
 name: variants
-description: IDDQN, its three unbiased TS-buffer variants, MADDQN and PER-DDQN, 5 seeds, 250k timesteps (buffer 1e5)
+description: IDDQN, its three unbiased TS-buffer variants, MADDQN and PER-DDQN, 5 report seeds, 300k timesteps (buffer 1e5)
 algorithms: [IDDQN, IDDQN-thinning, IDDQN-unbiased, IDDQN-diversified, MADDQN, PER-DDQN]
 tasks: [patrol, interception, herding]
-seeds: 5
-n_timesteps: 250000
+seeds: [200, 201, 202, 203, 204]
+n_timesteps: 300000
 eval_episodes: 20
-eval_freq: 25000          # learning curve: 11 points (0, 25k, ..., 250k) of 5 greedy episodes each
+eval_freq: 50000          # learning curve: 7 points (0, 50k, ..., 300k) of 5 greedy episodes each
 curve_episodes: 5
 hyperparameters:
   "*":
