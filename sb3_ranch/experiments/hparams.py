@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 import yaml
-from stable_baselines3 import DQN, TD3
+from stable_baselines3 import DQN, PPO, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
@@ -316,8 +316,11 @@ def _entity_extractor(
     ``features_extractor_kwargs``: the slot columns come from the entity layout of the env the run trains on
     (built once with the entry's env kwargs, ~1 ms)."""
     name = f"{algo}.yml[{env_id}]: policy_kwargs.features_extractor"
-    if not issubclass(algorithm_class(algo), DQN):
-        raise HyperparamError(f"{name}: only the DQN-family rows (SB3 DQN's Q-network policies) take it")
+    algo_cls = algorithm_class(algo)
+    if not (issubclass(algo_cls, DQN) or algo_cls in (PPO, TD3)):  # SB3's own policies take an extractor
+        raise HyperparamError(
+            f"{name}: rows on SB3's own policies take it (DQN family, IPPO, ISTD3), not {algo_cls.__name__}"
+        )
     task = task_of(env_id)
     if task is None:
         raise HyperparamError(f"{name}: reads a ranch env's entity slots, {env_id} has none")

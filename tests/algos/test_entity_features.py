@@ -11,7 +11,7 @@ import torch as th
 from sb3_ranch import DDQN
 from sb3_ranch.algos.entity_features import EntityPolarExtractor
 from sb3_ranch.envs import make_parallel_env, make_vec_env
-from sb3_ranch.experiments.hparams import HyperparamError, load_entry
+from sb3_ranch.experiments.hparams import HyperparamError, algorithm_class, load_entry
 
 POLAR = {"policy_kwargs": {"features_extractor": "entity_polar"}}
 
@@ -70,12 +70,22 @@ def test_loader_fills_the_columns_of_the_runs_level():
     [
         ("ddqn", "RanchInterception-v0", POLAR, "role_hints local or none"),  # the file's level: direction
         ("ddqn", "RanchPatrol-v0", {"policy_kwargs": {"features_extractor": "attention"}}, "entity_polar"),
-        ("vdn", "RanchPatrol-v0", POLAR, "DQN-family"),
+        ("vdn", "RanchPatrol-v0", POLAR, "not VDN"),
+        ("mappo", "RanchPatrol-v0", POLAR, "not MAPPO"),
     ],
 )
 def test_loader_errors_name_the_problem(algo, env_id, overrides, message):
     with pytest.raises(HyperparamError, match=message):
         load_entry(algo, env_id, overrides=overrides)
+
+
+@pytest.mark.parametrize("algo", ["ppo", "td3"])
+def test_ippo_and_istd3_policies_take_it(algo):
+    entry = load_entry(algo, "RanchPatrol-v0", overrides={**POLAR, "env_kwargs": {"role_hints": "none"}})
+    env = make_vec_env("patrol", n_envs=1, seed=0, **entry.env_kwargs)
+    model = algorithm_class(algo)(env=env, seed=0, **entry.constructor_kwargs())
+    extractors = [m for m in model.policy.modules() if isinstance(m, EntityPolarExtractor)]
+    assert extractors and all(m.features_dim == extractors[0].features_dim for m in extractors)
 
 
 def test_ddqn_trains_saves_and_loads_with_the_extractor(tmp_path):
