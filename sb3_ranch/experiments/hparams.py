@@ -43,6 +43,7 @@ from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckA
 
 from sb3_ranch.algos.iddqn import IDDQN
 from sb3_ranch.algos.target_update import AdaptiveTargetUpdateConfig
+from sb3_ranch.algos.vdn import VDN
 from sb3_ranch.buffers import PrioritizedReplayBuffer, TSValueReplayBuffer
 from sb3_ranch.buffers.config import TSValueConfig
 from sb3_ranch.envs import make_parallel_env
@@ -317,9 +318,9 @@ def _entity_extractor(
     (built once with the entry's env kwargs, ~1 ms)."""
     name = f"{algo}.yml[{env_id}]: policy_kwargs.features_extractor"
     algo_cls = algorithm_class(algo)
-    if not (issubclass(algo_cls, DQN) or algo_cls in (PPO, TD3)):  # SB3's own policies take an extractor
+    if not (issubclass(algo_cls, (DQN, VDN)) or algo_cls in (PPO, TD3)):  # policies that take an extractor
         raise HyperparamError(
-            f"{name}: rows on SB3's own policies take it (DQN family, IPPO, ISTD3), not {algo_cls.__name__}"
+            f"{name}: the DQN family, VDN, QMIX, IPPO and ISTD3 take it, not {algo_cls.__name__}"
         )
     task = task_of(env_id)
     if task is None:

@@ -11,7 +11,9 @@ import torch as th
 from sb3_ranch import DDQN
 from sb3_ranch.algos.entity_features import EntityPolarExtractor
 from sb3_ranch.envs import make_parallel_env, make_vec_env
-from sb3_ranch.experiments.hparams import HyperparamError, algorithm_class, load_entry
+from sb3_ranch.experiments.hparams import HyperparamError, load_entry
+from sb3_ranch.experiments.spec import RunSpec, resolve_run
+from sb3_ranch.experiments.training import build_model
 
 POLAR = {"policy_kwargs": {"features_extractor": "entity_polar"}}
 
@@ -70,7 +72,7 @@ def test_loader_fills_the_columns_of_the_runs_level():
     [
         ("ddqn", "RanchInterception-v0", POLAR, "role_hints local or none"),  # the file's level: direction
         ("ddqn", "RanchPatrol-v0", {"policy_kwargs": {"features_extractor": "attention"}}, "entity_polar"),
-        ("vdn", "RanchPatrol-v0", POLAR, "not VDN"),
+        ("matd3", "RanchPatrol-v0", POLAR, "not MATD3"),
         ("mappo", "RanchPatrol-v0", POLAR, "not MAPPO"),
     ],
 )
@@ -79,13 +81,14 @@ def test_loader_errors_name_the_problem(algo, env_id, overrides, message):
         load_entry(algo, env_id, overrides=overrides)
 
 
-@pytest.mark.parametrize("algo", ["ppo", "td3"])
-def test_ippo_and_istd3_policies_take_it(algo):
-    entry = load_entry(algo, "RanchPatrol-v0", overrides={**POLAR, "env_kwargs": {"role_hints": "none"}})
-    env = make_vec_env("patrol", n_envs=1, seed=0, **entry.env_kwargs)
-    model = algorithm_class(algo)(env=env, seed=0, **entry.constructor_kwargs())
+@pytest.mark.parametrize("row", ["IPPO", "ISTD3", "VDN", "QMIX"])
+def test_other_rows_take_it_through_the_run_path(row):
+    spec = RunSpec(row, "patrol", 0, 10, 1, env_kwargs={"role_hints": "none"}, hyperparameters=POLAR)
+    model = build_model(resolve_run(spec))
     extractors = [m for m in model.policy.modules() if isinstance(m, EntityPolarExtractor)]
     assert extractors and all(m.features_dim == extractors[0].features_dim for m in extractors)
+    obs = model.get_env().reset()
+    model.predict(obs, deterministic=True)  # the extractor runs in the forward pass of every row
 
 
 def test_ddqn_trains_saves_and_loads_with_the_extractor(tmp_path):
@@ -104,3 +107,14 @@ def test_ddqn_trains_saves_and_loads_with_the_extractor(tmp_path):
     )
     for name, tensor in model.q_net.state_dict().items():
         assert th.equal(tensor, loaded.q_net.state_dict()[name]), name
+
+
+def test_vdn_saves_and_loads_with_the_extractor(tmp_path):
+    th.set_num_threads(1)
+    spec = RunSpec("VDN", "herding", 0, 10, 1, env_kwargs={"role_hints": "none"}, hyperparameters=POLAR)
+    model = build_model(resolve_run(spec))
+    model.save(tmp_path / "vdn")
+    loaded = type(model).load(tmp_path / "vdn")
+    assert isinstance(loaded.policy.q_net.agent.features_extractor, EntityPolarExtractor)
+    obs = model.get_env().reset()
+    np.testing.assert_array_equal(model.predict(obs)[0], loaded.predict(obs)[0])

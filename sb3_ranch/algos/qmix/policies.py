@@ -15,6 +15,7 @@ from typing import Any
 
 import torch as th
 from gymnasium import spaces
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.type_aliases import Schedule
 from torch import nn
 from torch.nn import functional as F
@@ -83,6 +84,8 @@ class QMIXPolicy(JointQPolicy):
     :param hypernet_embed_dim: hidden width of the weight hypernetworks.
     :param optimizer_class: optimizer (default Adam).
     :param optimizer_kwargs: optimizer arguments besides the learning rate.
+    :param features_extractor_class: features extractor of the agent network (one robot's observation).
+    :param features_extractor_kwargs: its keyword arguments.
     """
 
     def __init__(
@@ -97,6 +100,8 @@ class QMIXPolicy(JointQPolicy):
         hypernet_embed_dim: int = 64,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
+        features_extractor_class: type[BaseFeaturesExtractor] | None = None,
+        features_extractor_kwargs: dict[str, Any] | None = None,
     ) -> None:
         for name, value in (
             ("mixing_embed_dim", mixing_embed_dim),
@@ -115,6 +120,8 @@ class QMIXPolicy(JointQPolicy):
             agent_id=agent_id,
             optimizer_class=optimizer_class,
             optimizer_kwargs=optimizer_kwargs,
+            features_extractor_class=features_extractor_class,
+            features_extractor_kwargs=features_extractor_kwargs,
         )
 
     def make_mixer(self) -> QMixer:

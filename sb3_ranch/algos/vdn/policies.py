@@ -21,7 +21,7 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.torch_layers import create_mlp
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, create_mlp
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
@@ -47,6 +47,9 @@ class AgentQNetwork(nn.Module):
     :param activation_fn: activation between layers.
     :param agent_id: append the robot's one-hot index to its observation (robots can then act
         differently on the same observation).
+    :param features_extractor: an SB3 features extractor applied to each robot's flattened observation
+        before the MLP (``None``: the observation itself), e.g.
+        :class:`~sb3_ranch.algos.entity_features.EntityPolarExtractor`.
     """
 
     def __init__(
@@ -57,11 +60,14 @@ class AgentQNetwork(nn.Module):
         net_arch: list[int],
         activation_fn: type[nn.Module] = nn.ReLU,
         agent_id: bool = True,
+        features_extractor: BaseFeaturesExtractor | None = None,
     ) -> None:
         super().__init__()
         self.n_agents, self.n_actions, self.agent_id = n_agents, n_actions, agent_id
+        self.features_extractor = features_extractor
+        in_dim = obs_dim if features_extractor is None else features_extractor.features_dim
         self.mlp = nn.Sequential(
-            *create_mlp(obs_dim + n_agents * agent_id, n_actions, net_arch, activation_fn)
+            *create_mlp(in_dim + n_agents * agent_id, n_actions, net_arch, activation_fn)
         )
         self.register_buffer("agent_ids", th.eye(n_agents), persistent=False)
 
@@ -70,6 +76,10 @@ class AgentQNetwork(nn.Module):
 
         :param agent_obs: the robots' observations, ``(batch, n_agents, ...)``.
         """
+        if self.features_extractor is not None:  # the extractor sees one robot's observation per row
+            batch = agent_obs.shape[0]
+            flat = agent_obs.flatten(start_dim=2).float().reshape(batch * self.n_agents, -1)
+            agent_obs = self.features_extractor(flat).reshape(batch, self.n_agents, -1)
         return self.mlp(with_robot_index(agent_obs, self.agent_ids if self.agent_id else None))
 
 
@@ -124,6 +134,9 @@ class JointQPolicy(BasePolicy):
     :param agent_id: append each robot's one-hot index to its observation.
     :param optimizer_class: optimizer (default Adam).
     :param optimizer_kwargs: optimizer arguments besides the learning rate.
+    :param features_extractor_class: features extractor of the agent network, built on one robot's
+        observation space (``None``: the observation itself).
+    :param features_extractor_kwargs: its keyword arguments.
     """
 
     def __init__(
@@ -136,6 +149,8 @@ class JointQPolicy(BasePolicy):
         agent_id: bool = True,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
+        features_extractor_class: type[BaseFeaturesExtractor] | None = None,
+        features_extractor_kwargs: dict[str, Any] | None = None,
     ) -> None:
         super().__init__(
             observation_space,
@@ -147,6 +162,8 @@ class JointQPolicy(BasePolicy):
         check_joint_spaces(observation_space, action_space)
         self.net_arch = [64, 64] if net_arch is None else list(net_arch)
         self.activation_fn, self.agent_id = activation_fn, agent_id
+        self.features_extractor_class = features_extractor_class
+        self.features_extractor_kwargs = dict(features_extractor_kwargs or {})
         agents_space = observation_space[AGENTS_KEY]
         self.n_agents = agents_space.shape[0]
         self.n_actions = int(action_space.nvec[0])
@@ -169,8 +186,21 @@ class JointQPolicy(BasePolicy):
 
     def make_q_net(self) -> JointQNetwork:
         """A fresh agent network and mixer."""
+        extractor = None
+        if self.features_extractor_class is not None:
+            agents_space = self.observation_space[AGENTS_KEY]
+            robot_space = spaces.Box(
+                agents_space.low[0].ravel(), agents_space.high[0].ravel(), dtype=agents_space.dtype
+            )
+            extractor = self.features_extractor_class(robot_space, **self.features_extractor_kwargs)
         agent = AgentQNetwork(
-            self.obs_dim, self.n_agents, self.n_actions, self.net_arch, self.activation_fn, self.agent_id
+            self.obs_dim,
+            self.n_agents,
+            self.n_actions,
+            self.net_arch,
+            self.activation_fn,
+            self.agent_id,
+            extractor,
         )
         return JointQNetwork(agent, self.make_mixer()).to(self.device)
 
@@ -213,6 +243,8 @@ class JointQPolicy(BasePolicy):
             agent_id=self.agent_id,
             optimizer_class=self.optimizer_class,
             optimizer_kwargs=self.optimizer_kwargs,
+            features_extractor_class=self.features_extractor_class,
+            features_extractor_kwargs=self.features_extractor_kwargs,
         )
         data.pop("normalize_images", None)
         return data
