@@ -36,14 +36,14 @@ from typing import Any
 
 import numpy as np
 import yaml
-from stable_baselines3 import DQN, PPO, TD3
+from stable_baselines3 import TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 
 from sb3_ranch.algos.iddqn import IDDQN
+from sb3_ranch.algos.mappo import MAPPO
 from sb3_ranch.algos.target_update import AdaptiveTargetUpdateConfig
-from sb3_ranch.algos.vdn import VDN
 from sb3_ranch.buffers import PrioritizedReplayBuffer, TSValueReplayBuffer
 from sb3_ranch.buffers.config import TSValueConfig
 from sb3_ranch.envs import make_parallel_env
@@ -318,10 +318,8 @@ def _entity_extractor(
     (built once with the entry's env kwargs, ~1 ms)."""
     name = f"{algo}.yml[{env_id}]: policy_kwargs.features_extractor"
     algo_cls = algorithm_class(algo)
-    if not (issubclass(algo_cls, (DQN, VDN)) or algo_cls in (PPO, TD3)):  # policies that take an extractor
-        raise HyperparamError(
-            f"{name}: the DQN family, VDN, QMIX, IPPO and ISTD3 take it, not {algo_cls.__name__}"
-        )
+    if issubclass(algo_cls, MAPPO):  # its actor and value function pick their own keys of a Dict
+        raise HyperparamError(f"{name}: every row but MAPPO takes it, not {algo_cls.__name__}")
     task = task_of(env_id)
     if task is None:
         raise HyperparamError(f"{name}: reads a ranch env's entity slots, {env_id} has none")

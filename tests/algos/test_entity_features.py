@@ -72,7 +72,6 @@ def test_loader_fills_the_columns_of_the_runs_level():
     [
         ("ddqn", "RanchInterception-v0", POLAR, "role_hints local or none"),  # the file's level: direction
         ("ddqn", "RanchPatrol-v0", {"policy_kwargs": {"features_extractor": "attention"}}, "entity_polar"),
-        ("matd3", "RanchPatrol-v0", POLAR, "not MATD3"),
         ("mappo", "RanchPatrol-v0", POLAR, "not MAPPO"),
     ],
 )
@@ -81,7 +80,7 @@ def test_loader_errors_name_the_problem(algo, env_id, overrides, message):
         load_entry(algo, env_id, overrides=overrides)
 
 
-@pytest.mark.parametrize("row", ["IPPO", "ISTD3", "VDN", "QMIX"])
+@pytest.mark.parametrize("row", ["IPPO", "ISTD3", "VDN", "QMIX", "MATD3"])
 def test_other_rows_take_it_through_the_run_path(row):
     spec = RunSpec(row, "patrol", 0, 10, 1, env_kwargs={"role_hints": "none"}, hyperparameters=POLAR)
     model = build_model(resolve_run(spec))

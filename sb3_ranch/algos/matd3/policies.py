@@ -33,11 +33,16 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.torch_layers import create_mlp, get_actor_critic_arch
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, create_mlp, get_actor_critic_arch
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
-from sb3_ranch.algos.vdn.policies import robot_observation_batch, with_robot_index
+from sb3_ranch.algos.vdn.policies import (
+    robot_extractor,
+    robot_features,
+    robot_observation_batch,
+    with_robot_index,
+)
 from sb3_ranch.envs.joint import AGENTS_KEY, STATE_KEY
 
 __all__ = [
@@ -79,6 +84,7 @@ class SharedActor(nn.Module):
     :param net_arch: hidden layer sizes.
     :param activation_fn: activation between layers.
     :param agent_id: append the robot's one-hot index to its observation.
+    :param features_extractor: applied to each robot's observation before the MLP (``None``: none).
     """
 
     def __init__(
@@ -89,11 +95,14 @@ class SharedActor(nn.Module):
         net_arch: list[int],
         activation_fn: type[nn.Module] = nn.ReLU,
         agent_id: bool = True,
+        features_extractor: BaseFeaturesExtractor | None = None,
     ) -> None:
         super().__init__()
         self.n_agents, self.action_dim, self.agent_id = n_agents, action_dim, agent_id
+        self.features_extractor = features_extractor
+        in_dim = obs_dim if features_extractor is None else features_extractor.features_dim
         layers = create_mlp(
-            obs_dim + n_agents * agent_id, action_dim, net_arch, activation_fn, squash_output=True
+            in_dim + n_agents * agent_id, action_dim, net_arch, activation_fn, squash_output=True
         )
         self.mu = nn.Sequential(*layers)
         self.register_buffer("agent_ids", th.eye(n_agents), persistent=False)
@@ -103,7 +112,8 @@ class SharedActor(nn.Module):
 
         :param agent_obs: the robots' observations, ``(batch, n_agents, ...)``.
         """
-        return self.mu(with_robot_index(agent_obs, self.agent_ids if self.agent_id else None))
+        features = robot_features(agent_obs, self.features_extractor)
+        return self.mu(with_robot_index(features, self.agent_ids if self.agent_id else None))
 
 
 class CentralisedCritic(nn.Module):
@@ -117,6 +127,7 @@ class CentralisedCritic(nn.Module):
     :param n_critics: number of critics (TD3: 2, their minimum is the target).
     :param state_dim: size of the (flattened) global state.
     :param critic_input: what ``x`` holds besides the actions (module docs).
+    :param features_extractor: applied to each robot's observation before it enters ``x`` (``None``: none).
     """
 
     def __init__(
@@ -129,10 +140,13 @@ class CentralisedCritic(nn.Module):
         n_critics: int = 2,
         state_dim: int = 0,
         critic_input: CriticInput = "observations",
+        features_extractor: BaseFeaturesExtractor | None = None,
     ) -> None:
         super().__init__()
         self.input_keys = check_critic_input(critic_input)
-        sizes = {AGENTS_KEY: n_agents * obs_dim, STATE_KEY: state_dim}
+        self.features_extractor = features_extractor
+        robot_dim = obs_dim if features_extractor is None else features_extractor.features_dim
+        sizes = {AGENTS_KEY: n_agents * robot_dim, STATE_KEY: state_dim}
         input_dim = sum(sizes[key] for key in self.input_keys) + n_agents * action_dim
         self.q_networks = nn.ModuleList(
             nn.Sequential(*create_mlp(input_dim, 1, net_arch, activation_fn)) for _ in range(n_critics)
@@ -145,7 +159,10 @@ class CentralisedCritic(nn.Module):
         :param obs: the joint observation (only the entries the critic reads are needed).
         :param actions: every robot's action, ``(batch, n_agents, action_dim)`` or flattened.
         """
-        inputs = [obs[key].flatten(start_dim=1).float() for key in self.input_keys]
+        inputs = []
+        for key in self.input_keys:  # each robot's observation through the extractor, if there is one
+            entry = robot_features(obs[key], self.features_extractor) if key == AGENTS_KEY else obs[key]
+            inputs.append(entry.flatten(start_dim=1).float())
         return th.cat([*inputs, actions.flatten(start_dim=1).float()], dim=1)
 
     def forward(self, obs: PyTorchObs, actions: th.Tensor) -> tuple[th.Tensor, ...]:
@@ -182,6 +199,9 @@ class MATD3Policy(BasePolicy):
     :param critic_input: what the critics read besides the actions (module docs); the actor reads the
         robot's own observation whatever it is. :class:`~sb3_ranch.algos.matd3.MATD3` sets it from its own
         ``critic_input``.
+    :param features_extractor_class: features extractor applied to each robot's observation, in the actor
+        and wherever the critics read the observations (``None``: none; each network has its own copy).
+    :param features_extractor_kwargs: its keyword arguments.
     """
 
     def __init__(
@@ -196,6 +216,8 @@ class MATD3Policy(BasePolicy):
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
         critic_input: CriticInput = "observations",
+        features_extractor_class: type[BaseFeaturesExtractor] | None = None,
+        features_extractor_kwargs: dict[str, Any] | None = None,
     ) -> None:
         super().__init__(
             observation_space,
@@ -210,6 +232,8 @@ class MATD3Policy(BasePolicy):
             raise ValueError(f"n_critics: must be an integer >= 1, got {n_critics!r}")
         check_critic_input(critic_input)
         self.critic_input = critic_input
+        self.features_extractor_class = features_extractor_class
+        self.features_extractor_kwargs = dict(features_extractor_kwargs or {})
         self.net_arch = [400, 300] if net_arch is None else net_arch
         self.actor_arch, self.critic_arch = get_actor_critic_arch(self.net_arch)
         self.activation_fn, self.agent_id, self.n_critics = activation_fn, agent_id, n_critics
@@ -238,7 +262,13 @@ class MATD3Policy(BasePolicy):
     def make_actor(self) -> SharedActor:
         """A fresh shared actor."""
         actor = SharedActor(
-            self.obs_dim, self.n_agents, self.action_dim, self.actor_arch, self.activation_fn, self.agent_id
+            self.obs_dim,
+            self.n_agents,
+            self.action_dim,
+            self.actor_arch,
+            self.activation_fn,
+            self.agent_id,
+            self._robot_extractor(),
         )
         return actor.to(self.device)
 
@@ -253,8 +283,14 @@ class MATD3Policy(BasePolicy):
             self.n_critics,
             self.state_dim,
             self.critic_input,
+            self._robot_extractor(),
         )
         return critic.to(self.device)
+
+    def _robot_extractor(self) -> BaseFeaturesExtractor | None:
+        return robot_extractor(
+            self.observation_space, self.features_extractor_class, self.features_extractor_kwargs
+        )
 
     def forward(self, obs: PyTorchObs, deterministic: bool = True) -> th.Tensor:
         return self._predict(obs, deterministic=deterministic)
@@ -299,6 +335,8 @@ class MATD3Policy(BasePolicy):
             optimizer_class=self.optimizer_class,
             optimizer_kwargs=self.optimizer_kwargs,
             critic_input=self.critic_input,
+            features_extractor_class=self.features_extractor_class,
+            features_extractor_kwargs=self.features_extractor_kwargs,
         )
         for key in ("normalize_images", "squash_output"):
             data.pop(key, None)

@@ -33,6 +33,8 @@ __all__ = [
     "JointQPolicy",
     "MultiInputPolicy",
     "VDNMixer",
+    "robot_extractor",
+    "robot_features",
     "robot_observation_batch",
 ]
 
@@ -76,11 +78,8 @@ class AgentQNetwork(nn.Module):
 
         :param agent_obs: the robots' observations, ``(batch, n_agents, ...)``.
         """
-        if self.features_extractor is not None:  # the extractor sees one robot's observation per row
-            batch = agent_obs.shape[0]
-            flat = agent_obs.flatten(start_dim=2).float().reshape(batch * self.n_agents, -1)
-            agent_obs = self.features_extractor(flat).reshape(batch, self.n_agents, -1)
-        return self.mlp(with_robot_index(agent_obs, self.agent_ids if self.agent_id else None))
+        features = robot_features(agent_obs, self.features_extractor)
+        return self.mlp(with_robot_index(features, self.agent_ids if self.agent_id else None))
 
 
 class VDNMixer(nn.Module):
@@ -186,13 +185,9 @@ class JointQPolicy(BasePolicy):
 
     def make_q_net(self) -> JointQNetwork:
         """A fresh agent network and mixer."""
-        extractor = None
-        if self.features_extractor_class is not None:
-            agents_space = self.observation_space[AGENTS_KEY]
-            robot_space = spaces.Box(
-                agents_space.low[0].ravel(), agents_space.high[0].ravel(), dtype=agents_space.dtype
-            )
-            extractor = self.features_extractor_class(robot_space, **self.features_extractor_kwargs)
+        extractor = robot_extractor(
+            self.observation_space, self.features_extractor_class, self.features_extractor_kwargs
+        )
         agent = AgentQNetwork(
             self.obs_dim,
             self.n_agents,
@@ -267,6 +262,30 @@ def with_robot_index(agent_obs: th.Tensor, agent_ids: th.Tensor | None) -> th.Te
     if agent_ids is None:
         return inputs
     return th.cat([inputs, agent_ids.expand(inputs.shape[0], -1, -1)], dim=2)
+
+
+def robot_extractor(
+    observation_space: spaces.Dict,
+    extractor_class: type[BaseFeaturesExtractor] | None,
+    extractor_kwargs: dict[str, Any],
+) -> BaseFeaturesExtractor | None:
+    """A features extractor built on one robot's observation space (a row of the joint ``"agents"``
+    entry, flattened), or ``None`` without a class."""
+    if extractor_class is None:
+        return None
+    agents = observation_space[AGENTS_KEY]
+    robot_space = spaces.Box(agents.low[0].ravel(), agents.high[0].ravel(), dtype=agents.dtype)
+    return extractor_class(robot_space, **extractor_kwargs)
+
+
+def robot_features(agent_obs: th.Tensor, extractor: BaseFeaturesExtractor | None) -> th.Tensor:
+    """The robots' observations ``(batch, n_agents, ...)`` through ``extractor``, one robot per row,
+    as ``(batch, n_agents, features_dim)``; unchanged without an extractor."""
+    if extractor is None:
+        return agent_obs
+    batch, n_agents = agent_obs.shape[:2]
+    rows = agent_obs.flatten(start_dim=2).float().reshape(batch * n_agents, -1)
+    return extractor(rows).reshape(batch, n_agents, -1)
 
 
 def robot_observation_batch(
