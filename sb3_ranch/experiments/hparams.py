@@ -42,7 +42,6 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 
 from sb3_ranch.algos.iddqn import IDDQN
-from sb3_ranch.algos.mappo import MAPPO
 from sb3_ranch.algos.target_update import AdaptiveTargetUpdateConfig
 from sb3_ranch.buffers import PrioritizedReplayBuffer, TSValueReplayBuffer
 from sb3_ranch.buffers.config import TSValueConfig
@@ -317,9 +316,6 @@ def _entity_extractor(
     ``features_extractor_kwargs``: the slot columns come from the entity layout of the env the run trains on
     (built once with the entry's env kwargs, ~1 ms)."""
     name = f"{algo}.yml[{env_id}]: policy_kwargs.features_extractor"
-    algo_cls = algorithm_class(algo)
-    if issubclass(algo_cls, MAPPO):  # its actor and value function pick their own keys of a Dict
-        raise HyperparamError(f"{name}: every row but MAPPO takes it, not {algo_cls.__name__}")
     task = task_of(env_id)
     if task is None:
         raise HyperparamError(f"{name}: reads a ranch env's entity slots, {env_id} has none")

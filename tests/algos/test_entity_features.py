@@ -72,7 +72,6 @@ def test_loader_fills_the_columns_of_the_runs_level():
     [
         ("ddqn", "RanchInterception-v0", POLAR, "role_hints local or none"),  # the file's level: direction
         ("ddqn", "RanchPatrol-v0", {"policy_kwargs": {"features_extractor": "attention"}}, "entity_polar"),
-        ("mappo", "RanchPatrol-v0", POLAR, "not MAPPO"),
     ],
 )
 def test_loader_errors_name_the_problem(algo, env_id, overrides, message):
@@ -80,7 +79,7 @@ def test_loader_errors_name_the_problem(algo, env_id, overrides, message):
         load_entry(algo, env_id, overrides=overrides)
 
 
-@pytest.mark.parametrize("row", ["IPPO", "ISTD3", "VDN", "QMIX", "MATD3"])
+@pytest.mark.parametrize("row", ["IPPO", "ISTD3", "VDN", "QMIX", "MATD3", "MAPPO"])
 def test_other_rows_take_it_through_the_run_path(row):
     spec = RunSpec(row, "patrol", 0, 10, 1, env_kwargs={"role_hints": "none"}, hyperparameters=POLAR)
     model = build_model(resolve_run(spec))
@@ -108,12 +107,18 @@ def test_ddqn_trains_saves_and_loads_with_the_extractor(tmp_path):
         assert th.equal(tensor, loaded.q_net.state_dict()[name]), name
 
 
-def test_vdn_saves_and_loads_with_the_extractor(tmp_path):
+@pytest.mark.parametrize("row", ["VDN", "MATD3", "MAPPO"])
+def test_joint_rows_save_and_load_with_the_extractor(row, tmp_path):
     th.set_num_threads(1)
-    spec = RunSpec("VDN", "herding", 0, 10, 1, env_kwargs={"role_hints": "none"}, hyperparameters=POLAR)
+    spec = RunSpec(row, "herding", 0, 10, 1, env_kwargs={"role_hints": "none"}, hyperparameters=POLAR)
     model = build_model(resolve_run(spec))
-    model.save(tmp_path / "vdn")
-    loaded = type(model).load(tmp_path / "vdn")
-    assert isinstance(loaded.policy.q_net.agent.features_extractor, EntityPolarExtractor)
+    model.save(tmp_path / "model")
+    loaded = type(model).load(tmp_path / "model")
+    count = sum(isinstance(m, EntityPolarExtractor) for m in model.policy.modules())
+    assert count and sum(isinstance(m, EntityPolarExtractor) for m in loaded.policy.modules()) == count
     obs = model.get_env().reset()
-    np.testing.assert_array_equal(model.predict(obs)[0], loaded.predict(obs)[0])
+    actions, loaded_actions = (
+        model.predict(obs, deterministic=True)[0],
+        loaded.predict(obs, deterministic=True)[0],
+    )
+    np.testing.assert_array_equal(actions, loaded_actions)

@@ -38,19 +38,36 @@ class KeysExtractor(BaseFeaturesExtractor):
 
     :param observation_space: the ``Dict`` observation space.
     :param keys: the entries to read, in this order.
+    :param obs_extractor_class: a features extractor for the robot's own observation (the ``"obs"`` entry),
+        applied before it is concatenated (``None``: the entry itself).
+    :param obs_extractor_kwargs: its keyword arguments.
     """
 
-    def __init__(self, observation_space: spaces.Dict, keys: Sequence[str] = ACTOR_KEYS) -> None:
+    def __init__(
+        self,
+        observation_space: spaces.Dict,
+        keys: Sequence[str] = ACTOR_KEYS,
+        obs_extractor_class: type[BaseFeaturesExtractor] | None = None,
+        obs_extractor_kwargs: dict[str, Any] | None = None,
+    ) -> None:
         missing = [key for key in keys if key not in observation_space.spaces]
         if missing:
             raise ValueError(f"keys: {missing} not in the observation space {list(observation_space.spaces)}")
-        super().__init__(
-            observation_space, sum(get_flattened_obs_dim(observation_space[key]) for key in keys)
-        )
-        self.keys = tuple(keys)
+        obs_extractor = None
+        if obs_extractor_class is not None:
+            obs_extractor = obs_extractor_class(observation_space[OBS_KEY], **(obs_extractor_kwargs or {}))
+        sizes = {key: get_flattened_obs_dim(observation_space[key]) for key in keys}
+        if obs_extractor is not None and OBS_KEY in sizes:
+            sizes[OBS_KEY] = obs_extractor.features_dim
+        super().__init__(observation_space, sum(sizes.values()))
+        self.keys, self.obs_extractor = tuple(keys), obs_extractor
 
     def forward(self, observations: PyTorchObs) -> th.Tensor:
-        return th.cat([observations[key].flatten(start_dim=1).float() for key in self.keys], dim=1)
+        entries = []
+        for key in self.keys:
+            entry = observations[key].flatten(start_dim=1).float()
+            entries.append(self.obs_extractor(entry) if key == OBS_KEY and self.obs_extractor else entry)
+        return th.cat(entries, dim=1)
 
 
 class SplitMlpExtractor(nn.Module):
@@ -105,6 +122,10 @@ class MAPPOPolicy(ActorCriticPolicy):
     :param log_std_init: initial log standard deviation (``Box`` actions).
     :param optimizer_class: optimizer (default Adam).
     :param optimizer_kwargs: optimizer arguments besides the learning rate.
+    :param features_extractor_class: a features extractor for the robot's own observation (the ``"obs"``
+        entry), in the actor and the value function alike (``None``: none); the keys are always picked by
+        :class:`KeysExtractor`.
+    :param features_extractor_kwargs: its keyword arguments.
     """
 
     def __init__(
@@ -119,6 +140,8 @@ class MAPPOPolicy(ActorCriticPolicy):
         log_std_init: float = 0.0,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
+        features_extractor_class: type[BaseFeaturesExtractor] | None = None,
+        features_extractor_kwargs: dict[str, Any] | None = None,
     ) -> None:
         if not (
             isinstance(observation_space, spaces.Dict) and set(CRITIC_KEYS) <= set(observation_space.spaces)
@@ -127,6 +150,11 @@ class MAPPOPolicy(ActorCriticPolicy):
                 "observation_space: must be Dict({'obs': Box, 'state': Box}), the env of "
                 f"sb3_ranch.algos.mappo.make_robot_state_vec_env; got {observation_space}"
             )
+        # read by _build_mlp_extractor, which the parent's constructor calls
+        self.obs_extractor = {
+            "obs_extractor_class": features_extractor_class,
+            "obs_extractor_kwargs": dict(features_extractor_kwargs or {}),
+        }
         super().__init__(
             observation_space,
             action_space,
@@ -137,7 +165,7 @@ class MAPPOPolicy(ActorCriticPolicy):
             use_sde=use_sde,
             log_std_init=log_std_init,
             features_extractor_class=KeysExtractor,
-            features_extractor_kwargs={"keys": ACTOR_KEYS},
+            features_extractor_kwargs={"keys": ACTOR_KEYS, **self.obs_extractor},
             share_features_extractor=False,
             normalize_images=False,
             optimizer_class=optimizer_class,
@@ -147,7 +175,7 @@ class MAPPOPolicy(ActorCriticPolicy):
     def _build_mlp_extractor(self) -> None:
         # the parent made both extractors from features_extractor_kwargs (the actor's keys): the critic's
         # reads the state too; _build creates the value head and the optimizer after this
-        self.vf_features_extractor = KeysExtractor(self.observation_space, CRITIC_KEYS)
+        self.vf_features_extractor = KeysExtractor(self.observation_space, CRITIC_KEYS, **self.obs_extractor)
         self.mlp_extractor = SplitMlpExtractor(
             self.pi_features_extractor.features_dim,
             self.vf_features_extractor.features_dim,
@@ -178,9 +206,11 @@ class MAPPOPolicy(ActorCriticPolicy):
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
+        data.update(
+            features_extractor_class=self.obs_extractor["obs_extractor_class"],
+            features_extractor_kwargs=self.obs_extractor["obs_extractor_kwargs"],
+        )
         for key in (
-            "features_extractor_class",
-            "features_extractor_kwargs",
             "normalize_images",
             "squash_output",
             "full_std",
