@@ -7,7 +7,7 @@
 # Shared values and env kwargs: each task's, tuned on MADDQN (n_envs, lr, buffer, learning_starts, batch,
 # gamma, train_freq, gradient_steps, net, decision interval, observation extras, shaped reward), with
 # Polyak tau 0.01 every step (TD3 has no hard target interval). TD3's own values got their own tuning budget
-# (docs/tuning/istd3.md: 5 runs per task at the standard preset's 250k timesteps, fewer than MADDQN's 7-9):
+# (docs/tuning/istd3.md: 5 runs per task at 250k timesteps, the standard preset's budget then, fewer than MADDQN's 7-9):
 # exploration noise_std 0.2 (adopted: 100 / 100 / 95 % greedy success on seed 0 against 95 / 80 / 90 % with
 # the paper's 0.632), policy_delay 2 and target_policy_noise 0.1 from the paper ("TN update interval 2",
 # "noise variance of the target action 0.01" -> sqrt = 0.1; TD3's own 0.2 with tau 0.005 was worse). The

@@ -5,7 +5,8 @@ a few metres away is a pair of numbers of a few hundredths, and the direction to
 robot steers by, is a ratio of two small numbers: hard for a small MLP to read. The ``local`` level computes
 distance and unit vector in the env; this extractor computes the same range and bearing inside the network,
 from the slots the robot observes at ``"none"``, for every slot that has a relative position (teammates,
-herd centre, cattle, waypoints, predators, runaways, the interception area, the pen). It compares no two
+herd centre, cattle, waypoints, predators, runaways, the interception area, the pen, and at ``local``
+herding's drive point). It compares no two
 slots (no teammate is set against a target), so it adds no coordination feature: it is a change of the
 learner's input encoding, not of what the env hands over, and the scripted rows that read the same
 observation (``Greedy``, ``Claim``) stay the reference.

@@ -36,7 +36,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 from sb3_ranch.envs.vector import make_vec_env
 from sb3_ranch.experiments.algorithms import zoo_algorithms
 from sb3_ranch.experiments.callbacks import TaskMetricsCallback
-from sb3_ranch.experiments.hparams import env_options, hparams_path, load_entry
+from sb3_ranch.experiments.hparams import HyperparamError, env_options, hparams_path, load_entry
 from sb3_ranch.tasks import task_of
 from sb3_ranch.zoo.samplers import SEARCH_SPACES
 
@@ -67,6 +67,13 @@ class RanchExperimentManager(ExperimentManager):
             overrides["env_kwargs"] = {**overrides.get("env_kwargs", {}), **self.env_kwargs}
         entry = load_entry(self.algo, self.env_name.gym_id, self.config, overrides)
         hyperparams = entry.zoo_hyperparams()
+        searched = self.optimize_hyperparameters or self.trial_id is not None
+        if searched and "features_extractor_class" in hyperparams.get("policy_kwargs", {}):
+            # the search spaces sample policy_kwargs whole (net, optimizer): a trial would drop the extractor
+            raise HyperparamError(
+                "policy_kwargs.features_extractor: not with optimize or --trial-id (a trial's sampled "
+                "policy_kwargs replace the file's); search without it"
+            )
         if self._eval_env_kwargs_args is None:  # rl_zoo3 forgets the file's env_kwargs for eval envs
             self.eval_env_kwargs = dict(entry.env_kwargs)
         if self.storage and self.study_name and self.trial_id is not None:  # rl_zoo3 skips trial 0

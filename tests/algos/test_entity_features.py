@@ -37,23 +37,23 @@ def test_bad_columns_are_refused(columns):
 
 
 @pytest.mark.parametrize("task", ["patrol", "interception", "herding"])
-def test_layout_columns_hold_every_relative_position(task):
+def test_layout_columns_are_the_true_relative_positions(task):
     env = make_parallel_env(task, role_hints="none", obs_agent_id=True)
     obs, _ = env.reset(seed=3)
-    layout, row = env.obs_layout, obs[env.agents[0]]
-    expected = []
-    for block in layout.blocks:
-        if block.features[:2] == ("rel_x", "rel_y"):
-            start = layout.columns(block.name).start
-            expected += [start + q * len(block.features) for q in range(block.n_slots)]
-            view = layout.view(row, block.name)
-            columns = [start + q * len(block.features) for q in range(block.n_slots)]
-            np.testing.assert_array_equal(row[columns], view[:, 0])
-            np.testing.assert_array_equal(row[np.add(columns, 1)], view[:, 1])
-    assert layout.position_columns() == expected
-    names = {block.name for block in layout.blocks if block.features[:2] == ("rel_x", "rel_y")}
-    assert {"teammates", "herd", "cattle"} <= names  # the shared entities, and never the robot's own x, y
-    assert "self" not in names
+    pasture, size = env.pasture, env.world.size
+    row = obs[env.agents[0]]
+    columns = env.obs_layout.position_columns()
+    slots = np.stack([row[columns], row[np.add(columns, 1)]], axis=1) * size  # metres, robot 0's frame
+    me = pasture.robot_pos[0]
+    # the teammates' and the nearest animals' true offsets are among the slots, nearest first
+    mates = sorted(pasture.robot_pos[1:] - me, key=np.linalg.norm)
+    np.testing.assert_allclose(slots[: len(mates)], mates, atol=1e-6)
+    herd_centre = pasture.cattle_pos.mean(axis=0) - me
+    np.testing.assert_allclose(slots[len(mates)], herd_centre, atol=1e-6)
+    k = env.obs_layout.block("cattle").n_slots
+    nearest = sorted(pasture.cattle_pos - me, key=np.linalg.norm)[:k]
+    np.testing.assert_allclose(slots[len(mates) + 1 : len(mates) + 1 + k], nearest, atol=1e-6)
+    assert 0 not in columns  # the robot's own absolute position is not a slot
     env.close()
 
 

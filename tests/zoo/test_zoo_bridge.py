@@ -146,6 +146,13 @@ def _vec_monitor_stats(model, env_kwargs: dict, n_envs: int, seed: int, steps: i
     return {"episodes": len(rewards), "mean_reward": np.mean(rewards), "success_rate": np.mean(successes)}
 
 
+def test_optimize_refuses_a_features_extractor_its_trials_would_drop(tmp_path, capsys):
+    argv = ["optimize", "--algo", "ddqn", "--env", "RanchPatrol-v0", "-n", "300", "--n-trials", "1"]
+    argv += ["-f", str(tmp_path), "--env-kwargs", "role_hints:'none'"]
+    assert main([*argv, "-params", "policy_kwargs:{features_extractor: entity_polar}"]) == 2
+    assert "not with optimize" in capsys.readouterr().err
+
+
 def test_unknown_command_is_an_error_and_help_lists_ids(capsys):
     assert main(["fly"]) == 2
     assert main([]) == 2

@@ -6,8 +6,8 @@
 # runs take 3-4 CPU-min each; a rerun resumes).
 # Buffer 1e5 (the paper's size) instead of the files' 2e5, so that eq. (5) eviction acts: with admission
 # 0.7 the ER fills at ~143k of the 300k timesteps and eq. (5) then picks what is overwritten;
-# IDDQN-no-value-admission fills at 100k. With 2e5 the buffer would not fill at this budget and
-# IDDQN-no-value-eviction would be the same run as IDDQN. The TS-buffer variants (IDDQN-thinning,
+# IDDQN-no-value-admission fills at 100k. With 2e5 IDDQN's ER would fill only at ~286k, so eviction
+# would act in the last 5 % of the run and IDDQN-no-value-eviction would be nearly the same run as IDDQN. The TS-buffer variants (IDDQN-thinning,
 # -unbiased, -diversified) are rows of variants.yml, at this budget and buffer.
 name: ablations
 description: IDDQN and its six one-switch-off ablations, 5 report seeds, 300k timesteps per run (tuned files)
