@@ -1,8 +1,9 @@
 # sb3_ranch MATD3 (TD3 with centralised twin critics over every robot's observation and action of a game
 # copy, a shared actor with the robot's one-hot index; Ackermann et al. 2019), trained on the team reward
 # (the sum of the robots' rewards) from joint transitions of sb3_ranch.envs.joint.make_joint_vec_env with
-# continuous actions (one SB3 env per game copy). UNTUNED: these values are ISTD3's (td3.yml) carried over
-# to joint units, not searched for this row. Units differ from td3.yml: a timestep here is one joint
+# continuous actions (one SB3 env per game copy). Tuned with the CTDE rows' equal
+# budget (docs/tuning/ctde.md; each chosen value marked at its key); otherwise ISTD3's values (td3.yml)
+# carried over to joint units. Units differ from td3.yml: a timestep here is one joint
 # transition (one game step of one copy, all 3 robots), there one robot transition. So n_timesteps and
 # learning_starts are td3.yml's / 3 (the same game steps), buffer_size counts joint transitions, batch_size
 # 64 joint transitions holds 192 robot transitions (td3.yml: 128), train_freq and gradient_steps are per
@@ -52,7 +53,7 @@ RanchInterception-v0:
   target_policy_noise: 0.1
   target_noise_clip: 0.5
   noise_type: normal
-  noise_std: 0.2
+  noise_std: 0.1  # tuned (docs/tuning/ctde.md, setting T2)
   policy_kwargs:
     net_arch: [64, 64]
   env_kwargs:

@@ -1,7 +1,8 @@
 # SB3 PPO under parameter sharing, row IPPO (independent PPO: one actor and one value function shared by
 # all robots, each reading one robot's observation; every robot its own SB3 env, rewarded with its own
 # reward, discrete actions).
-# UNTUNED, not searched for this row: SB3 PPO's defaults (lr 3e-4, 10 epochs, GAE 0.95, clip 0.2, value
+# Tuned with the centralised-training rows' equal budget (docs/tuning/ctde.md: four settings per task
+# on tuning seed 100 at 150k timesteps); each chosen value is marked at its key. Otherwise SB3 PPO's defaults (lr 3e-4, 10 epochs, GAE 0.95, clip 0.2, value
 # coefficient 0.5, grad norm 0.5, 64 x 64 tanh MLPs) except n_steps 256 per env and batch 256 (SB3: 2048
 # and 64), a rollout of n_steps x n_envs x 3 robots = 3072 robot transitions, and an entropy coefficient
 # of 0.01 (SB3: 0; rl_zoo3 uses 0.01 for some discrete tasks, e.g. LunarLander). gamma, n_envs,
@@ -11,7 +12,7 @@ RanchPatrol-v0:
   n_timesteps: 300000
   n_envs: 4
   policy: MlpPolicy
-  learning_rate: 0.0003
+  learning_rate: 0.0006  # tuned (docs/tuning/ctde.md, setting T1)
   n_steps: 256
   batch_size: 256
   n_epochs: 10
@@ -34,7 +35,7 @@ RanchInterception-v0:
   n_timesteps: 300000
   n_envs: 4
   policy: MlpPolicy
-  learning_rate: 0.0003
+  learning_rate: 0.0006  # tuned (docs/tuning/ctde.md, setting T1)
   n_steps: 256
   batch_size: 256
   n_epochs: 10
@@ -57,7 +58,7 @@ RanchHerding-v0:
   n_timesteps: 300000
   n_envs: 4
   policy: MlpPolicy
-  learning_rate: 0.0003
+  learning_rate: 0.0006  # tuned (docs/tuning/ctde.md, setting T1)
   n_steps: 256
   batch_size: 256
   n_epochs: 10

@@ -1,7 +1,8 @@
 # sb3_ranch VDN (value-decomposition networks: Q_tot = sum of the robots' Q, Double-Q targets), trained on
 # the team reward (the sum of the robots' rewards) from joint transitions of
-# sb3_ranch.envs.joint.make_joint_vec_env (one SB3 env per game copy). UNTUNED: these values are MADDQN's
-# tuned ones (ddqn.yml) carried over to joint units, not searched for this row. Units differ from ddqn.yml:
+# sb3_ranch.envs.joint.make_joint_vec_env (one SB3 env per game copy). Tuned with the CTDE rows' equal
+# budget (docs/tuning/ctde.md; each chosen value marked at its key); otherwise MADDQN's tuned values
+# (ddqn.yml) carried over to joint units. Units differ from ddqn.yml:
 # a timestep here is one joint transition (one game step of one copy, all 3 robots), there one robot
 # transition. So n_timesteps is ddqn.yml's / 3 (the same game steps), buffer_size and learning_starts count
 # joint transitions, batch_size 64 joint transitions holds 192 robot transitions (ddqn.yml: 128), train_freq
@@ -67,7 +68,7 @@ RanchHerding-v0:
   n_timesteps: 100000
   n_envs: 4
   policy: MultiInputPolicy
-  learning_rate: 0.001
+  learning_rate: 0.002  # tuned (docs/tuning/ctde.md, setting T1)
   buffer_size: 100000
   learning_starts: 1667
   batch_size: 64

@@ -20,7 +20,7 @@ decentralised rule; docs/environments.md, "The hint ladder"); IDDQN-paper and MA
 literal settings (:mod:`sb3_ranch.experiments.paper`) with every mechanism option written out
 (:data:`PAPER_IDDQN_MECHANISMS`, :data:`PAPER_DDQN_MECHANISMS`). The ``zoo_hparams`` files hold the settings
 tuned per task on MADDQN (docs/experiments.md, "Design decisions"; docs/tuning/); the files of VDN, QMIX,
-MATD3, IPPO and MAPPO are untuned.
+MATD3, IPPO and MAPPO are tuned on their own equal budget (docs/tuning/ctde.md).
 How a run's values are layered (class default, file, row, preset, run): docs/experiments.md,
 "Hyperparameters: where each value comes from", and ``sb3-ranch train ... --print-config``.
 
