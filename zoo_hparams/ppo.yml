@@ -69,11 +69,12 @@ RanchHerding-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   policy_kwargs:
+    features_extractor: entity_polar  # range and bearing of every slot (docs/algorithm.md)
     net_arch: [64, 64]
   env_kwargs:
     n_robots: 3
     decision_interval: 10
     obs_agent_id: true
-    role_hints: target
+    role_hints: none  # no hint: raw entity slots (docs/environments.md, "The hint ladder")
     reward_mode: shaped
     shaping_gamma: 0.97

@@ -81,6 +81,7 @@ RanchHerding-v0:
   exploration_initial_eps: 1.0
   exploration_final_eps: 0.05
   policy_kwargs:
+    features_extractor: entity_polar  # range and bearing of every slot (docs/algorithm.md)
     net_arch: [64, 64]
     optimizer_kwargs:
       fused: true
@@ -88,6 +89,6 @@ RanchHerding-v0:
     n_robots: 3
     decision_interval: 10
     obs_agent_id: true
-    role_hints: target
+    role_hints: none  # no hint: raw entity slots (docs/environments.md, "The hint ladder")
     reward_mode: shaped
     shaping_gamma: 0.97
