@@ -36,7 +36,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 from sb3_ranch.envs.vector import make_vec_env
 from sb3_ranch.experiments.algorithms import zoo_algorithms
 from sb3_ranch.experiments.callbacks import TaskMetricsCallback
-from sb3_ranch.experiments.hparams import HyperparamError, env_options, hparams_path, load_entry
+from sb3_ranch.experiments.hparams import env_options, hparams_path, load_entry
 from sb3_ranch.tasks import task_of
 from sb3_ranch.zoo.samplers import SEARCH_SPACES
 
@@ -67,21 +67,28 @@ class RanchExperimentManager(ExperimentManager):
             overrides["env_kwargs"] = {**overrides.get("env_kwargs", {}), **self.env_kwargs}
         entry = load_entry(self.algo, self.env_name.gym_id, self.config, overrides)
         hyperparams = entry.zoo_hyperparams()
-        searched = self.optimize_hyperparameters or self.trial_id is not None
-        if searched and "features_extractor_class" in hyperparams.get("policy_kwargs", {}):
-            # the search spaces sample policy_kwargs whole (net, optimizer): a trial would drop the extractor
-            raise HyperparamError(
-                "policy_kwargs.features_extractor: not with optimize or --trial-id (a trial's sampled "
-                "policy_kwargs replace the file's); search without it"
-            )
         if self._eval_env_kwargs_args is None:  # rl_zoo3 forgets the file's env_kwargs for eval envs
             self.eval_env_kwargs = dict(entry.env_kwargs)
         if self.storage and self.study_name and self.trial_id is not None:  # rl_zoo3 skips trial 0
             print("Loading from Optuna study...")
-            hyperparams.update(self.load_trial(self.storage, self.study_name, self.trial_id))
+            hyperparams.update(
+                with_file_extractor(
+                    self.load_trial(self.storage, self.study_name, self.trial_id), hyperparams
+                )
+            )
         # plain data (not rl_zoo3's OrderedDict), so config.yml stays readable by yaml.safe_load
         saved = {**entry.raw, "env_kwargs": dict(entry.env_kwargs)}
         return hyperparams, {key: saved[key] for key in sorted(saved)}
+
+    def objective(self, trial: Any) -> float:
+        """rl_zoo3's trial, with the file's features extractor kept in the sampled ``policy_kwargs`` (the
+        search spaces sample ``policy_kwargs`` whole; the extractor belongs to the env's observation)."""
+        sampler = HYPERPARAMS_SAMPLER[self.algo]
+        HYPERPARAMS_SAMPLER[self.algo] = lambda *args: with_file_extractor(sampler(*args), self._hyperparams)
+        try:
+            return super().objective(trial)
+        finally:
+            HYPERPARAMS_SAMPLER[self.algo] = sampler
 
     def _preprocess_hyperparams(self, hyperparams: dict[str, Any]):
         processed = super()._preprocess_hyperparams(hyperparams)
@@ -126,6 +133,20 @@ class RanchExperimentManager(ExperimentManager):
         # one row per robot-episode; `l` in vec-env steps, so the rows' `l` sum to SB3 timesteps
         filename = f"{self.save_path}/0"
         return VecMonitor(env, filename=filename, info_keywords=("team_return", "is_success"))
+
+
+def with_file_extractor(sampled: dict[str, Any], file_hyperparams: dict[str, Any]) -> dict[str, Any]:
+    """``sampled`` (a trial's hyperparameters) with the features extractor of the file's ``policy_kwargs``
+    merged into its ``policy_kwargs``, which the search spaces sample whole.
+
+    :param sampled: a trial's hyperparameters (``policy_kwargs`` sampled or absent)
+    :param file_hyperparams: the file's resolved hyperparameters
+    """
+    policy_kwargs = file_hyperparams.get("policy_kwargs", {})
+    extractor = {key: value for key, value in policy_kwargs.items() if key.startswith("features_extractor")}
+    if not extractor or "policy_kwargs" not in sampled:
+        return sampled
+    return {**sampled, "policy_kwargs": {**sampled["policy_kwargs"], **extractor}}
 
 
 def make_ranch_vec_env(

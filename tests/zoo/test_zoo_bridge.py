@@ -9,6 +9,7 @@ import optuna
 import pytest
 import yaml
 
+from sb3_ranch.algos.entity_features import EntityPolarExtractor
 from sb3_ranch.experiments.hparams import algorithm_class, load_entry
 from sb3_ranch.zoo.bridge import make_ranch_vec_env
 from sb3_ranch.zoo.cli import main
@@ -83,6 +84,12 @@ def test_optimize_two_trials_on_sqlite_then_train_from_a_trial(tmp_path):
         # n_evaluations=2 over 1200 timesteps: trial evaluations every 600 timesteps, not every 1800
         timesteps = np.load(tmp_path / "trials" / f"trial_{trial.number}" / "evaluations.npz")["timesteps"]
         assert timesteps.tolist() == [600, 1200]
+        trial_model = algorithm_class("iddqn").load(
+            tmp_path / "trials" / f"trial_{trial.number}" / "best_model.zip"
+        )
+        assert isinstance(
+            trial_model.q_net.features_extractor, EntityPolarExtractor
+        )  # the file's encoding kept
     params = study.trials[0].params  # trial 0: rl_zoo3 alone would silently ignore it
     _train(tmp_path / "best", "iddqn", "RanchHerding-v0", "-n", "300", "--eval-freq", "-1",
            "--storage", storage, "--study-name", "herd", "--trial-id", "0")  # fmt: skip
@@ -93,6 +100,9 @@ def test_optimize_two_trials_on_sqlite_then_train_from_a_trial(tmp_path):
     assert model.batch_size == 2 ** params["batch_size_pow"]
     assert model.replay_buffer.config.admission_ratio == pytest.approx(params["admission_ratio"])
     assert model.policy_kwargs["net_arch"] == NET_ARCHS[params["net_arch"]]
+    # herding's file reads the entity slots' range and bearing: the trial keeps that encoding
+    assert model.policy_kwargs["features_extractor_class"] is EntityPolarExtractor
+    assert isinstance(model.q_net.features_extractor, EntityPolarExtractor)
 
 
 @pytest.mark.slow
@@ -144,13 +154,6 @@ def _vec_monitor_stats(model, env_kwargs: dict, n_envs: int, seed: int, steps: i
             successes.append(float(info["is_success"]))
     env.close()
     return {"episodes": len(rewards), "mean_reward": np.mean(rewards), "success_rate": np.mean(successes)}
-
-
-def test_optimize_refuses_a_features_extractor_its_trials_would_drop(tmp_path, capsys):
-    argv = ["optimize", "--algo", "ddqn", "--env", "RanchPatrol-v0", "-n", "300", "--n-trials", "1"]
-    argv += ["-f", str(tmp_path), "--env-kwargs", "role_hints:'none'"]
-    assert main([*argv, "-params", "policy_kwargs:{features_extractor: entity_polar}"]) == 2
-    assert "not with optimize" in capsys.readouterr().err
 
 
 def test_unknown_command_is_an_error_and_help_lists_ids(capsys):
