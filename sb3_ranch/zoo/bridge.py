@@ -72,7 +72,7 @@ class RanchExperimentManager(ExperimentManager):
         if self.storage and self.study_name and self.trial_id is not None:  # rl_zoo3 skips trial 0
             print("Loading from Optuna study...")
             hyperparams.update(
-                with_file_extractor(
+                with_file_policy_kwargs(
                     self.load_trial(self.storage, self.study_name, self.trial_id), hyperparams
                 )
             )
@@ -81,10 +81,11 @@ class RanchExperimentManager(ExperimentManager):
         return hyperparams, {key: saved[key] for key in sorted(saved)}
 
     def objective(self, trial: Any) -> float:
-        """rl_zoo3's trial, with the file's features extractor kept in the sampled ``policy_kwargs`` (the
-        search spaces sample ``policy_kwargs`` whole; the extractor belongs to the env's observation)."""
+        """rl_zoo3's trial, its sampled ``policy_kwargs`` laid over the file's."""
         sampler = HYPERPARAMS_SAMPLER[self.algo]
-        HYPERPARAMS_SAMPLER[self.algo] = lambda *args: with_file_extractor(sampler(*args), self._hyperparams)
+        HYPERPARAMS_SAMPLER[self.algo] = lambda *args: with_file_policy_kwargs(
+            sampler(*args), self._hyperparams
+        )
         try:
             return super().objective(trial)
         finally:
@@ -135,18 +136,20 @@ class RanchExperimentManager(ExperimentManager):
         return VecMonitor(env, filename=filename, info_keywords=("team_return", "is_success"))
 
 
-def with_file_extractor(sampled: dict[str, Any], file_hyperparams: dict[str, Any]) -> dict[str, Any]:
-    """``sampled`` (a trial's hyperparameters) with the features extractor of the file's ``policy_kwargs``
-    merged into its ``policy_kwargs``, which the search spaces sample whole.
+def with_file_policy_kwargs(sampled: dict[str, Any], file_hyperparams: dict[str, Any]) -> dict[str, Any]:
+    """``sampled`` (a trial's hyperparameters) with its ``policy_kwargs`` laid over the file's: the search
+    spaces sample ``policy_kwargs`` whole (the net), and what they do not sample (the features extractor,
+    which belongs to the env's observation; optimizer options) stays the file's.
 
     :param sampled: a trial's hyperparameters (``policy_kwargs`` sampled or absent)
     :param file_hyperparams: the file's resolved hyperparameters
     """
-    policy_kwargs = file_hyperparams.get("policy_kwargs", {})
-    extractor = {key: value for key, value in policy_kwargs.items() if key.startswith("features_extractor")}
-    if not extractor or "policy_kwargs" not in sampled:
+    if "policy_kwargs" not in sampled:
         return sampled
-    return {**sampled, "policy_kwargs": {**sampled["policy_kwargs"], **extractor}}
+    return {
+        **sampled,
+        "policy_kwargs": {**file_hyperparams.get("policy_kwargs", {}), **sampled["policy_kwargs"]},
+    }
 
 
 def make_ranch_vec_env(

@@ -40,6 +40,7 @@ from torch import nn
 from sb3_ranch.algos.vdn.policies import (
     robot_extractor,
     robot_features,
+    robot_features_dim,
     robot_observation_batch,
     with_robot_index,
 )
@@ -100,7 +101,7 @@ class SharedActor(nn.Module):
         super().__init__()
         self.n_agents, self.action_dim, self.agent_id = n_agents, action_dim, agent_id
         self.features_extractor = features_extractor
-        in_dim = obs_dim if features_extractor is None else features_extractor.features_dim
+        in_dim = robot_features_dim(obs_dim, features_extractor)
         layers = create_mlp(
             in_dim + n_agents * agent_id, action_dim, net_arch, activation_fn, squash_output=True
         )
@@ -145,8 +146,7 @@ class CentralisedCritic(nn.Module):
         super().__init__()
         self.input_keys = check_critic_input(critic_input)
         self.features_extractor = features_extractor
-        robot_dim = obs_dim if features_extractor is None else features_extractor.features_dim
-        sizes = {AGENTS_KEY: n_agents * robot_dim, STATE_KEY: state_dim}
+        sizes = {AGENTS_KEY: n_agents * robot_features_dim(obs_dim, features_extractor), STATE_KEY: state_dim}
         input_dim = sum(sizes[key] for key in self.input_keys) + n_agents * action_dim
         self.q_networks = nn.ModuleList(
             nn.Sequential(*create_mlp(input_dim, 1, net_arch, activation_fn)) for _ in range(n_critics)

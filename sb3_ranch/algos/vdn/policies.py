@@ -35,6 +35,7 @@ __all__ = [
     "VDNMixer",
     "robot_extractor",
     "robot_features",
+    "robot_features_dim",
     "robot_observation_batch",
 ]
 
@@ -67,7 +68,7 @@ class AgentQNetwork(nn.Module):
         super().__init__()
         self.n_agents, self.n_actions, self.agent_id = n_agents, n_actions, agent_id
         self.features_extractor = features_extractor
-        in_dim = obs_dim if features_extractor is None else features_extractor.features_dim
+        in_dim = robot_features_dim(obs_dim, features_extractor)
         self.mlp = nn.Sequential(
             *create_mlp(in_dim + n_agents * agent_id, n_actions, net_arch, activation_fn)
         )
@@ -276,6 +277,11 @@ def robot_extractor(
     agents = observation_space[AGENTS_KEY]
     robot_space = spaces.Box(agents.low[0].ravel(), agents.high[0].ravel(), dtype=agents.dtype)
     return extractor_class(robot_space, **extractor_kwargs)
+
+
+def robot_features_dim(obs_dim: int, extractor: BaseFeaturesExtractor | None) -> int:
+    """Size of one robot's input after :func:`robot_features`: the extractor's, else the observation's."""
+    return obs_dim if extractor is None else extractor.features_dim
 
 
 def robot_features(agent_obs: th.Tensor, extractor: BaseFeaturesExtractor | None) -> th.Tensor:
