@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sb3_ranch.envs.core.coverage import CoordinationTally, cover_cost, distinct_share, heading_targets
+from sb3_ranch.envs.core.coverage import (
+    CoordinationTally,
+    cover_cost,
+    distinct_share,
+    heading_targets,
+    marginal_cover,
+)
 
 ROBOTS = np.array([[0.0, 0.0], [10.0, 0.0], [50.0, 50.0]])
 POINTS = np.array([[5.0, 0.0], [0.0, 3.0], [90.0, 90.0]])
@@ -22,6 +28,30 @@ def test_cover_cost_is_the_mean_nearest_robot_distance_over_all_points():
 def test_cover_cost_ignores_which_robot_is_which():
     is_open = np.ones(3, bool)
     assert cover_cost(ROBOTS[::-1], POINTS, is_open, 60.0) == cover_cost(ROBOTS, POINTS, is_open, 60.0)
+
+
+def test_marginal_cover_pays_the_single_nearest_robot_its_lead_over_the_second():
+    is_open = np.array([True, True, False])
+    # point 0: robots 0 and 1 tie at 5 m -> nobody's; point 1: robot 0 at 3 m, next robot 1 at hypot(10, 3)
+    lead = (np.hypot(10.0, 3.0) - 3.0) / 20.0 / 3
+    np.testing.assert_allclose(marginal_cover(ROBOTS, POINTS, is_open, cap=20.0), [lead, 0.0, 0.0])
+    # capped at 10 m: robot 1 is beyond the cap from point 1, so robot 0 earns (10 - 3) / 10 / 3
+    np.testing.assert_allclose(marginal_cover(ROBOTS, POINTS, is_open, cap=10.0), [0.7 / 3, 0.0, 0.0])
+    # the closed far point earns nothing; opened, robot 2 is the only one within the cap (hypot(40, 40))
+    far = (60.0 - np.hypot(40.0, 40.0)) / 60.0 / 3
+    assert marginal_cover(ROBOTS, POINTS, np.array([False, False, True]), cap=60.0)[2] == pytest.approx(far)
+
+
+def test_marginal_cover_is_the_cover_cost_without_the_robot_minus_with_it():
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        robots, points = rng.uniform(0, 60, (4, 2)), rng.uniform(0, 60, (5, 2))
+        is_open = rng.random(5) < 0.7
+        full = cover_cost(robots, points, is_open, 30.0)
+        without = [cover_cost(np.delete(robots, i, axis=0), points, is_open, 30.0) for i in range(4)]
+        np.testing.assert_allclose(marginal_cover(robots, points, is_open, 30.0), np.subtract(without, full))
+    lone = np.array([[0.0, 0.0]])  # one robot: without it every open point is uncovered
+    assert marginal_cover(lone, POINTS[:1], np.ones(1, bool), 10.0)[0] == pytest.approx(0.5)
 
 
 def test_heading_targets_follow_the_displacement():

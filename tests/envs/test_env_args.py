@@ -30,6 +30,9 @@ MODULES = {"patrol": patrol_v0, "interception": interception_v0, "herding": herd
         ({"render_mode": "ascii"}, "render_mode"),
         ({"world": {"size": 10}}, "world"),
         ({"herd": 3}, "herd"),
+        ({"reward_mode": "sparse"}, "reward_mode"),
+        ({"reward_mode": "difference"}, "'difference' needs role_hints"),  # at the default level "paper"
+        ({"reward_mode": "difference", "role_hints": "direction"}, "'difference' needs role_hints"),
     ],
 )
 def test_bad_common_arguments_name_the_argument(task, kwargs, name):

@@ -56,7 +56,7 @@ def fixture_assignment_disabled(monkeypatch):
 
 
 @pytest.mark.parametrize("task", TASKS)
-@pytest.mark.parametrize("reward_mode", ["shaped", "paper"])
+@pytest.mark.parametrize("reward_mode", ["shaped", "difference", "paper"])
 def test_entity_levels_step_without_any_assignment(assignment_disabled, task, reward_mode):
     for level in LEVELS:
         steps = _play(_env(task, level, reward_mode=reward_mode, max_cycles=300), seed=3, steps=60)
@@ -77,8 +77,9 @@ def _swapped(env, seed: int) -> tuple[dict, dict]:
 
 @pytest.mark.parametrize("task", TASKS)
 @pytest.mark.parametrize("level", LEVELS)
-def test_swapping_two_robots_swaps_their_observations_and_rewards(task, level):
-    plain, swapped = _env(task, level), _env(task, level)
+@pytest.mark.parametrize("reward_mode", ["shaped", "difference"])
+def test_swapping_two_robots_swaps_their_observations_and_rewards(task, level, reward_mode):
+    plain, swapped = _env(task, level, reward_mode=reward_mode), _env(task, level, reward_mode=reward_mode)
     plain.reset(seed=11)
     plain.unwrapped.set_positions(robot_pos=plain.unwrapped.pasture.robot_pos.copy())
     first = plain.unwrapped._observations()

@@ -37,7 +37,7 @@ from sb3_ranch.envs.core.step_kernels import robot_bookkeeping_kernel, robot_vel
 from sb3_ranch.envs.core.sums import numpy_column_means
 
 RENDER_MODES = ("human", "rgb_array")
-REWARD_MODES = ("paper", "shaped")
+REWARD_MODES = ("paper", "shaped", "difference")
 SPEED_HISTORY = 64  # steps of robot speed kept for the speed-smoothness term
 HEADING_MIN_SPEED = 0.1  # m/s: slower robots have no heading (the smoothness metric skips them)
 
@@ -72,8 +72,10 @@ class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskE
     :param obs_role_direction: with ``obs_role_target``, alias of ``role_hints="direction"``: also append the
         unit vector toward that target (near a target the relative position is a few hundredths of the input
         range, the unit vector is not)
-    :param reward_mode: ``"paper"`` (the literal eq. (8)-(10) terms) or ``"shaped"`` (the scenario's task
-        events plus the potential-based shaping ``gamma * Phi(s') - Phi(s)``, Ng et al. 1999)
+    :param reward_mode: ``"paper"`` (the literal eq. (8)-(10) terms), ``"shaped"`` (the scenario's task
+        events plus the potential-based shaping ``gamma * Phi(s') - Phi(s)``, Ng et al. 1999) or, at
+        ``"local"`` / ``"none"``, ``"difference"`` (``"shaped"`` with each robot's cover potential its own
+        share of the team's cover, :func:`~sb3_ranch.envs.core.coverage.marginal_cover`)
     :param shaping_gamma: the learner's discount per decision, used by the shaping of ``"shaped"``
     :param role_hints: how much of the team's plan the env hands over (:mod:`sb3_ranch.envs.core.hints`):
         ``"direction"``, ``"target"``, ``"paper"`` (the paper's observation), ``"local"`` or ``"none"``; at
@@ -134,6 +136,10 @@ class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskE
         self.local_teammate_features = bool(local_teammate_features)
         if reward_mode not in REWARD_MODES:
             raise ValueError(f"reward_mode must be one of {REWARD_MODES}, got {reward_mode!r}")
+        if reward_mode == "difference" and not self.assignment_free:
+            raise ValueError(
+                f"reward_mode='difference' needs role_hints in {ENTITY_LEVELS}, got {self.role_hints!r}"
+            )
         check_range("shaping_gamma", shaping_gamma, 0.0, 1.0)
         self.decision_interval, self.reward_mode, self.shaping_gamma = (
             decision_interval,
@@ -234,7 +240,7 @@ class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskE
         if not self.agents or self.pasture is None:
             raise RuntimeError("step() called on a finished episode: call reset() first")
         command = decode_actions(actions, self._agent_index, self.continuous_actions)
-        shaped = self.reward_mode == "shaped"
+        shaped = self.reward_mode != "paper"
         # the shaped reward of the entity levels uses no joint assignment (scenario docs)
         event_terms = self._free_event_terms if self.assignment_free else self._event_terms
         potential = self._free_potential if self.assignment_free else self._potential

@@ -3,6 +3,9 @@
 - :func:`cover_cost`: the mean over targets of the nearest robot's distance (capped and scaled to [0, 1]),
   the landmark term of mpe2's ``simple_spread``; the assignment-free shaping potentials of
   ``role_hints="local"`` / ``"none"`` are built from it.
+- :func:`marginal_cover`: each robot's share of that cover, ``cover_cost`` without the robot minus
+  ``cover_cost`` with it (the difference reward of Wolpert and Tumer 2002, as a potential: Devlin et al.
+  2014), the per-robot potentials of ``reward_mode="difference"``.
 - :func:`heading_targets` and :class:`CoordinationTally`: the coordination metric. At each decision a
   moving robot *heads for* the open target whose direction is closest to its displacement (within
   ``HEADING_COS``); the decision's score is the number of distinct targets headed for over the most there
@@ -59,6 +62,36 @@ def cover_cost_kernel(
     if not n_open:
         return 0.0
     return numpy_sum(capped[:n_open]) / (cap * points.shape[0])
+
+
+def marginal_cover(robot_pos: np.ndarray, points: np.ndarray, is_open: np.ndarray, cap: float) -> np.ndarray:
+    """``(n_robots,)``: ``cover_cost`` of the team without robot i minus ``cover_cost`` of the whole team,
+    in [0, 1]. Only the nearest robot of an open point matters for it, so robot i earns, for each open point
+    it is the single nearest robot to, ``min(second nearest distance, cap) - min(its distance, cap)`` (the
+    second distance ``cap`` when it is the only robot), / ``(cap * n_points)``; a tie for nearest earns 0.
+    The arguments are those of :func:`cover_cost`.
+    """
+    return marginal_cover_kernel(robot_pos, points, is_open, cap)
+
+
+@njit(cache=True)
+def marginal_cover_kernel(
+    robot_pos: np.ndarray, points: np.ndarray, is_open: np.ndarray, cap: float
+) -> np.ndarray:  # pragma: no cover - compiled
+    """:func:`marginal_cover` in one compiled call."""
+    out = np.zeros(robot_pos.shape[0])
+    for q in range(points.shape[0]):
+        if not is_open[q]:
+            continue
+        nearest, second, owner = np.inf, np.inf, -1
+        for i in range(robot_pos.shape[0]):
+            d = np.hypot(robot_pos[i, 0] - points[q, 0], robot_pos[i, 1] - points[q, 1])
+            if d < nearest:
+                nearest, second, owner = d, nearest, i
+            elif d < second:
+                second = d
+        out[owner] += min(second, cap) - min(nearest, cap)
+    return out / (cap * points.shape[0])
 
 
 def heading_targets(

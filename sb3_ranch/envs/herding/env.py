@@ -127,7 +127,7 @@ import numpy as np
 
 from sb3_ranch.envs.core.base import SPEED_HISTORY
 from sb3_ranch.envs.core.config import HerdConfig, HerdingRewardConfig, PredatorConfig, WorldConfig
-from sb3_ranch.envs.core.coverage import cover_cost
+from sb3_ranch.envs.core.coverage import cover_cost, marginal_cover
 from sb3_ranch.envs.core.entity_obs import Block, kept_features, select_features
 from sb3_ranch.envs.core.geometry import length, unit
 from sb3_ranch.envs.core.roles import greedy_assignment
@@ -207,7 +207,7 @@ class HerdingEnv(HerdingTask):
     def _reset_task(self) -> None:
         super()._reset_task()
         self._role_version = -1  # the drive point cache (_role_targets) is empty
-        if self.reward_mode == "shaped":
+        if self.reward_mode != "paper":
             self._best_ring = math.ceil(self.herd_pen_distance() / PROGRESS_RING)
 
     def _reward_terms(
@@ -278,6 +278,11 @@ class HerdingEnv(HerdingTask):
         ``cover`` the mean over the drive points of the nearest robot's distance (capped at
         ``ROLE_RANGE``, / ``ROLE_RANGE``): the drive line taken by whichever robots are nearest."""
         line, m = self.drive_line(), self.n_robots
+        if (
+            self.reward_mode == "difference"
+        ):  # the herd's part stays the team's; the line's is each robot's own
+            share = marginal_cover(self.pasture.robot_pos, line, np.ones(m, dtype=bool), ROLE_RANGE)
+            return self._herd_potential() + ROLE_SHAPING * m * share
         cost = cover_cost(self.pasture.robot_pos, line, np.ones(m, dtype=bool), ROLE_RANGE)
         return team_value(m, self._herd_potential() + ROLE_SHAPING * m * (1.0 - cost))
 

@@ -138,7 +138,7 @@ from __future__ import annotations
 import numpy as np
 
 from sb3_ranch.envs.core.config import HerdConfig, InterceptionRewardConfig, PredatorConfig, WorldConfig
-from sb3_ranch.envs.core.coverage import cover_cost
+from sb3_ranch.envs.core.coverage import cover_cost, marginal_cover
 from sb3_ranch.envs.core.entity_obs import Block, entity_block, entity_slots_kernel
 from sb3_ranch.envs.core.entity_view import local_block, write_local_features
 from sb3_ranch.envs.core.geometry import length
@@ -320,6 +320,10 @@ class InterceptionEnv(InterceptionTask):
         ``SHAPING_RANGE``: eq. (9)'s ``d_ijl`` taken by whichever robot is nearest, no assignment."""
         pos, r = self.pasture.robot_pos, self.n_runaways
         points, loose = self.coordination_targets()
+        if self.reward_mode == "difference":  # each robot's own share of both covers (coverage.py)
+            chase = r * marginal_cover(pos, points, loose, SHAPING_RANGE)
+            guard = marginal_cover(pos, self._guard_ring(), np.ones(self.n_robots, dtype=bool), SHAPING_RANGE)
+            return SHAPING_SCALE * self.n_robots * (chase + GUARD_WEIGHT * guard) / (r + GUARD_WEIGHT)
         chase = r * cover_cost(pos, points, loose, SHAPING_RANGE)
         guard = cover_cost(pos, self._guard_ring(), np.ones(self.n_robots, dtype=bool), SHAPING_RANGE)
         cost = (chase + GUARD_WEIGHT * guard) / (r + GUARD_WEIGHT)

@@ -146,7 +146,7 @@ from __future__ import annotations
 import numpy as np
 
 from sb3_ranch.envs.core.config import HerdConfig, PatrolRewardConfig, PredatorConfig, WorldConfig
-from sb3_ranch.envs.core.coverage import cover_cost
+from sb3_ranch.envs.core.coverage import cover_cost, marginal_cover
 from sb3_ranch.envs.core.entity_obs import Block, entity_block, entity_slots_kernel
 from sb3_ranch.envs.core.entity_view import local_block, write_local_features
 from sb3_ranch.envs.core.geometry import length, unit
@@ -325,6 +325,12 @@ class PatrolEnv(PatrolTask):
         nearest robot's distance to an open one (0 for a done target) / size: eq. (8)'s distance to the
         open targets, taken by whichever robot is nearest (mpe2's ``simple_spread``)."""
         points, is_open = self.coordination_targets()
+        if self.reward_mode == "difference":  # each robot's own share of that cover (coverage.py)
+            return (
+                COVER_SHAPING
+                * self.n_robots
+                * marginal_cover(self.pasture.robot_pos, points, is_open, self.world.size)
+            )
         cost = cover_cost(self.pasture.robot_pos, points, is_open, self.world.size)
         return team_value(self.n_robots, COVER_SHAPING * self.n_robots * (1.0 - cost))
 
