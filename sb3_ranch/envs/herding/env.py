@@ -78,6 +78,8 @@ mean over the drive points (the line above, no robot attached) of the nearest ro
 `ROLE_RANGE`, / `ROLE_RANGE`; `D` as above (eq. (10)'s herd-to-pen distance). Events: the progress ring
 bonus is paid to the robots pressing the herd in that step (inside some animal's flight zone; to every
 robot if none is: the herd walked on), success to every robot.
+`reward_mode='difference'`: the drive line's part is robot i's own share (`cover` without robot i minus
+`cover`, `core/coverage.py`, `marginal_cover`); the herd's part stays the team's.
 
 ### Arguments
 

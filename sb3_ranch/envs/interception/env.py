@@ -93,7 +93,9 @@ of the shoulder, success and failure. `Phi = SHAPING_SCALE * n_robots * (1 - cos
 = (sum over loose runaways of the nearest robot's distance to the interception point + `GUARD_WEIGHT` times
 the mean nearest-robot distance of `n_robots` evenly spaced points of the 16 m guard ring, world-fixed
 angles) / (n_runaways + `GUARD_WEIGHT`), distances capped at `SHAPING_RANGE`: eq. (9)'s `d_ijl` taken by
-whichever robot is nearest, and a spread-out guard while no runaway is loose.
+whichever robot is nearest, and a spread-out guard while no runaway is loose. `reward_mode='difference'`:
+robot i's `Phi_i` puts in each of the two costs its own share (the cost without robot i minus the cost,
+`core/coverage.py`, `marginal_cover`).
 
 ### Arguments
 

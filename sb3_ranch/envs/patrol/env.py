@@ -84,7 +84,8 @@ The same events as above (they are the robot's own or the team's), and `Phi = CO
 - cover)` for every robot, with `cover` the mean over all waypoints and predators of the distance from an
 open one to its nearest robot (a done target counts 0), / size: eq. (8)'s distance to the open targets,
 taken by whichever robot is nearest, as mpe2's `simple_spread` rewards landmark coverage. No robot is
-attached to a target.
+attached to a target. `reward_mode='difference'`: robot i's `Phi_i = COVER_SHAPING * n_robots * share_i`,
+`share_i` = `cover` without robot i minus `cover` (`core/coverage.py`, `marginal_cover`).
 
 ### Actions
 Discrete: 0 = stay, 1-8 = full speed toward heading (k-1) * 45 degrees (1 = +x, 3 = +y). Continuous: a
