@@ -173,3 +173,19 @@ def test_guard_arrivals_kernel_is_the_numpy_rule():
         arrived, marks = np.empty(m, dtype=bool), reached.copy()
         roles.guard_arrival_kernel(targets, robots, runaway, marks, arrived)
         assert np.array_equal(arrived, expected) and np.array_equal(marks, reached | expected)
+
+
+@pytest.mark.parametrize("guard_weight", [0.0, 1.0, 3.0])
+def test_entity_level_potential_weighs_the_guard_ring_by_guard_weight(guard_weight):
+    """Before any break-away the chase cost is 0, so ``Phi = 2 * n * (1 - w * guard / (n_runaways + w))``."""
+    env = make_parallel_env(
+        "interception", role_hints="none", reward_mode="shaped", guard_weight=guard_weight, shaping_gamma=0.95
+    )
+    env.reset(seed=4)
+    e = env.unwrapped
+    assert not e.loose.any()
+    ring = e._guard_ring()
+    guard = np.mean(np.minimum(length(e.pasture.robot_pos[:, None] - ring[None]).min(axis=0), 60.0)) / 60.0
+    expected = it.SHAPING_SCALE * 3 * (1.0 - guard_weight * guard / (e.n_runaways + guard_weight))
+    np.testing.assert_allclose(e._free_potential(), np.full(3, expected))
+    assert guard > 0.05  # the robots start side by side: the ring is not covered, so the weight shows

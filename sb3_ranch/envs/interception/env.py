@@ -90,12 +90,12 @@ directions and their loose and turned flags.
 ### Assignment-free shaped reward (role_hints='local' or 'none', reward_mode='shaped')
 The events above without the guard slot's (it needs an assignment): the turn bonus of the robot in front
 of the shoulder, success and failure. `Phi = SHAPING_SCALE * n_robots * (1 - cost)` for every robot, `cost`
-= (sum over loose runaways of the nearest robot's distance to the interception point + `GUARD_WEIGHT` times
-the mean nearest-robot distance of `n_robots` evenly spaced points of the 16 m guard ring, world-fixed
-angles) / (n_runaways + `GUARD_WEIGHT`), distances capped at `SHAPING_RANGE`: eq. (9)'s `d_ijl` taken by
-whichever robot is nearest, and a spread-out guard while no runaway is loose. `reward_mode='difference'`:
-robot i's `Phi_i` puts in each of the two costs its own share (the cost without robot i minus the cost,
-`core/coverage.py`, `marginal_cover`).
+= (sum over loose runaways of the nearest robot's distance to the interception point + `guard_weight`
+(default 1) times the mean nearest-robot distance of `n_robots` evenly spaced points of the 16 m guard
+ring, world-fixed angles) / (n_runaways + `guard_weight`), distances capped at `SHAPING_RANGE`: eq. (9)'s
+`d_ijl` taken by whichever robot is nearest, and a spread-out guard while no runaway is loose.
+`reward_mode='difference'`: robot i's `Phi_i` puts in each of the two costs its own share (the cost without
+robot i minus the cost, `core/coverage.py`, `marginal_cover`).
 
 ### Arguments
 
@@ -106,7 +106,7 @@ interception_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous
                              obs_role_direction=False, reward_mode="paper", shaping_gamma=0.99,
                              role_hints="paper", local_teammate_features=True,
                              n_runaways=3, area_radius=30.0,
-                             breakaway_window=(6.0, 24.0), reward=None)
+                             breakaway_window=(6.0, 24.0), reward=None, guard_weight=1.0)
 ```
 
 `n_robots`, `n_cattle`, `max_cycles`, `continuous_actions`, `render_mode`, `k_nearest`, `world`, `herd`:
@@ -119,6 +119,9 @@ as in `patrol`. `predators` is accepted for a uniform signature; this scenario h
 `breakaway_window`: (earliest, latest) break-away time (s).
 
 `reward`: an `InterceptionRewardConfig` with the eq. (9) coefficients.
+
+`guard_weight`: at `role_hints="local"` / `"none"` with a shaped reward, the weight of the guard ring's cover
+against one loose runaway's in `Phi` (above; 0-100, default 1; `ValueError` where no such `Phi` is used).
 
 `decision_interval`, `obs_agent_id`, `obs_role_target`, `obs_role_direction`, `reward_mode`,
 `shaping_gamma`: the learning options of every ranch env (`base.py`): an action is held for
@@ -153,7 +156,7 @@ from sb3_ranch.envs.interception.kernels import (
     nearest_lead_point_kernel,
 )
 from sb3_ranch.envs.interception.roles import LEAD, ROLE_GUARD_RADIUS, InterceptionRoles, lead_points
-from sb3_ranch.envs.interception.task import InterceptionEvents, InterceptionTask
+from sb3_ranch.envs.interception.task import GUARD_WEIGHT, InterceptionEvents, InterceptionTask
 
 GUARD_RADIUS = 12.0  # with no runaway loose, robots are drawn to this ring around the herd (m)
 # reward_mode="shaped" (docs/environments.md, "Shaped rewards"); the role targets: roles.py
@@ -164,7 +167,6 @@ TURN_TIME = 10.0  # ... times TURN_TIME / (seconds loose + TURN_TIME)
 GUARD_BONUS = 1.0  # paid once per role assignment to a free robot that reaches its ring slot (GUARD_REACH)
 SUCCESS_BONUS = 2.0
 FAILURE_PENALTY = 2.0  # an animal escaped
-GUARD_WEIGHT = 1.0  # entity levels: weight of the guard ring's cover against one loose runaway's
 
 
 class InterceptionEnv(InterceptionTask):
@@ -195,6 +197,7 @@ class InterceptionEnv(InterceptionTask):
         area_radius: float = 30.0,
         breakaway_window: tuple[float, float] = (6.0, 24.0),
         reward: InterceptionRewardConfig | None = None,
+        guard_weight: float = GUARD_WEIGHT,
     ) -> None:
         super().__init__(
             n_robots,
@@ -218,6 +221,7 @@ class InterceptionEnv(InterceptionTask):
             area_radius=area_radius,
             breakaway_window=breakaway_window,
             reward=reward,
+            guard_weight=guard_weight,
         )
 
     def _reset_task(self) -> None:
@@ -317,18 +321,20 @@ class InterceptionEnv(InterceptionTask):
 
     def _free_potential(self) -> np.ndarray:
         """``Phi = SHAPING_SCALE * n_robots * (1 - cost)`` for every robot, ``cost`` = (sum over loose
-        runaways of the nearest robot's distance to the interception point + ``GUARD_WEIGHT`` * the guard
-        ring's mean nearest-robot distance) / (n_runaways + ``GUARD_WEIGHT``), distances capped at
+        runaways of the nearest robot's distance to the interception point + ``guard_weight`` * the guard
+        ring's mean nearest-robot distance) / (n_runaways + ``guard_weight``), distances capped at
         ``SHAPING_RANGE``: eq. (9)'s ``d_ijl`` taken by whichever robot is nearest, no assignment."""
         pos, r = self.pasture.robot_pos, self.n_runaways
         points, loose = self.coordination_targets()
         if self.reward_mode == "difference":  # each robot's own share of both covers (coverage.py)
             chase = r * marginal_cover(pos, points, loose, SHAPING_RANGE)
             guard = marginal_cover(pos, self._guard_ring(), np.ones(self.n_robots, dtype=bool), SHAPING_RANGE)
-            return SHAPING_SCALE * self.n_robots * (chase + GUARD_WEIGHT * guard) / (r + GUARD_WEIGHT)
+            return (
+                SHAPING_SCALE * self.n_robots * (chase + self.guard_weight * guard) / (r + self.guard_weight)
+            )
         chase = r * cover_cost(pos, points, loose, SHAPING_RANGE)
         guard = cover_cost(pos, self._guard_ring(), np.ones(self.n_robots, dtype=bool), SHAPING_RANGE)
-        cost = (chase + GUARD_WEIGHT * guard) / (r + GUARD_WEIGHT)
+        cost = (chase + self.guard_weight * guard) / (r + self.guard_weight)
         return team_value(self.n_robots, SHAPING_SCALE * self.n_robots * (1.0 - cost))
 
     def _free_event_terms(

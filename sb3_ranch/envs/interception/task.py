@@ -16,6 +16,9 @@ from sb3_ranch.envs.core.base import RanchParallelEnv
 from sb3_ranch.envs.core.config import InterceptionRewardConfig, check_int, check_range
 from sb3_ranch.envs.interception.kernels import outside_kernel, turn_back_kernel
 
+GUARD_WEIGHT = (
+    1.0  # the entity levels' shaped Phi: weight of the guard ring's cover against one loose runaway's
+)
 ROBOT_START_DISTANCE = 14.0  # the robots start side by side this far from the herd centre (m)
 
 
@@ -36,6 +39,7 @@ class InterceptionTask(RanchParallelEnv[InterceptionEvents]):
         area_radius: float,
         breakaway_window: tuple[float, float],
         reward: InterceptionRewardConfig | None,
+        guard_weight: float,
     ) -> None:
         check_int("n_runaways", n_runaways, 1, 10)
         if n_runaways > self.n_cattle:  # a contradiction between two arguments: name both
@@ -52,6 +56,13 @@ class InterceptionTask(RanchParallelEnv[InterceptionEvents]):
         self.n_runaways, self.area_radius = n_runaways, area_radius
         self.breakaway_window = tuple(float(x) for x in breakaway_window)
         self.reward_config = reward or InterceptionRewardConfig()
+        check_range("guard_weight", guard_weight, 0.0, 100.0)
+        if guard_weight != GUARD_WEIGHT and not (self.assignment_free and self.reward_mode != "paper"):
+            raise ValueError(
+                "guard_weight weighs the guard ring in the shaped reward of role_hints='local' / 'none'; "
+                f"got role_hints={self.role_hints!r}, reward_mode={self.reward_mode!r}"
+            )
+        self.guard_weight = float(guard_weight)
         self.task_obs_dim = 3 + 5 * n_runaways
         self.task_state_dim = 2 + 6 * n_runaways
 
