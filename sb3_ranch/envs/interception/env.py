@@ -121,7 +121,8 @@ as in `patrol`. `predators` is accepted for a uniform signature; this scenario h
 `reward`: an `InterceptionRewardConfig` with the eq. (9) coefficients.
 
 `guard_weight`: at `role_hints="local"` / `"none"` with a shaped reward, the weight of the guard ring's cover
-against one loose runaway's in `Phi` (above; 0-100, default 1; `ValueError` where no such `Phi` is used).
+against one loose runaway's in `Phi` (above; 0-100, default 1; `ValueError` at the hinted levels; unused by
+`reward_mode="paper"`, like `shaping_gamma`).
 
 `decision_interval`, `obs_agent_id`, `obs_role_target`, `obs_role_direction`, `reward_mode`,
 `shaping_gamma`: the learning options of every ranch env (`base.py`): an action is held for

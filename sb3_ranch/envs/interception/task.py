@@ -57,10 +57,12 @@ class InterceptionTask(RanchParallelEnv[InterceptionEvents]):
         self.breakaway_window = tuple(float(x) for x in breakaway_window)
         self.reward_config = reward or InterceptionRewardConfig()
         check_range("guard_weight", guard_weight, 0.0, 100.0)
-        if guard_weight != GUARD_WEIGHT and not (self.assignment_free and self.reward_mode != "paper"):
+        # like shaping_gamma it is kept (unused) under reward_mode="paper", whose rescoring env takes the
+        # run's kwargs; at the hinted levels it could never act
+        if guard_weight != GUARD_WEIGHT and not self.assignment_free:
             raise ValueError(
                 "guard_weight weighs the guard ring in the shaped reward of role_hints='local' / 'none'; "
-                f"got role_hints={self.role_hints!r}, reward_mode={self.reward_mode!r}"
+                f"got role_hints={self.role_hints!r}"
             )
         self.guard_weight = float(guard_weight)
         self.task_obs_dim = 3 + 5 * n_runaways
