@@ -174,18 +174,23 @@ def learner_table(scores: dict, levels: list[str]) -> list[str]:
         "|---|---|---|---|",
     ]
     for level in levels:
-        pairs = [
-            ([v["success"] for v in scores[(first, level, t)].values()],
-             [v["success"] for v in scores[(second, level, t)].values()])
+        pairs = {
+            t: ([v["success"] for v in scores[(first, level, t)].values()],
+                [v["success"] for v in scores[(second, level, t)].values()])
             for t in TASKS
             if scores.get((first, level, t)) and scores.get((second, level, t))
-        ]  # fmt: skip
-        if len(pairs) < len(TASKS):
+        }  # fmt: skip
+        if not pairs:
             continue
-        gaps = " / ".join(f"{round(100 * (np.mean(x) - np.mean(y))):+d}" for x, y in pairs)
-        per_task = " / ".join(f"{ranksum_test(x, y).pvalue:.4f}" for x, y in pairs)
-        stratified = stratified_ranksum_test([x for x, _ in pairs], [y for _, y in pairs]).pvalue
-        lines.append(f"| {level} | {gaps} | {per_task} | {stratified:.4f} |")
+        gaps = " / ".join(
+            f"{round(100 * (np.mean(pairs[t][0]) - np.mean(pairs[t][1]))):+d}" if t in pairs else "-"
+            for t in TASKS
+        )
+        per_task = " / ".join(f"{ranksum_test(*pairs[t]).pvalue:.4f}" if t in pairs else "-" for t in TASKS)
+        # over the tasks the level ran, each stratum a task; one task: its own test above
+        both = list(pairs.values())
+        stratified = stratified_ranksum_test([x for x, _ in both], [y for _, y in both]).pvalue
+        lines.append(f"| {level} | {gaps} | {per_task} | {f'{stratified:.4f}' if len(both) > 1 else '-'} |")
     return lines
 
 

@@ -42,3 +42,12 @@ def test_the_docs_show_the_committed_records_tables():
     shown = MARKED.search((ROOT / "docs" / "environments.md").read_text(encoding="utf-8"))
     assert shown, "docs/environments.md lacks the <!-- ladder-tables --> block"
     assert shown.group(1) == ladder.tables(*ladder.scores_from_json(RECORD))
+
+
+def test_a_level_run_on_some_tasks_shows_those_tasks_and_no_stratified_p():
+    scores = hand_made_scores()
+    scores[("MADDQN", "local", "patrol")] = {200: {"success": 0.5, "distinct_targets": 0.7}}
+    learners = ladder.tables(scores, ["local"]).split("\n\n")[-1]
+    # IDDQN 95 % against MADDQN 50 %: +45 points on patrol, interception and herding not run
+    assert "| local | +45 / - / - |" in learners
+    assert learners.rstrip().endswith("| - |")

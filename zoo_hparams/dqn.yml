@@ -7,11 +7,12 @@
 # (IDDQN, MADDQN, MADQN, PER-DDQN): docs/experiments.md, "Measured results", and docs/tuning/ record every run.
 # The env kwargs switch on the learnable env settings (docs/environments.md, "Learnable settings"):
 # an action held for decision_interval control steps of 0.2 s (gamma is per decision), the robot's
-# one-hot index, the hint level role_hints (docs/environments.md, "The hint ladder": herding `none`, no hint
-# at all, with the network's range-and-bearing input (policy_kwargs.features_extractor: entity_polar), where
-# both learners pass 80 %; patrol `local`, no joint assignment anywhere; interception `direction`, the
-# scripted role assignment's target and direction in the observation, as `local` and `none` stay below 80 %
-# there) and the shaped reward (task events + potential shaping with the learner's gamma). The paper's
+# one-hot index, the hint level role_hints (docs/environments.md, "The hint ladder": patrol and herding
+# `none`, no hint at all, with the network's range-and-bearing input (policy_kwargs.features_extractor:
+# entity_polar), where both learners pass 80 %; interception `direction`, the scripted role assignment's
+# target and direction in the observation, as `local` and `none` stay below 80 % there) and the shaped reward
+# (task events + potential shaping with the learner's gamma; patrol reward_mode difference: each robot's
+# potential is its own share of the team's cover). The paper's
 # literal values (gamma 0.9, batch 128, lr 0.006,
 # tau 0.01, TN interval 2, 32x32, buffer 1e5, one decision per 0.2 s, eqs. (8)-(10) rewards) are the
 # rows IDDQN-paper / MADDQN-paper and the `paper` preset (sb3_ranch/experiments/algorithms.py).
@@ -36,6 +37,7 @@ RanchPatrol-v0:
   exploration_initial_eps: 1.0
   exploration_final_eps: 0.05
   policy_kwargs:
+    features_extractor: entity_polar  # range and bearing of every slot (docs/algorithm.md)
     net_arch: [64, 64]
     optimizer_kwargs:
       fused: true
@@ -43,8 +45,8 @@ RanchPatrol-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    role_hints: local
-    reward_mode: shaped
+    role_hints: none  # no hint: raw entity slots (docs/environments.md, "The hint ladder")
+    reward_mode: difference  # each robot's own share of the cover potential (docs/environments.md)
     shaping_gamma: 0.95
 RanchInterception-v0:
   n_timesteps: 300000

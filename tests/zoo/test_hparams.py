@@ -74,7 +74,7 @@ def test_dqn_family_shares_the_values_tuned_on_maddqn(env_id):
         for key in SHARED[1:]:
             assert entry.model_kwargs[key] == reference.model_kwargs[key], (algo, key)
         assert entry.model_kwargs["policy_kwargs"] == reference.model_kwargs["policy_kwargs"]
-    assert reference.env_kwargs["reward_mode"] == "shaped"
+    assert reference.env_kwargs["reward_mode"] in ("shaped", "difference")  # a shaped reward: its gamma below
     assert reference.env_kwargs["shaping_gamma"] == reference.model_kwargs["gamma"]
 
 
@@ -87,8 +87,9 @@ def test_the_tuned_dqn_family_trains_with_torchs_fused_adam(algo):
     for env_id in ENV_IDS:
         kwargs = load_entry(algo, env_id).constructor_kwargs()
         assert kwargs["policy_kwargs"]["optimizer_kwargs"] == {"fused": True}, env_id
-    env = make_vec_env("patrol", n_envs=1, seed=0, n_robots=1)
-    model = algorithm_class(algo)(env=env, seed=0, **load_entry(algo, "RanchPatrol-v0").constructor_kwargs())
+    entry = load_entry(algo, "RanchPatrol-v0")  # its env: the input extractor is built for its layout
+    env = make_vec_env("patrol", n_envs=1, seed=0, **entry.env_kwargs)
+    model = algorithm_class(algo)(env=env, seed=0, **entry.constructor_kwargs())
     assert all(group["fused"] for group in model.policy.optimizer.param_groups)
     env.close()
 

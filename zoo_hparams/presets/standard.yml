@@ -3,11 +3,11 @@
 # on-policy IPPO, beside the scripted rows (Greedy, Claim: the robot's own observation at role_hints="none";
 # Heuristic: the true state). Every learner runs its hyperparameter file (zoo_hparams/; the DQN family's
 # shared values tuned on MADDQN, ISTD3's on itself, the CTDE rows' on their own equal budget,
-# docs/tuning/ctde.md) at the files' levels (patrol `local`, interception `direction`, herding `none`) and
+# docs/tuning/ctde.md) at the files' levels (patrol and herding `none`, interception `direction`) and
 # budget (300k robot transitions; the joint rows the same game steps), on the report seeds 200-204 (tuning
-# used seeds 100-101). MADDQN and IDDQN on patrol and interception are the runs of studies/default_levels.yml
-# (equal specs: copying results/default_levels/runs/{patrol,interception}/{MADDQN,IDDQN} into the out folder
-# reuses them; its herding runs predate the move of herding to `none`).
+# used seeds 100-101). MADDQN and IDDQN are the runs of the hint ladder's grids with the same resolved
+# settings: interception studies/default_levels.yml, herding studies/ladder_none_polar.yml, patrol
+# studies/ladder_none_difference.yml (their specs name the level explicitly; the inputs are equal).
 # 10 learner rows x 3 tasks x 5 seeds = 150 runs at 2-5 CPU-min each (about 8 CPU-h; a rerun resumes):
 # `sb3-ranch compare --preset standard --out results/standard --jobs 2`.
 # The IDDQN ablations and variants run on the same seeds and budget: ablations.yml, variants.yml.
