@@ -7,7 +7,8 @@ Plays, at ``role_hints="none"`` with the tuned files' other env kwargs, 40 held-
 
 - ``Greedy``: chase the nearest loose runaway's interception point, else hold the guard ring's radius;
 - ``Claim``: the greedy matching of the team to the loose runaways, the others spread over the guard ring;
-- ``Claim chase, Greedy guard``: Claim's matching while a runaway is loose, Greedy's guard otherwise;
+- ``Claim chase, Greedy guard``: Claim while a runaway is loose (its matching, the unmatched robots on its
+  ring spread), Greedy's guard (hold the ring's radius) while none is;
 - ``Greedy chase, Claim guard``: every robot chases its nearest loose runaway, Claim's ring spread otherwise.
 
 Then each trained run given (a ``compare`` / ``train`` run folder holding ``model.zip`` and ``result.json``)

@@ -17,3 +17,6 @@ env_kwargs:
   local_teammate_features: false
   obs_role_target: false
   obs_role_direction: false
+  reward_mode: shaped   # the team's cover potential (the files' patrol entry now uses difference)
+hyperparameters:   # the files' input encoding undone: these runs read the raw slots
+  "*": {policy_kwargs: {features_extractor: null}}

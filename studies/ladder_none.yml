@@ -14,3 +14,6 @@ env_kwargs:
   role_hints: none
   obs_role_target: false
   obs_role_direction: false
+  reward_mode: shaped   # the team's cover potential (the files' patrol entry now uses difference)
+hyperparameters:   # the files' input encoding undone: these runs read the raw slots
+  "*": {policy_kwargs: {features_extractor: null}}

@@ -17,6 +17,7 @@ env_kwargs:
   role_hints: none
   obs_role_target: false
   obs_role_direction: false
+  reward_mode: shaped   # the team's cover potential (the files' patrol entry now uses difference)
 hyperparameters:
   MADDQN: {policy_kwargs: {features_extractor: entity_polar}}
   IDDQN: {policy_kwargs: {features_extractor: entity_polar}}

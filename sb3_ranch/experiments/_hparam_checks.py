@@ -122,8 +122,11 @@ def _optimizer(name: str) -> type:
     return _pick("policy_kwargs.optimizer_class", name, table)
 
 
-def _features_extractor(name: str) -> type:
-    # resolved into SB3's features_extractor_class / _kwargs by the loader, which knows the env's layout
+def _features_extractor(name: str | None) -> type | None:
+    # resolved into SB3's features_extractor_class / _kwargs by the loader, which knows the env's layout;
+    # null keeps SB3's flat input (a preset or trial undoing a file's extractor)
+    if name is None:
+        return None
     return _pick("policy_kwargs.features_extractor", name, {"entity_polar": EntityPolarExtractor})
 
 

@@ -46,6 +46,7 @@ from sb3_ranch.algos.target_update import AdaptiveTargetUpdateConfig
 from sb3_ranch.buffers import PrioritizedReplayBuffer, TSValueReplayBuffer
 from sb3_ranch.buffers.config import TSValueConfig
 from sb3_ranch.envs import make_parallel_env
+from sb3_ranch.envs.core.base import SHAPED_MODES
 from sb3_ranch.experiments._hparam_checks import (
     _NOISE_TYPES,
     _SCALARS,
@@ -316,6 +317,9 @@ def _entity_extractor(
     ``features_extractor_kwargs``: the slot columns come from the entity layout of the env the run trains on
     (built once with the entry's env kwargs, ~1 ms)."""
     name = f"{algo}.yml[{env_id}]: policy_kwargs.features_extractor"
+    rest = {key: value for key, value in policy_kwargs.items() if key != "features_extractor"}
+    if policy_kwargs["features_extractor"] is None:  # null: SB3's flat input (undoes a file's)
+        return rest
     task = task_of(env_id)
     if task is None:
         raise HyperparamError(f"{name}: reads a ranch env's entity slots, {env_id} has none")
@@ -325,7 +329,6 @@ def _entity_extractor(
     if layout is None:
         level = env_kwargs.get("role_hints", "the default")
         raise HyperparamError(f"{name}: needs role_hints local or none (entity slots), not {level}")
-    rest = {key: value for key, value in policy_kwargs.items() if key != "features_extractor"}
     extractor = {"xy_columns": layout.position_columns()}
     extractor_class = policy_kwargs["features_extractor"]
     return {**rest, "features_extractor_class": extractor_class, "features_extractor_kwargs": extractor}
@@ -339,7 +342,7 @@ def _match_shaping_gamma(env_kwargs: dict[str, Any], gamma: Any) -> dict[str, st
 
     :return: ``{"env_kwargs.shaping_gamma": "gamma"}`` when it was filled in, else ``{}``
     """
-    if env_kwargs.get("reward_mode") != "shaped" or not isinstance(gamma, int | float):
+    if env_kwargs.get("reward_mode") not in SHAPED_MODES or not isinstance(gamma, int | float):
         return {}
     if "shaping_gamma" not in env_kwargs:
         env_kwargs["shaping_gamma"] = float(gamma)

@@ -87,7 +87,7 @@ NOTES = """- **Ours** = interquartile mean (IQM) over seeds of each run's mean o
   implemented in `sb3_ranch.envs`, `reward_mode="paper"`), whatever reward the run was trained on: a
   shaped-reward run's evaluation episodes are replayed action for action on the paper's reward. Its scale
   is not the paper's. **Return, training reward** sums the reward the run was trained on (the env's
-  `reward_mode`; the tuned files use the shaped reward).
+  `reward_mode`; the tuned files use the shaped reward, patrol's with the difference-reward potential).
 - **Timesteps to 80 % SR** (sample efficiency): the first learning-curve evaluation whose greedy success
   rate reaches 80 %, IQM over the seeds that reached it (n = how many did), in robot transitions for every
   row (a joint-transition row's timesteps times its robots); needs `eval_freq` > 0.

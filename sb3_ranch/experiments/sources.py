@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from sb3_ranch.envs.core.base import SHAPED_MODES
 from sb3_ranch.experiments._hparam_checks import _constructor_defaults
 from sb3_ranch.experiments.algorithms import get_algorithm
 from sb3_ranch.experiments.hparams import (
@@ -155,7 +156,7 @@ def _credit_shaping_gamma(entry: HyperparamEntry, source: dict[str, str]) -> Non
     for key, followed in entry.derived.items():
         source[key] = f"derived: = {followed}"
     if "shaping_gamma" in entry.env_kwargs and "env_kwargs.shaping_gamma" not in entry.derived:
-        shaped = entry.env_kwargs.get("reward_mode") == "shaped"
+        shaped = entry.env_kwargs.get("reward_mode") in SHAPED_MODES
         source["env_kwargs.shaping_gamma"] += (
             " (checked: = gamma or 1)" if shaped else " (unused: not shaped)"
         )

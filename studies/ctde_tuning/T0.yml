@@ -1,5 +1,7 @@
 # Tuning of the centralised-training rows (docs/tuning/ctde.md): setting T0, the shipped files unchanged.
 # sb3-ranch compare --preset studies/ctde_tuning/T0.yml --out results/ctde_tuning/T0 --jobs 2
+# Each task at its file's level; the record ran the files' levels of the tuning: patrol `local`,
+# interception `direction`, herding `target`.
 name: ctde-tuning-T0
 description: CTDE rows, the shipped (untuned) files, tuning seed 100, 150k timesteps
 algorithms: [VDN, QMIX, MATD3, IPPO, MAPPO]

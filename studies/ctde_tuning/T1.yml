@@ -2,6 +2,8 @@
 # the value-based rows (twice their files' 1e-3 on interception and herding, four times patrol's 5e-4; a
 # preset sets one value for every task), twice the PPO files' 3e-4.
 # sb3-ranch compare --preset studies/ctde_tuning/T1.yml --out results/ctde_tuning/T1 --jobs 2
+# Each task at its file's level; the record ran the files' levels of the tuning: patrol `local`,
+# interception `direction`, herding `target`.
 name: ctde-tuning-T1
 description: CTDE rows, learning rate 2e-3 (value-based) / 6e-4 (PPO), tuning seed 100, 150k timesteps
 algorithms: [VDN, QMIX, MATD3, IPPO, MAPPO]

@@ -3,6 +3,8 @@
 # steps, 400 gradient steps; a hard update as EPyMARL's, instead of Polyak 0.01 every vector step), MATD3
 # explores with half the noise, the PPO rows run 5 epochs per rollout.
 # sb3-ranch compare --preset studies/ctde_tuning/T2.yml --out results/ctde_tuning/T2 --jobs 2
+# Each task at its file's level; the record ran the files' levels of the tuning: patrol `local`,
+# interception `direction`, herding `target`.
 name: ctde-tuning-T2
 description: CTDE rows, hard target copy / noise 0.1 / 5 epochs, tuning seed 100, 150k timesteps
 algorithms: [VDN, QMIX, MATD3, IPPO, MAPPO]

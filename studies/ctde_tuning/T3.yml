@@ -2,6 +2,8 @@
 # longer exploration for the value-decomposition rows, TD3's own target settings for MATD3, no entropy
 # bonus for the PPO rows.
 # sb3-ranch compare --preset studies/ctde_tuning/T3.yml --out results/ctde_tuning/T3 --jobs 2
+# Each task at its file's level; the record ran the files' levels of the tuning: patrol `local`,
+# interception `direction`, herding `target`.
 name: ctde-tuning-T3
 description: CTDE rows, exploration 0.5 / TD3 target defaults / no entropy bonus, tuning seed 100, 150k timesteps
 algorithms: [VDN, QMIX, MATD3, IPPO, MAPPO]

@@ -12,3 +12,6 @@ eval_freq: 50000
 curve_episodes: 3
 env_kwargs:
   role_hints: none
+  reward_mode: shaped   # the team's cover potential (the files' patrol entry now uses difference)
+hyperparameters:   # the files' input encoding undone: these runs read the raw slots
+  "*": {policy_kwargs: {features_extractor: null}}

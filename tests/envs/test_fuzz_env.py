@@ -50,10 +50,11 @@ COMMON = [
     "obs_role_direction",
     "reward_mode",
     "shaping_gamma",
+    "role_hints",
 ]
 TASK_ARGS = {
     "patrol": ["n_waypoints", "n_predators", "waypoint_radius", "reward"],
-    "interception": ["n_runaways", "area_radius", "breakaway_window", "reward"],
+    "interception": ["n_runaways", "area_radius", "breakaway_window", "reward", "guard_weight"],
     "herding": ["pen_size", "pen_fraction", "reward"],
 }
 #: the valid values a draw mixes in, so that contradictions between valid-looking values show up too
@@ -67,7 +68,9 @@ PLAUSIBLE = {
     "obs_role_target": st.booleans(),
     "obs_role_direction": st.booleans(),
     "continuous_actions": st.booleans(),
-    "reward_mode": st.sampled_from(["paper", "shaped"]),
+    "reward_mode": st.sampled_from(["paper", "shaped", "difference"]),
+    "role_hints": st.sampled_from(["paper", "direction", "local", "none"]),
+    "guard_weight": st.floats(0.0, 10.0),
     "shaping_gamma": st.floats(0.0, 1.0),
     "n_waypoints": st.integers(1, 5),
     "n_predators": st.integers(0, 3),

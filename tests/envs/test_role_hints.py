@@ -8,10 +8,12 @@ import pytest
 
 from sb3_ranch.envs import TASKS, make_parallel_env
 from sb3_ranch.envs.core import roles
+from sb3_ranch.envs.core.coverage import cover_cost
 from sb3_ranch.envs.core.entity_obs import target_local_features
 from sb3_ranch.envs.herding import env as herding_env
 from sb3_ranch.envs.herding.drive import drive_local_features
 from sb3_ranch.envs.heuristics import RandomPolicy
+from sb3_ranch.envs.interception import env as interception_env
 from sb3_ranch.envs.interception import roles as interception_roles
 from sb3_ranch.envs.interception.roles import LEAD
 from sb3_ranch.envs.patrol import env as patrol_env
@@ -190,3 +192,35 @@ def test_local_teammate_features_false_needs_the_local_level(level):
         make_parallel_env("patrol", role_hints=level, local_teammate_features=False)
     with pytest.raises(ValueError, match="local_teammate_features"):
         make_parallel_env("patrol", role_hints="local", local_teammate_features="no")
+
+
+def _cover_terms(e, robots) -> tuple[float, float]:
+    """The team potential's cover part per robot scale and its herd part for the robot positions
+    ``robots``, with the targets of the full team (so removing a robot removes only its cover)."""
+    if e.metadata["name"].startswith("patrol"):
+        points, is_open = e.coordination_targets()
+        return patrol_env.COVER_SHAPING * (1.0 - cover_cost(robots, points, is_open, e.world.size)), 0.0
+    if e.metadata["name"].startswith("interception"):
+        points, loose = e.coordination_targets()
+        r, w = e.n_runaways, e.guard_weight
+        chase = r * cover_cost(robots, points, loose, interception_env.SHAPING_RANGE)
+        ring = e._guard_ring()
+        guard = cover_cost(robots, ring, np.ones(len(ring), bool), interception_env.SHAPING_RANGE)
+        return interception_env.SHAPING_SCALE * (1.0 - (chase + w * guard) / (r + w)), 0.0
+    line = e.drive_line()
+    cost = cover_cost(robots, line, np.ones(len(line), bool), herding_env.ROLE_RANGE)
+    return herding_env.ROLE_SHAPING * (1.0 - cost), e._herd_potential()
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_difference_potential_is_each_robots_marginal_share_of_the_team_potential(task):
+    """``reward_mode="difference"``: robot i's potential = n_robots x (the cover part of the ``"shaped"``
+    potential with the whole team minus the same without robot i), herding's herd part the team's."""
+    env = _env(task, "none", reward_mode="difference", obs_agent_id=True)
+    assert len(_play(env, seed=9, steps=8)) == 8
+    e = env.unwrapped
+    robots, n = e.pasture.robot_pos, e.n_robots
+    full, herd = _cover_terms(e, robots)
+    expected = [herd + n * (full - _cover_terms(e, np.delete(robots, i, axis=0))[0]) for i in range(n)]
+    np.testing.assert_allclose(e._free_potential(), expected, atol=1e-9)
+    assert np.ptp(expected) > 1e-3  # the robots' shares differ: a team value would fail

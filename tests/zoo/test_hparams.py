@@ -301,6 +301,22 @@ def test_shaped_rewards_take_the_learners_gamma():
     with pytest.raises(HyperparamError, match=r"shaping_gamma \(0.99\) must equal gamma \(0.95\) or 1.0"):
         env_kwargs(0.95, reward_mode="shaped", shaping_gamma=0.99)
     assert "shaping_gamma" not in env_kwargs(0.95, reward_mode="paper")
+    # the difference-reward potential is shaping too: same rule
+    level = {"role_hints": "none"}
+    assert env_kwargs(0.95, reward_mode="difference", **level)["shaping_gamma"] == 0.95
+    with pytest.raises(HyperparamError, match=r"shaping_gamma \(0.5\) must equal gamma"):
+        env_kwargs(0.95, reward_mode="difference", shaping_gamma=0.5, **level)
+
+
+def test_a_null_features_extractor_undoes_the_files_choice():
+    """A preset layer with ``features_extractor: null`` runs SB3's flat input, at any level."""
+    from sb3_ranch.experiments.hparams import load_entry
+
+    entry = load_entry("ddqn", "RanchPatrol-v0", overrides={"policy_kwargs": {"features_extractor": None}})
+    assert "features_extractor_class" not in entry.constructor_kwargs()["policy_kwargs"]
+    assert entry.constructor_kwargs()["policy_kwargs"]["net_arch"] == [64, 64]
+    polar = load_entry("ddqn", "RanchPatrol-v0").constructor_kwargs()["policy_kwargs"]
+    assert "features_extractor_class" in polar  # the shipped file's choice, for contrast
 
 
 #: the paper rows' mechanism options, written out by hand: a changed class or file default must not move them

@@ -6,8 +6,9 @@
 # docs/tuning/ctde.md) at the files' levels (patrol and herding `none`, interception `direction`) and
 # budget (300k robot transitions; the joint rows the same game steps), on the report seeds 200-204 (tuning
 # used seeds 100-101). MADDQN and IDDQN are the runs of the hint ladder's grids with the same resolved
-# settings: interception studies/default_levels.yml, herding studies/ladder_none_polar.yml, patrol
-# studies/ladder_none_difference.yml (their specs name the level explicitly; the inputs are equal).
+# settings: interception studies/default_levels.yml (the files' interception entry is unchanged since),
+# herding studies/ladder_none_polar.yml, patrol studies/ladder_none_difference.yml (the ladder grids' specs
+# name the level explicitly; the resolved inputs are equal).
 # 10 learner rows x 3 tasks x 5 seeds = 150 runs at 2-5 CPU-min each (about 8 CPU-h; a rerun resumes):
 # `sb3-ranch compare --preset standard --out results/standard --jobs 2`.
 # The IDDQN ablations and variants run on the same seeds and budget: ablations.yml, variants.yml.

@@ -38,6 +38,8 @@ from sb3_ranch.envs.core.sums import numpy_column_means
 
 RENDER_MODES = ("human", "rgb_array")
 REWARD_MODES = ("paper", "shaped", "difference")
+#: the reward modes with potential-based shaping (their shaping_gamma is used)
+SHAPED_MODES = ("shaped", "difference")
 SPEED_HISTORY = 64  # steps of robot speed kept for the speed-smoothness term
 HEADING_MIN_SPEED = 0.1  # m/s: slower robots have no heading (the smoothness metric skips them)
 
@@ -76,7 +78,8 @@ class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskE
         events plus the potential-based shaping ``gamma * Phi(s') - Phi(s)``, Ng et al. 1999) or, at
         ``"local"`` / ``"none"``, ``"difference"`` (``"shaped"`` with each robot's cover potential its own
         share of the team's cover, :func:`~sb3_ranch.envs.core.coverage.marginal_cover`)
-    :param shaping_gamma: the learner's discount per decision, used by the shaping of ``"shaped"``
+    :param shaping_gamma: the learner's discount per decision, used by the shaping of ``"shaped"`` and
+        ``"difference"``
     :param role_hints: how much of the team's plan the env hands over (:mod:`sb3_ranch.envs.core.hints`):
         ``"direction"``, ``"target"``, ``"paper"`` (the paper's observation), ``"local"`` or ``"none"``; at
         ``"local"`` / ``"none"`` the observation is entity slots (:mod:`sb3_ranch.envs.core.entity_view`)
@@ -240,7 +243,7 @@ class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskE
         if not self.agents or self.pasture is None:
             raise RuntimeError("step() called on a finished episode: call reset() first")
         command = decode_actions(actions, self._agent_index, self.continuous_actions)
-        shaped = self.reward_mode != "paper"
+        shaped = self.reward_mode in SHAPED_MODES
         # the shaped reward of the entity levels uses no joint assignment (scenario docs)
         event_terms = self._free_event_terms if self.assignment_free else self._event_terms
         potential = self._free_potential if self.assignment_free else self._potential

@@ -80,6 +80,8 @@ def marginal_cover_kernel(
 ) -> np.ndarray:  # pragma: no cover - compiled
     """:func:`marginal_cover` in one compiled call."""
     out = np.zeros(robot_pos.shape[0])
+    if not points.shape[0]:  # no target: no share (cover_cost is 0 then too)
+        return out
     for q in range(points.shape[0]):
         if not is_open[q]:
             continue

@@ -14,6 +14,9 @@ level          observation                scripted joint assignment in   shaped 
 ``none``       entity slots               nothing                        assignment-free (cover potential)
 =============  =========================  =============================  ==================================
 
+At the entity levels ``reward_mode="difference"`` makes each robot's cover potential its own share of the
+team's (``core/coverage.py``, ``marginal_cover``).
+
 ``paper`` is the default: the layout the paper describes, which has no role features. The older flags
 ``obs_role_target`` / ``obs_role_direction`` are aliases of ``target`` / ``direction``: with
 ``role_hints="paper"`` they pick the level; with any other level they must agree with it.

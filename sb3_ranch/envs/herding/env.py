@@ -107,8 +107,8 @@ size (1). `obs_role_direction`: also the unit vector toward it (2). The two are 
 `"local"`, `"none"` (the entity observation and its assignment-free shaped reward); see `patrol` and
 docs/environments.md, "The hint ladder".
 
-`reward_mode`: `"paper"` (eq. (10) above) or `"shaped"` (below). `shaping_gamma`: the gamma of the
-shaping term; it must equal the learner's gamma per decision.
+`reward_mode`: `"paper"` (eq. (10) above), `"shaped"` or, at `"local"` / `"none"`, `"difference"` (below).
+`shaping_gamma`: the gamma of the shaping term; it must equal the learner's gamma per decision.
 
 `pen_size`: side of the square pen (m), 5-50.
 
@@ -127,7 +127,7 @@ import math
 
 import numpy as np
 
-from sb3_ranch.envs.core.base import SPEED_HISTORY
+from sb3_ranch.envs.core.base import SHAPED_MODES, SPEED_HISTORY
 from sb3_ranch.envs.core.config import HerdConfig, HerdingRewardConfig, PredatorConfig, WorldConfig
 from sb3_ranch.envs.core.coverage import cover_cost, marginal_cover
 from sb3_ranch.envs.core.entity_obs import Block, kept_features, select_features
@@ -209,7 +209,7 @@ class HerdingEnv(HerdingTask):
     def _reset_task(self) -> None:
         super()._reset_task()
         self._role_version = -1  # the drive point cache (_role_targets) is empty
-        if self.reward_mode != "paper":
+        if self.reward_mode in SHAPED_MODES:
             self._best_ring = math.ceil(self.herd_pen_distance() / PROGRESS_RING)
 
     def _reward_terms(

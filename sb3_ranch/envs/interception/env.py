@@ -128,7 +128,8 @@ against one loose runaway's in `Phi` (above; 0-100, default 1; `ValueError` at t
 `shaping_gamma`: the learning options of every ranch env (`base.py`): an action is held for
 `decision_interval` control steps; a one-hot robot index and the role target (relative position / size,
 distance / size, and with `obs_role_direction` the unit vector toward it) are appended to the observation;
-`reward_mode="shaped"` is the reward above with `shaping_gamma` = the learner's gamma per decision.
+`reward_mode="shaped"` is the reward above with `shaping_gamma` = the learner's gamma per decision;
+`"difference"` (at `"local"` / `"none"`) its per-robot potential variant (above).
 
 `role_hints`: `"direction"`, `"target"` (the role target above; `obs_role_target` / `obs_role_direction`
 are their aliases), `"paper"` (default, without it), `"local"`, `"none"` (the entity observation and its

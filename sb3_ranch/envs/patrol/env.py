@@ -129,7 +129,8 @@ patrol_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actio
 `shaping_gamma`: the learning options of every ranch env (`base.py`): an action is held for
 `decision_interval` control steps; a one-hot robot index and the role target (relative position / size,
 distance / size, and with `obs_role_direction` the unit vector toward it) are appended to the observation;
-`reward_mode="shaped"` is the reward above with `shaping_gamma` = the learner's gamma per decision.
+`reward_mode="shaped"` is the reward above with `shaping_gamma` = the learner's gamma per decision;
+`"difference"` (at `"local"` / `"none"`) its per-robot potential variant (above).
 
 `role_hints`: how much of the team's plan the env hands over (`core/hints.py`, docs/environments.md, "The
 hint ladder"): `"direction"` and `"target"` append the role target above (the scripted assignment; the
