@@ -280,9 +280,8 @@ class HerdingEnv(HerdingTask):
         ``cover`` the mean over the drive points of the nearest robot's distance (capped at
         ``ROLE_RANGE``, / ``ROLE_RANGE``): the drive line taken by whichever robots are nearest."""
         line, m = self.drive_line(), self.n_robots
-        if (
-            self.reward_mode == "difference"
-        ):  # the herd's part stays the team's; the line's is each robot's own
+        if self.reward_mode == "difference":
+            # the herd's part stays the team's; the drive line's is each robot's own share (coverage.py)
             share = marginal_cover(self.pasture.robot_pos, line, np.ones(m, dtype=bool), ROLE_RANGE)
             return self._herd_potential() + ROLE_SHAPING * m * share
         cost = cover_cost(self.pasture.robot_pos, line, np.ones(m, dtype=bool), ROLE_RANGE)

@@ -328,11 +328,8 @@ class PatrolEnv(PatrolTask):
         open targets, taken by whichever robot is nearest (mpe2's ``simple_spread``)."""
         points, is_open = self.coordination_targets()
         if self.reward_mode == "difference":  # each robot's own share of that cover (coverage.py)
-            return (
-                COVER_SHAPING
-                * self.n_robots
-                * marginal_cover(self.pasture.robot_pos, points, is_open, self.world.size)
-            )
+            share = marginal_cover(self.pasture.robot_pos, points, is_open, self.world.size)
+            return COVER_SHAPING * self.n_robots * share
         cost = cover_cost(self.pasture.robot_pos, points, is_open, self.world.size)
         return team_value(self.n_robots, COVER_SHAPING * self.n_robots * (1.0 - cost))
 
