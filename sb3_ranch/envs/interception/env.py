@@ -326,17 +326,16 @@ class InterceptionEnv(InterceptionTask):
         runaways of the nearest robot's distance to the interception point + ``guard_weight`` * the guard
         ring's mean nearest-robot distance) / (n_runaways + ``guard_weight``), distances capped at
         ``SHAPING_RANGE``: eq. (9)'s ``d_ijl`` taken by whichever robot is nearest, no assignment."""
-        pos, r = self.pasture.robot_pos, self.n_runaways
+        pos, r, w = self.pasture.robot_pos, self.n_runaways, self.guard_weight
         points, loose = self.coordination_targets()
+        ring, every = self._guard_ring(), np.ones(self.n_robots, dtype=bool)
         if self.reward_mode == "difference":  # each robot's own share of both covers (coverage.py)
             chase = r * marginal_cover(pos, points, loose, SHAPING_RANGE)
-            guard = marginal_cover(pos, self._guard_ring(), np.ones(self.n_robots, dtype=bool), SHAPING_RANGE)
-            return (
-                SHAPING_SCALE * self.n_robots * (chase + self.guard_weight * guard) / (r + self.guard_weight)
-            )
+            guard = marginal_cover(pos, ring, every, SHAPING_RANGE)
+            return SHAPING_SCALE * self.n_robots * (chase + w * guard) / (r + w)
         chase = r * cover_cost(pos, points, loose, SHAPING_RANGE)
-        guard = cover_cost(pos, self._guard_ring(), np.ones(self.n_robots, dtype=bool), SHAPING_RANGE)
-        cost = (chase + self.guard_weight * guard) / (r + self.guard_weight)
+        guard = cover_cost(pos, ring, every, SHAPING_RANGE)
+        cost = (chase + w * guard) / (r + w)
         return team_value(self.n_robots, SHAPING_SCALE * self.n_robots * (1.0 - cost))
 
     def _free_event_terms(
