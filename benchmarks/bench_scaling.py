@@ -50,7 +50,8 @@ from bench_envs import time_vec_env
 from bench_floor import build
 
 from sb3_ranch.envs import TASKS
-from sb3_ranch.experiments.hparams import HyperparamEntry, env_options, load_entry
+from sb3_ranch.experiments.env_entry import env_options
+from sb3_ranch.experiments.hparams import HyperparamEntry, load_entry
 from sb3_ranch.experiments.training import source_commit
 from sb3_ranch.tasks import env_id_of
 

@@ -14,8 +14,9 @@ from sb3_ranch.envs import make_parallel_env
 from sb3_ranch.envs.episodes import Policy, run_episode
 from sb3_ranch.experiments import charts, evaluation
 from sb3_ranch.experiments.algorithms import get_algorithm
+from sb3_ranch.experiments.env_entry import check_env_kwargs
 from sb3_ranch.experiments.evaluation import heuristic_policy, model_policy
-from sb3_ranch.experiments.hparams import check_env_kwargs, load_entry
+from sb3_ranch.experiments.hparams import load_entry
 from sb3_ranch.experiments.presets import grid_specs, load_preset
 from sb3_ranch.experiments.report import write_report
 from sb3_ranch.experiments.results import (

@@ -27,13 +27,13 @@ from typing import Any
 from sb3_ranch.envs.core.base import SHAPED_MODES
 from sb3_ranch.experiments._hparam_checks import _constructor_defaults
 from sb3_ranch.experiments.algorithms import get_algorithm
+from sb3_ranch.experiments.env_entry import env_options
 from sb3_ranch.experiments.hparams import (
     RESERVED_KEYS,
     HyperparamEntry,
     algorithm_class,
     buffer_options,
     default_buffer_class,
-    env_options,
     hparams_path,
     read_file,
     replay_buffer_classes,

@@ -27,10 +27,9 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 
 from sb3_ranch.envs import make_parallel_env
 from sb3_ranch.experiments.algorithms import get_algorithm, trains_on_joint_env
+from sb3_ranch.experiments.env_entry import check_env_kwargs, env_options
 from sb3_ranch.experiments.hparams import (
     HyperparamEntry,
-    check_env_kwargs,
-    env_options,
     hparams_path,
     load_entry,
     merge_overrides,

@@ -36,7 +36,8 @@ from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 from sb3_ranch.envs.vector import make_vec_env
 from sb3_ranch.experiments.algorithms import zoo_algorithms
 from sb3_ranch.experiments.callbacks import TaskMetricsCallback
-from sb3_ranch.experiments.hparams import env_options, hparams_path, load_entry
+from sb3_ranch.experiments.env_entry import env_options
+from sb3_ranch.experiments.hparams import hparams_path, load_entry
 from sb3_ranch.tasks import task_of
 from sb3_ranch.zoo.samplers import SEARCH_SPACES
 

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from sb3_ranch.experiments.cli import _env_kwarg, build_parser
-from sb3_ranch.experiments.hparams import check_env_kwargs
+from sb3_ranch.experiments.env_entry import check_env_kwargs
 from sb3_ranch.tasks import TASKS
 
 #: the same examples on every run, so CI fails only for a change of the code; to explore new inputs run

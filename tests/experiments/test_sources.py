@@ -8,7 +8,8 @@ import yaml
 
 from sb3_ranch.experiments.algorithms import ALGORITHMS, get_algorithm
 from sb3_ranch.experiments.cli import main
-from sb3_ranch.experiments.hparams import env_options, hparams_path, read_file
+from sb3_ranch.experiments.env_entry import env_options
+from sb3_ranch.experiments.hparams import hparams_path, read_file
 from sb3_ranch.experiments.sources import run_settings
 from sb3_ranch.experiments.spec import RunSpec, resolve_run
 from sb3_ranch.tasks import TASKS, env_id_of
