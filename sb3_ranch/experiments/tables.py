@@ -220,6 +220,28 @@ def extra_table(records: Sequence[Record], statistics: Mapping, rows: Sequence[s
     return [*lines, "", measured_with(records, rows, [task])]
 
 
+def _percent(value: float) -> str:
+    """A success rate in percent, with one decimal only where it is not whole (``87.5``, ``92``)."""
+    return f"{100.0 * value:.1f}".removesuffix(".0")
+
+
+def success_table(records: Sequence[Record], rows: Sequence[str], tasks: Sequence[str]) -> list[str]:
+    """Greedy success per seed, then the mean over seeds, per row and task (``40 / 50: 45 %``, seeds in
+    increasing order; ``–`` where a row did not run a task): the raw numbers behind the IQM columns."""
+    lines = _header(["Algorithm", *tasks])
+    for row in rows:
+        cells = []
+        for task in tasks:
+            runs = sorted(
+                (r["seed"], r["success_rate"]) for r in records if r["algorithm"] == row and r["task"] == task
+            )
+            values = [value for _, value in runs]
+            per_seed = " / ".join(_percent(v) for v in values)
+            cells.append(f"{per_seed}: {_percent(float(np.mean(values)))} %" if values else "–")
+        lines.append(f"| {row} | " + " | ".join(cells) + " |")
+    return [*lines, "", measured_with(records, rows, tasks)]
+
+
 def tests_table(records: Sequence[Record], statistics: Mapping, rows: Sequence[str], tasks) -> list[str]:
     """Every per-task test of the reference row: U, exact (or Monte Carlo) p, Holm p, P(improvement)."""
     if not statistics["tests"]:
@@ -261,14 +283,17 @@ def aggregate_table(records: Sequence[Record], statistics: Mapping, rows: Sequen
 def all_tables(
     records: Sequence[Record], statistics: Mapping[str, Any], rows: Sequence[str], tasks: Sequence[str]
 ) -> dict[str, list[str]]:
-    """Every table by name (``<task>``, ``<task>-extra``, ``tests``, ``aggregate``), in report order.
+    """Every table by name (``success``, ``success-excerpt``, ``<task>``, ``<task>-extra``, ``tests``,
+    ``aggregate``), in report order.
 
     :param records: per-run records
     :param statistics: :func:`compute_statistics` of the records
     :param rows: rows in table order
     :param tasks: tasks in table order
     """
-    tables: dict[str, list[str]] = {}
+    tables: dict[str, list[str]] = {"success": success_table(records, rows, tasks)}
+    # the same rows without the provenance line, for a page that names the record instead (the README)
+    tables["success-excerpt"] = tables["success"][: len(rows) + 2]
     for task in tasks:
         tables[task] = task_table(records, statistics, rows, task)
         tables[f"{task}-extra"] = extra_table(records, statistics, rows, task)

@@ -13,7 +13,13 @@ import pytest
 
 from sb3_ranch.experiments.cli import main
 from sb3_ranch.experiments.results import read_summary
-from sb3_ranch.experiments.tables import MARKED_REGION, record_tables, rewrite_marked, summary_tables
+from sb3_ranch.experiments.tables import (
+    MARKED_REGION,
+    record_tables,
+    rewrite_marked,
+    success_table,
+    summary_tables,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 RECORD = ROOT / "results_record"
@@ -84,7 +90,7 @@ def test_stale_or_unknown_marked_tables(tmp_path):
 def test_report_tables_equal_the_rebuild_from_its_summary(report_dir):
     text = (report_dir / "report.md").read_text(encoding="utf-8")
     tables = summary_tables(read_summary(report_dir / "summary.json"))
-    assert set(tables) == {"patrol", "patrol-extra", "tests", "aggregate"}
+    assert set(tables) == {"success", "success-excerpt", "patrol", "patrol-extra", "tests", "aggregate"}
     for name, table in tables.items():
         assert table in text, name
 
@@ -100,3 +106,22 @@ def test_marl_eval_json_layout(report_dir):
     absolute = seed_0["absolute_metrics"]
     assert set(absolute) >= {"return", "paper_return", "success_rate", "path_length"}
     assert len(absolute["success_rate"]) == 1  # one value per evaluation episode
+
+
+def test_success_table_lists_each_seed_in_order_then_the_mean():
+    def run(row, task, seed, success):
+        return {"algorithm": row, "task": task, "seed": seed, "success_rate": success, "n_timesteps": 10,
+                "eval_episodes": 20, "hparams_file": "zoo_hparams/ddqn.yml" if row == "A" else None,
+                "optimizer": "Adam", "commit": "abc"}  # fmt: skip
+
+    records = [run("A", "patrol", 1, 0.5), run("A", "patrol", 0, 0.75), run("B", "patrol", 0, 1.0)]
+    records.append(run("A", "herding", 0, 0.2))
+    lines = success_table(records, ["A", "B"], ["patrol", "herding"])
+    assert lines[:4] == [
+        "| Algorithm | patrol | herding |",
+        "|---|---|---|",
+        "| A | 75 / 50: 62.5 % | 20: 20 % |",  # seed 0 first; a mean that is not whole keeps one decimal
+        "| B | 100: 100 % | – |",  # B never ran herding
+    ]
+    assert lines[-1].startswith("Measured with: A `zoo_hparams/ddqn.yml` with Adam; B scripted")
+    assert lines[-1].endswith("commit abc.")
