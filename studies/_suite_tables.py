@@ -4,7 +4,8 @@
 interval, the solve rate, the median timesteps to threshold and the exact rank-sum p against the reference
 row; :func:`diagnosis_table` the seed means of the replay probe (``studies/_replay_probe.py``);
 :func:`curve_data` / :func:`write_figure` the learning curves; :func:`write_record` / :func:`read_record`
-the JSON record all of them rebuild from.
+the JSON record all of them rebuild from; :func:`measured_with` the provenance line under each table and
+:func:`tables_text` both tables with it, as the script prints them and the docs show them.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from sb3_ranch.experiments.results import optimizer_label
 from sb3_ranch.experiments.stats import iqm, ranksum_test, stratified_bootstrap_ci
 
 
@@ -157,3 +159,38 @@ def diagnosis_table(results: Sequence[Mapping[str, Any]]) -> str:
         final = float(np.mean([r["final_return"] for r in cell]))
         lines.append(f"| {task} | {row} | {len(cell)} | {final:.1f} | {' | '.join(columns)} |")
     return "\n".join(lines)
+
+
+def measured_with(results: Sequence[Mapping[str, Any]]) -> str:
+    """One line from the runs' records: where the hyperparameters come from, the rows of each class and
+    optimizer (:func:`sb3_ranch.experiments.results.optimizer_label` of the resolved hyperparameters), the
+    budget per task, seeds, evaluation episodes and commits (``git describe``, as recorded)."""
+    groups: dict[tuple[str, str], set[str]] = {}
+    for r in results:
+        key = (str(r["spec"]["algo"]), str(optimizer_label(r["spec"]["hyperparams"])))
+        groups.setdefault(key, set()).add(r["spec"]["row"])
+    described = [
+        f"class {algo} with {optimizer}: rows {', '.join(sorted(rows))}"
+        for (algo, optimizer), rows in sorted(groups.items())
+    ]
+    budgets: dict[str, set[int]] = {}
+    for r in sorted(results, key=lambda r: r["spec"]["task"]):
+        budgets.setdefault(r["spec"]["task"], set()).add(int(r["spec"]["n_timesteps"]))
+    budget_text = ", ".join(
+        f"{' / '.join(f'{b:,}' for b in sorted(values))} ({task})" for task, values in budgets.items()
+    )
+    seeds = sorted({int(r["spec"]["seed"]) for r in results})
+    episodes = sorted({int(r["spec"]["eval_episodes"]) for r in results})
+    commits = sorted({str(r.get("commit")) for r in results})
+    return (
+        "Measured with: rl_zoo3's `hyperparams/dqn.yml` entry of each task plus the row's overrides in "
+        f"`studies/standard_suite.yml` (resolved in each run's `spec.hyperparams`); {'; '.join(described)}; "
+        f"{budget_text or '–'} timesteps per run, seeds {seeds}, "
+        f"{', '.join(map(str, episodes))} greedy evaluation episodes per run; commit {', '.join(commits)}."
+    )
+
+
+def tables_text(results: Sequence[Mapping[str, Any]], reference: str) -> str:
+    """The results table and the diagnosis table, each followed by :func:`measured_with`."""
+    line = measured_with(results)
+    return "\n\n".join([table(results, reference), line, diagnosis_table(results), line])

@@ -18,6 +18,13 @@ p value of that difference (5 seeds against Greedy's 5 evaluation sets; 0.0079 i
 5 can give), then IDDQN against MADDQN at every level both ran (exact rank-sum p per task, exact stratified
 van Elteren p over the tasks). A grid may also be an ablation under its own label, e.g.
 ``--level "local, no share=results/ladder_local_no_share"`` (``studies/ladder_local_no_share.yml``).
+
+Under each table a provenance line (:func:`sb3_ranch.experiments.tables.measured_with`: each row's
+hyperparameter file and optimizer, budget, seeds, episodes, commits) read from the grids' per-run
+summaries (``--summaries``; by default each ``OUT/summary.json``, with ``--from-json`` the committed
+``results_record/ladder_*.json``): the ``--json`` record keeps only the scores, so each summary run is
+matched to the score with its row, task, seed, success and ``distinct_targets`` (a summary run without one
+is an error). The ``Follower``'s runs are this script's, in no summary.
 """
 
 from __future__ import annotations
@@ -33,15 +40,21 @@ from sb3_ranch.envs import make_parallel_env
 from sb3_ranch.envs.episodes import run_episode
 from sb3_ranch.envs.fingerprint import TUNED
 from sb3_ranch.envs.scripted import make_controller
-from sb3_ranch.experiments.results import load_results
+from sb3_ranch.experiments.results import load_results, read_summary
+from sb3_ranch.experiments.run_tables import measured_with
 from sb3_ranch.experiments.spec import EVAL_SEED_OFFSET
 from sb3_ranch.experiments.stats import ranksum_test, stratified_ranksum_test
 from sb3_ranch.tasks import TASKS
 
+#: the committed per-run summaries of the ladder's grids (``--from-json``'s default ``--summaries``)
+RECORDED_SUMMARIES = Path(__file__).resolve().parents[1] / "results_record"
+RECORDED_PATTERN = "ladder_*.json"
 #: rows read from the grids, learners first
 LEARNERS = ("MADDQN", "IDDQN")
 SCRIPTED = ("Greedy", "Claim", "Heuristic")
 FOLLOWER = "Follower"
+#: (row, level, task, seed) -> the summary record of that run (its provenance)
+Provenance = dict[tuple[str, str, str, int], dict[str, Any]]
 
 
 def follower_level(task: str) -> str:
@@ -113,6 +126,53 @@ def task_table(task: str, scores: dict, levels: list[str]) -> list[str]:
             f"{'-' if np.isnan(pvalue) else f'{pvalue:.4f}'} |"
         )
     return lines
+
+
+def _same(a: float | None, b: float | None) -> bool:
+    """Equal, ``None`` and NaN counting as one missing value."""
+    a = float("nan") if a is None else float(a)
+    b = float("nan") if b is None else float(b)
+    return a == b or (np.isnan(a) and np.isnan(b))
+
+
+def match_summaries(scores: dict, records: list[dict[str, Any]]) -> Provenance:
+    """Each summary run's score: the ``(row, level, task, seed)`` with its row, task, seed, success and
+    ``distinct_targets`` (several levels if they share the run).
+
+    :param records: the ``records`` of the grids' ``summary.json`` files
+    :raises ValueError: for a summary run that matches no score (not a run of these tables)
+    """
+    matched: Provenance = {}
+    for record in records:
+        row, task, seed = record["algorithm"], record["task"], record["seed"]
+        keys = [
+            (row, level, task, seed)
+            for (r, level, t), per_seed in scores.items()
+            if r == row and t == task and seed in per_seed
+            and _same(per_seed[seed]["success"], record["success_rate"])
+            and _same(per_seed[seed]["distinct_targets"], record.get("task/distinct_targets"))
+        ]  # fmt: skip
+        if not keys:
+            raise ValueError(
+                f"{row} on {task}, seed {seed}: a summary run that matches no score of the ladder"
+            )
+        matched.update(dict.fromkeys(keys, record))
+    return matched
+
+
+def provenance_line(provenance: Provenance, keys: list[tuple[str, str, str, int]]) -> str:
+    """The :func:`measured_with` line of the runs ``keys`` that a summary carries, then the rows it lacks."""
+    found = [provenance[key] for key in keys if key in provenance]
+    rows = list(dict.fromkeys(record["algorithm"] for record in found))
+    tasks = list(dict.fromkeys(record["task"] for record in found))
+    lacking = [key for key in keys if key not in provenance]
+    others = list(dict.fromkeys(f"{row} ({level})" for row, level, *_ in lacking if row != FOLLOWER))
+    line = measured_with(found, rows, tasks) if found else "No run of this table is in the summaries."
+    if others:
+        line += f" Not in the summaries: {', '.join(others)}."
+    if any(row == FOLLOWER for row, *_ in lacking):
+        line += f" The {FOLLOWER} is played by this script (in no summary)."
+    return line
 
 
 def write_figure(scores: dict, levels: list[str], path: Path) -> None:
@@ -194,9 +254,24 @@ def learner_table(scores: dict, levels: list[str]) -> list[str]:
     return lines
 
 
-def tables(scores: dict, levels: list[str]) -> str:
-    """Every task's Markdown table, then the learners' test table, a blank line between them."""
+def tables(scores: dict, levels: list[str], provenance: Provenance | None = None) -> str:
+    """Every task's Markdown table, then the learners' test table, a blank line between them; with
+    ``provenance`` (:func:`match_summaries`) each table followed by its :func:`provenance_line`."""
     blocks = [task_table(task, scores, levels) for task in TASKS] + [learner_table(scores, levels)]
+    if provenance is not None:
+        per_task = [
+            [(row, level, task, seed) for row, level in table_rows(task, levels)
+             for seed in sorted(scores.get((row, level, task), {}))]
+            for task in TASKS
+        ]  # fmt: skip
+        # the learners' test table: both learners at every level and task both ran
+        both = {
+            (level, task) for level in levels for task in TASKS
+            if all(scores.get((row, level, task)) for row in LEARNERS)
+        }  # fmt: skip
+        learners = [key for keys in per_task for key in keys if key[0] in LEARNERS and key[1:3] in both]
+        for block, keys in zip(blocks, [*per_task, learners], strict=True):
+            block += ["", provenance_line(provenance, keys)] if keys else []
     return "\n\n".join("\n".join(block) for block in blocks)
 
 
@@ -208,9 +283,19 @@ def main() -> None:
     parser.add_argument("--figure", type=Path, help="write the figure here (PNG)")
     parser.add_argument("--json", type=Path, help="write the per-seed scores here")
     parser.add_argument("--from-json", type=Path, help="rebuild tables and figure from a --json file")
+    parser.add_argument(
+        "--summaries",
+        type=Path,
+        nargs="+",
+        help="the grids' summary.json files, for the provenance lines (default: each OUT/summary.json; "
+        "with --from-json, results_record/ladder_*.json)",
+    )
     args = parser.parse_args()
+    summaries = list(args.summaries or [])
     if args.from_json is not None:
         scores, level_names = scores_from_json(args.from_json)
+        if args.summaries is None:
+            summaries = sorted(RECORDED_SUMMARIES.glob(RECORDED_PATTERN))
     else:
         if not args.level:
             parser.error("give --level LEVEL=OUT (one per grid) or --from-json FILE")
@@ -220,11 +305,14 @@ def main() -> None:
             if not out or not Path(out).is_dir():
                 parser.error(f"--level wants LEVEL=OUT with an existing folder, got {item!r}")
             levels[level] = Path(out)
+            if args.summaries is None and (Path(out) / "summary.json").is_file():
+                summaries.append(Path(out) / "summary.json")
         scores, level_names = grid_scores(levels), list(levels)
         for task in TASKS:
             seeds = sorted({s for (row, _, t), per_seed in scores.items() if t == task for s in per_seed})
             scores[(FOLLOWER, follower_level(task), task)] = follower_scores(task, seeds, args.episodes)
-    print(tables(scores, level_names))
+    records = [record for path in summaries for record in read_summary(path)["records"]]
+    print(tables(scores, level_names, match_summaries(scores, records) if records else None))
     if args.figure:
         write_figure(scores, level_names, args.figure)
     if args.json:

@@ -8,7 +8,9 @@ Each record is the ``summary.json`` of one setting's grid (``sb3-ranch report``)
 The table gives per row and task the greedy success of every setting (with the eqs. 8-10 return of the
 evaluation episodes in brackets) and the chosen setting: the highest success, ties broken by the higher
 return, then by the lower setting number (the files first). Settings missing from the records are shown
-as ``-`` and are not candidates.
+as ``-`` and are not candidates. Under the table the provenance line of the records' runs
+(:func:`sb3_ranch.experiments.tables.measured_with`: each row's file and optimizer, budgets, seeds,
+episodes, commits) and the settings' presets, which override the files' keys.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
+
+from sb3_ranch.experiments.run_tables import measured_with
 
 #: one record's cells: (row, task) -> (success rate, eqs. 8-10 return)
 Cells = dict[tuple[str, str], tuple[float, float]]
@@ -64,18 +68,42 @@ def table(settings: Mapping[str, Cells]) -> str:
     return "\n".join(lines)
 
 
+def provenance(paths: Sequence[Path]) -> str:
+    """The :func:`measured_with` line of every run of the records (rows in table order), then the presets."""
+    summaries = [json.loads(path.read_text(encoding="utf-8")) for path in paths]
+    records = [record for summary in summaries for record in summary["records"]]
+    rows = sorted({record["algorithm"] for record in records})
+    tasks = sorted({record["task"] for record in records})
+    presets = sorted(summary["preset"] for summary in summaries)
+    return (
+        f"{measured_with(records, rows, tasks)} Settings: the presets {', '.join(presets)} "
+        "(`studies/ctde_tuning/<setting>.yml`), whose `hyperparameters` (if any) override the files' keys."
+    )
+
+
+def text(paths: Sequence[Path]) -> str:
+    """The table of the records and its provenance line, as printed (and shown in docs/tuning/ctde.md).
+
+    :raises ValueError: two records of one setting, or a setting with two seeds of one cell
+    """
+    settings: dict[str, Any] = {}
+    for path in paths:
+        name, cells = read_setting(path)
+        if name in settings:
+            raise ValueError(f"two records of setting {name}")
+        settings[name] = cells
+    return f"{table(settings)}\n\n{provenance(paths)}"
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     formatter = argparse.RawDescriptionHelpFormatter
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=formatter)
     parser.add_argument("records", nargs="+", type=Path, help="summary.json of each setting's grid")
     args = parser.parse_args(argv)
-    settings: dict[str, Any] = {}
-    for path in args.records:
-        name, cells = read_setting(path)
-        if name in settings:
-            parser.error(f"two records of setting {name}")
-        settings[name] = cells
-    print(table(settings))
+    try:
+        print(text(args.records))
+    except ValueError as error:
+        parser.error(str(error))
 
 
 if __name__ == "__main__":

@@ -39,7 +39,13 @@ import numpy as np
 import torch as th
 import yaml
 from _replay_probe import ProbedTSBuffer, replay_figures
-from _suite_tables import diagnosis_table, read_record, summary_rows, table, write_figure, write_record
+from _suite_tables import (
+    read_record,
+    summary_rows,
+    tables_text,
+    write_figure,
+    write_record,
+)
 from stable_baselines3 import DQN
 from stable_baselines3.common.callbacks import BaseCallback
 
@@ -306,7 +312,7 @@ def main() -> None:
     args = parser.parse_args()
     if args.from_record is not None:
         recorded = read_record(args.from_record)
-        print(table(recorded, study.reference_row), diagnosis_table(recorded), sep="\n\n")
+        print(tables_text(recorded, study.reference_row))
         write_figure(recorded, args.figure)
         return
     if args.seed_set is None:
@@ -341,7 +347,7 @@ def main() -> None:
             writer.writerows(lines)
     if args.record is not None:
         write_record(results, args.record)
-    print(table(results, study.reference_row), diagnosis_table(results), sep="\n\n")
+    print(tables_text(results, study.reference_row))
     write_figure(results, args.figure)
 
 

@@ -6,6 +6,10 @@ import re
 import sys
 from pathlib import Path
 
+import pytest
+
+from sb3_ranch.experiments.results import read_summary
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "studies"))
 import coordination_ladder as ladder  # noqa: E402
@@ -41,7 +45,49 @@ def test_the_json_record_rebuilds_the_same_tables(tmp_path):
 def test_the_docs_show_the_committed_records_tables():
     shown = MARKED.search((ROOT / "docs" / "environments.md").read_text(encoding="utf-8"))
     assert shown, "docs/environments.md lacks the <!-- ladder-tables --> block"
-    assert shown.group(1) == ladder.tables(*ladder.scores_from_json(RECORD))
+    scores, levels = ladder.scores_from_json(RECORD)
+    summaries = sorted(ladder.RECORDED_SUMMARIES.glob(ladder.RECORDED_PATTERN))
+    assert [path.stem for path in summaries] == [
+        "ladder_local", "ladder_local_no_share", "ladder_none", "ladder_none_difference", "ladder_none_polar"
+    ]  # fmt: skip
+    records = [record for path in summaries for record in read_summary(path)["records"]]
+    provenance = ladder.match_summaries(scores, records)
+    # every score but the Follower's is a run of the summaries
+    assert set(provenance) == {
+        (row, level, task, seed)
+        for (row, level, task), per_seed in scores.items()
+        if row != ladder.FOLLOWER
+        for seed in per_seed
+    }
+    assert shown.group(1) == ladder.tables(scores, levels, provenance)
+
+
+def test_provenance_lines_come_from_the_matching_summary_runs():
+    scores, levels = hand_made_scores(), ["local", "none"]
+
+    def record(row, task, seed, success, distinct, commit, hparams="zoo_hparams/iddqn.yml"):
+        return {"algorithm": row, "task": task, "seed": seed, "success_rate": success,
+                "task/distinct_targets": distinct, "n_timesteps": 300_000, "eval_episodes": 20,
+                "hparams_file": hparams, "optimizer": "Adam (fused)", "commit": commit}  # fmt: skip
+
+    records = [
+        record("IDDQN", "patrol", 200, 0.9, 0.8, "abc"),
+        record("IDDQN", "patrol", 201, 1.0, 0.9, "abd"),
+        record("Greedy", "patrol", 200, 0.5, 0.5, "abc", hparams=None),
+        record("Greedy", "patrol", 201, 0.4, 0.6, "abc", hparams=None),
+    ]
+    provenance = ladder.match_summaries(scores, records)
+    blocks = ladder.tables(scores, levels, provenance).split("\n\n")
+    # the patrol table, its line; MADDQN at none has no summary run, the Follower is the script's
+    assert blocks[1] == (
+        "Measured with: IDDQN `zoo_hparams/iddqn.yml` with Adam (fused); Greedy scripted (nothing trained); "
+        "300,000 timesteps per learner run, seeds [200, 201], 20 greedy evaluation episodes per run; "
+        "commit abc, abd. Not in the summaries: MADDQN (none). The Follower is played by this script (in no "
+        "summary)."
+    )
+    # a summary run whose numbers are not a score of the ladder is refused
+    with pytest.raises(ValueError, match="matches no score"):
+        ladder.match_summaries(scores, [record("IDDQN", "patrol", 200, 0.85, 0.8, "abc")])
 
 
 def test_a_level_run_on_some_tasks_shows_those_tasks_and_no_stratified_p():

@@ -53,4 +53,29 @@ def test_the_docs_show_the_committed_records_table():
     assert shown, "docs/tuning/ctde.md lacks the <!-- ctde-tuning-results --> block"
     records = sorted((ROOT / "results_record" / "ctde_tuning").glob("T*.json"))
     assert records, "no committed tuning records"
-    assert shown.group(1) == ctde_tuning.table(dict(ctde_tuning.read_setting(p) for p in records))
+    assert shown.group(1) == ctde_tuning.text(records)
+    assert shown.group(1).startswith(ctde_tuning.table(dict(ctde_tuning.read_setting(p) for p in records)))
+
+
+def test_the_provenance_line_names_files_optimizers_budgets_commits_and_presets(tmp_path):
+    def run(row, task, budget, commit):
+        return {"algorithm": row, "task": task, "seed": 100, "success_rate": 0.5, "paper_return": 1.0,
+                "n_timesteps": budget, "eval_episodes": 20, "hparams_file": f"zoo_hparams/{row.lower()}.yml",
+                "optimizer": "Adam", "commit": commit}  # fmt: skip
+
+    paths = []
+    for setting, commit in (("T1", "bbb"), ("T0", "aaa")):
+        records = [run("VDN", "patrol", 50_000, commit), run("IPPO", "patrol", 150_000, commit)]
+        paths.append(tmp_path / f"{setting}.json")
+        paths[-1].write_text(json.dumps({"preset": f"ctde-tuning-{setting}", "records": records}))
+    lines = ctde_tuning.text(paths).split("\n\n")
+    assert lines[0] == ctde_tuning.table(dict(ctde_tuning.read_setting(p) for p in paths))
+    assert lines[1] == (
+        "Measured with: IPPO `zoo_hparams/ippo.yml` with Adam; VDN `zoo_hparams/vdn.yml` with Adam; 50,000, "
+        "150,000 timesteps per learner run, seeds [100], 20 greedy evaluation episodes per run; "
+        "commit aaa, bbb. "
+        "Settings: the presets ctde-tuning-T0, ctde-tuning-T1 (`studies/ctde_tuning/<setting>.yml`), whose "
+        "`hyperparameters` (if any) override the files' keys."
+    )
+    with pytest.raises(ValueError, match="two records of setting T0"):
+        ctde_tuning.text([paths[1], paths[1]])

@@ -52,7 +52,7 @@ def test_table_reports_iqm_solve_rate_and_median_time_to_threshold():
         for s, f, t in [(0, 10, math.inf), (1, 500, 20e3), (2, 500, 30e3), (3, 20, math.inf)]
     ]
     results += [result("DDQN", s, 500, 10e3) for s in range(4)]
-    lines = suite.table(results, "DDQN").splitlines()
+    lines = tables.table(results, "DDQN").splitlines()
     row_a = next(line for line in lines if "| A |" in line)
     # IQM of [10, 20, 500, 500] = mean of the middle two = 260; 2 of 4 solved; median of [20k, 30k, inf, inf]
     assert "| 260.0 [" in row_a and "| 2/4 |" in row_a and "| >budget |" in row_a
@@ -77,8 +77,8 @@ def test_a_record_rebuilds_the_same_table(tmp_path):
     assert [(r["spec"]["row"], r["spec"]["seed"]) for r in rebuilt][:4] == [
         ("DDQN", 0), ("DDQN", 1), ("DDQN", 2), ("IDDQN", 0)
     ]  # fmt: skip
-    assert suite.table(rebuilt, "DDQN") == suite.table(results, "DDQN")
-    assert "| >budget |" in suite.table(rebuilt, "DDQN")  # inf survives the JSON round trip
+    assert tables.table(rebuilt, "DDQN") == tables.table(results, "DDQN")
+    assert "| >budget |" in tables.table(rebuilt, "DDQN")  # inf survives the JSON round trip
 
 
 def test_diagnosis_table_averages_the_replay_figures_over_seeds():
@@ -91,7 +91,7 @@ def test_diagnosis_table_averages_the_replay_figures_over_seeds():
         result("IDDQN", 1, {"er_size": 40_000, "replay_ratio": 50.0, "terminal_kept": 1.0}, 0.9),
         result("DDQN", 0, {"er_size": 50_000, "er_terminal_share": 0.01}, 1.0),
     ]
-    lines = suite.diagnosis_table(results).splitlines()
+    lines = tables.diagnosis_table(results).splitlines()
 
     def cells(line: str) -> list[str]:
         return [cell.strip() for cell in line.strip("|").split("|")]
@@ -145,7 +145,31 @@ def test_the_docs_show_the_committed_records_tables(block, record):
     shown = re.search(rf"<!-- {block} -->\n(.*?)\n<!-- /{block} -->", page, re.S)
     assert shown, f"docs/replay_buffer.md lacks the <!-- {block} --> block"
     recorded = suite.read_record(root / "results_record" / "studies" / record)
-    expected = (
-        suite.table(recorded, suite.Study.read().reference_row) + "\n\n" + suite.diagnosis_table(recorded)
+    assert shown.group(1) == tables.tables_text(recorded, suite.Study.read().reference_row)
+
+
+def test_measured_with_reads_class_optimizer_budget_seeds_and_commits_from_the_records():
+    def result(row, algo, task, seed, budget, commit, policy_kwargs):
+        hyperparams = {"learning_rate": 1e-3, "policy_kwargs": policy_kwargs}
+        spec = {"task": task, "row": row, "seed": seed, "algo": algo, "n_timesteps": budget,
+                "eval_episodes": 20, "hyperparams": hyperparams}  # fmt: skip
+        return {"spec": spec, "final_return": 1.0, "solved": False, "timesteps_to_threshold": math.inf,
+                "replay": {}, "tau_final": 1.0, "commit": commit}  # fmt: skip
+
+    rmsprop = {"optimizer_class": "rmsprop"}
+    results = [
+        result("IDDQN", "IDDQN", "CartPole-v1", 1, 50_000, "abc", {"net_arch": [64]}),
+        result("DDQN", "DDQN", "MountainCar-v0", 0, 120_000, "abd-dirty", rmsprop),
+        result("DDQN", "DDQN", "CartPole-v1", 0, 50_000, "abc", {}),
+    ]
+    line = tables.measured_with(results)
+    assert line == (
+        "Measured with: rl_zoo3's `hyperparams/dqn.yml` entry of each task plus the row's overrides in "
+        "`studies/standard_suite.yml` (resolved in each run's `spec.hyperparams`); "
+        "class DDQN with Adam: rows DDQN; class DDQN with RMSprop: rows DDQN; "
+        "class IDDQN with Adam: rows IDDQN; "
+        "50,000 (CartPole-v1), 120,000 (MountainCar-v0) timesteps per run, seeds [0, 1], "
+        "20 greedy evaluation episodes per run; commit abc, abd-dirty."
     )
-    assert shown.group(1) == expected
+    text = tables.tables_text(results, "DDQN").split("\n\n")
+    assert len(text) == 4 and text[1] == text[3] == line  # under the results and under the diagnosis table

@@ -4,7 +4,7 @@
 # policy_kwargs is a mapping, unknown keys are errors.
 #
 # Tuned per task on MADDQN (the DDQN baseline, never on IDDQN) and shared by every DQN-family row
-# (IDDQN, MADDQN, MADQN, PER-DDQN): docs/experiments.md, "Measured results", and docs/tuning/ record every run.
+# (IDDQN, MADDQN, MADQN, PER-DDQN): docs/experiments.md, "Measured results"; docs/tuning/<task>.md the decisions and their evidence.
 # The env kwargs switch on the learnable env settings (docs/environments.md, "Learnable settings"):
 # an action held for decision_interval control steps of 0.2 s (gamma is per decision), the robot's
 # one-hot index, the hint level role_hints (docs/environments.md, "The hint ladder": patrol and herding

@@ -8,9 +8,10 @@ Per task: the paper's table layout (SR, the paper-term return, TCT, PL; our IQM 
 stratified bootstrap CI] with the Holm-adjusted rank-sum p against the reference row, beside the
 paper's numbers), then the training reward's return, the failed episodes, collisions, sample efficiency
 and smoothness. Then the tests table (U, raw and Holm p, probability of improvement) and the aggregate
-over tasks (stratified IQM, the stratified rank-sum test, probability of improvement). Every table ends
-with the line :func:`measured_with`: the hyperparameter file and optimizer of each row, budget, seeds
-and commit.
+over tasks (stratified IQM, the stratified rank-sum test, probability of improvement). The success and runs
+tables are :mod:`sb3_ranch.experiments.run_tables`. Every table ends with the line
+:func:`~sb3_ranch.experiments.run_tables.measured_with`: the hyperparameter file and optimizer of each row,
+budget, seeds and commit.
 
 ``sb3-ranch tables`` prints every table of the summaries in ``results_record/`` (``<record>/<table>``, e.g.
 ``smoke/patrol``) or, with ``--write PAGE ...``, rewrites each region of a docs page marked
@@ -33,9 +34,7 @@ from sb3_ranch.experiments import stats as st
 from sb3_ranch.experiments.algorithms import REFERENCE_ROW
 from sb3_ranch.experiments.paper import paper_value
 from sb3_ranch.experiments.results import read_summary
-
-#: a run's record: row (``algorithm``), task, seed, budget, provenance and its summary metrics
-Record = Mapping[str, Any]
+from sb3_ranch.experiments.run_tables import Record, markdown_header, measured_with, runs_table, success_table
 
 
 @dataclass(frozen=True)
@@ -163,40 +162,12 @@ def _cell(cell: Mapping[str, Any], metric: Metric) -> str:
     return f"{text}<br>{p}" if p else text
 
 
-def _header(labels: Sequence[str]) -> list[str]:
-    return ["| " + " | ".join(labels) + " |", "|" + "---|" * len(labels)]
-
-
-def _optimizers(records: Sequence[Record], row: str) -> str:
-    mine = [r for r in records if r["algorithm"] == row]
-    if not any(r.get("hparams_file") for r in mine):
-        return f"{row} scripted (nothing trained)"
-    files = sorted({str(r.get("hparams_file")) for r in mine})
-    optimizers = sorted({str(r.get("optimizer")) for r in mine})
-    return f"{row} `{'`, `'.join(files)}` with {', '.join(optimizers)}"
-
-
-def measured_with(records: Sequence[Record], rows: Sequence[str], tasks: Sequence[str]) -> str:
-    """One line: each row's hyperparameter file and optimizer, the budgets, seeds, episodes and commit."""
-    chosen = [r for r in records if r["task"] in tasks]
-    learners = [r for r in chosen if r.get("hparams_file")]
-    budgets = sorted({int(r["n_timesteps"]) for r in learners})
-    seeds = sorted({int(r["seed"]) for r in chosen})
-    episodes = sorted({int(r["eval_episodes"]) for r in chosen})
-    commits = sorted({str(r.get("commit")) for r in chosen})
-    return (
-        f"Measured with: {'; '.join(_optimizers(chosen, row) for row in rows)}; "
-        f"{', '.join(f'{b:,}' for b in budgets) or '–'} timesteps per learner run, seeds {seeds}, "
-        f"{', '.join(map(str, episodes))} greedy evaluation episodes per run; commit {', '.join(commits)}."
-    )
-
-
 def task_table(records: Sequence[Record], statistics: Mapping, rows: Sequence[str], task: str) -> list[str]:
     """The paper's layout on one task: ours (IQM [CI], Holm p) beside the paper's numbers."""
     labels = ["Algorithm"]
     for m in METRICS:
         labels += [f"{m.label} ours", f"{m.label} paper"] if m.paper_key else [m.label]
-    lines = _header(labels)
+    lines = markdown_header(labels)
     for row in rows:
         cells = []
         for metric in METRICS:
@@ -210,7 +181,7 @@ def task_table(records: Sequence[Record], statistics: Mapping, rows: Sequence[st
 def extra_table(records: Sequence[Record], statistics: Mapping, rows: Sequence[str], task: str) -> list[str]:
     """Training-reward return, failed episodes, collisions, sample efficiency and smoothness (IQM [CI],
     Holm p, seeds with a value)."""
-    lines = _header(["Algorithm"] + [m.label for m in EXTRA_METRICS])
+    lines = markdown_header(["Algorithm"] + [m.label for m in EXTRA_METRICS])
     for row in rows:
         cells = []
         for metric in EXTRA_METRICS:
@@ -220,33 +191,11 @@ def extra_table(records: Sequence[Record], statistics: Mapping, rows: Sequence[s
     return [*lines, "", measured_with(records, rows, [task])]
 
 
-def _percent(value: float) -> str:
-    """A success rate in percent, with one decimal only where it is not whole (``87.5``, ``92``)."""
-    return f"{100.0 * value:.1f}".removesuffix(".0")
-
-
-def success_table(records: Sequence[Record], rows: Sequence[str], tasks: Sequence[str]) -> list[str]:
-    """Greedy success per seed, then the mean over seeds, per row and task (``40 / 50: 45 %``, seeds in
-    increasing order; ``–`` where a row did not run a task): the raw numbers behind the IQM columns."""
-    lines = _header(["Algorithm", *tasks])
-    for row in rows:
-        cells = []
-        for task in tasks:
-            runs = sorted(
-                (r["seed"], r["success_rate"]) for r in records if r["algorithm"] == row and r["task"] == task
-            )
-            values = [value for _, value in runs]
-            per_seed = " / ".join(_percent(v) for v in values)
-            cells.append(f"{per_seed}: {_percent(float(np.mean(values)))} %" if values else "–")
-        lines.append(f"| {row} | " + " | ".join(cells) + " |")
-    return [*lines, "", measured_with(records, rows, tasks)]
-
-
 def tests_table(records: Sequence[Record], statistics: Mapping, rows: Sequence[str], tasks) -> list[str]:
     """Every per-task test of the reference row: U, exact (or Monte Carlo) p, Holm p, P(improvement)."""
     if not statistics["tests"]:
         return [f"(no {REFERENCE_ROW} row in this grid)"]
-    lines = _header(
+    lines = markdown_header(
         ["Task", f"{REFERENCE_ROW} vs", "Metric", "U", "p", "p method", "p (Holm)", "P(better) [95 % CI]"]
     )
     labels = {m.key: m.label for m in METRICS + EXTRA_METRICS}
@@ -262,7 +211,7 @@ def tests_table(records: Sequence[Record], statistics: Mapping, rows: Sequence[s
 def aggregate_table(records: Sequence[Record], statistics: Mapping, rows: Sequence[str], tasks) -> list[str]:
     """Success rate over tasks: stratified IQM [CI], the stratified rank-sum test and P(improvement)."""
     aggregate = statistics["aggregate"]
-    lines = _header(
+    lines = markdown_header(
         [
             "Algorithm",
             "IQM SR % [95 % CI]",
@@ -284,7 +233,7 @@ def all_tables(
     records: Sequence[Record], statistics: Mapping[str, Any], rows: Sequence[str], tasks: Sequence[str]
 ) -> dict[str, list[str]]:
     """Every table by name (``success``, ``success-excerpt``, ``<task>``, ``<task>-extra``, ``tests``,
-    ``aggregate``), in report order.
+    ``aggregate``, in report order, then ``runs``, which the report does not print).
 
     :param records: per-run records
     :param statistics: :func:`compute_statistics` of the records
@@ -299,6 +248,8 @@ def all_tables(
         tables[f"{task}-extra"] = extra_table(records, statistics, rows, task)
     tables["tests"] = tests_table(records, statistics, rows, tasks)
     tables["aggregate"] = aggregate_table(records, statistics, rows, tasks)
+    # one line per run with its task metrics and curve: a grid of a few single-seed study runs
+    tables["runs"] = runs_table(records, rows, tasks)
     return tables
 
 

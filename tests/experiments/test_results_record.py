@@ -13,13 +13,8 @@ import pytest
 
 from sb3_ranch.experiments.cli import main
 from sb3_ranch.experiments.results import read_summary
-from sb3_ranch.experiments.tables import (
-    MARKED_REGION,
-    record_tables,
-    rewrite_marked,
-    success_table,
-    summary_tables,
-)
+from sb3_ranch.experiments.run_tables import runs_table, success_table
+from sb3_ranch.experiments.tables import MARKED_REGION, record_tables, rewrite_marked, summary_tables
 
 ROOT = Path(__file__).resolve().parents[2]
 RECORD = ROOT / "results_record"
@@ -90,9 +85,17 @@ def test_stale_or_unknown_marked_tables(tmp_path):
 def test_report_tables_equal_the_rebuild_from_its_summary(report_dir):
     text = (report_dir / "report.md").read_text(encoding="utf-8")
     tables = summary_tables(read_summary(report_dir / "summary.json"))
-    assert set(tables) == {"success", "success-excerpt", "patrol", "patrol-extra", "tests", "aggregate"}
+    assert set(tables) == {
+        "success",
+        "success-excerpt",
+        "patrol",
+        "patrol-extra",
+        "tests",
+        "aggregate",
+        "runs",
+    }
     for name, table in tables.items():
-        assert table in text, name
+        assert name == "runs" or table in text, name  # the runs table is for study grids, not the report
 
 
 def test_marl_eval_json_layout(report_dir):
@@ -125,3 +128,54 @@ def test_success_table_lists_each_seed_in_order_then_the_mean():
     ]
     assert lines[-1].startswith("Measured with: A `zoo_hparams/ddqn.yml` with Adam; B scripted")
     assert lines[-1].endswith("commit abc.")
+
+
+def test_runs_table_lists_each_run_with_its_task_metrics_and_curve():
+    def run(row, task, seed, success, metrics, curve):
+        points = [
+            {"timesteps": t, "success_rate": s} for t, s in zip((0.0, 50004.0, 100008.0), curve, strict=True)
+        ]
+        return {"algorithm": row, "task": task, "seed": seed, "success_rate": success, "n_timesteps": 100_000,
+                "eval_episodes": 20, "hparams_file": "zoo_hparams/ddqn.yml", "optimizer": "Adam",
+                "commit": "abc", "curve": points, **metrics}  # fmt: skip
+
+    patrol = {"task/waypoints_visited": 5.5, "task/coverage": 5.5 / 6, "task/predators_detected": 1.8,
+              "task/predators_total": 2.0, "task/predator_reached_herd": 0.15, "task/distinct_targets": 0.724,
+              "task/heading_to_targets": 0.6}  # fmt: skip
+    interception = {"task/runaways_turned": 2.0, "task/runaways_total": 3.0, "task/animals_escaped": 0.45}
+    records = [
+        run("B", "patrol", 100, 0.8, patrol, (0.0, 1 / 3, 2 / 3)),
+        run("A", "interception", 100, 0.875, interception, (0.0, 0.0, 1.0)),
+        run(
+            "A",
+            "patrol",
+            101,
+            0.6,
+            {"task/herd_in_pen_fraction": 0.7351, "task/new_metric": 1.23456},
+            (0, 0, 0),
+        ),
+        run("A", "patrol", 100, 0.0, {}, (0.0, 0.6, 0.0)),
+    ]
+    lines = runs_table(records, ["A", "B"], ["patrol", "interception"])
+    assert lines == [
+        "| Task | Algorithm | Seed | SR | `distinct_targets` | Task metrics (mean per episode) | "
+        "Curve: SR at 0, 50k, 100k |",
+        "|---|---|---|---|---|---|---|",
+        "| patrol | A | 100 | 0 % | – | – | 0, 60, 0 % |",  # tasks, then rows, then seeds in order
+        "| patrol | A | 101 | 60 % | – | 74 % of the herd in the pen, new_metric 1.23 | 0, 0, 0 % |",
+        # the waypoints' total from the visited share; heading_to_targets is not a task outcome
+        "| patrol | B | 100 | 80 % | 0.72 | 5.5 / 6 waypoints, 1.8 / 2 predators, "
+        "15 % predator reached the herd | 0, 33, 67 % |",
+        "| interception | A | 100 | 87.5 % | – | 2 / 3 runaways turned, 0.45 escaped | 0, 0, 100 % |",
+        "",
+        "Measured with: A `zoo_hparams/ddqn.yml` with Adam; B `zoo_hparams/ddqn.yml` with Adam; 100,000 "
+        "timesteps per learner run, seeds [100, 101], 20 greedy evaluation episodes per run; commit abc.",
+    ]
+    # budgets that differ get a column; curves on other points name their own points
+    records[0] = {**records[0], "n_timesteps": 200_000, "curve": records[0]["curve"][:2]}
+    lines = runs_table(records[:2], ["A", "B"], ["patrol", "interception"])
+    assert lines[0].startswith("| Task | Algorithm | Seed | Timesteps | SR |") and lines[0].endswith(
+        "| Curve: SR |"
+    )
+    assert lines[2].endswith("| 200,000 | 80 % | 0.72 | 5.5 / 6 waypoints, 1.8 / 2 predators, 15 % predator "
+                             "reached the herd | 0, 33 % at 0, 50k |")  # fmt: skip
