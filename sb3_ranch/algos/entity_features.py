@@ -33,16 +33,19 @@ class EntityPolarExtractor(BaseFeaturesExtractor):
 
     :param observation_space: the robot's ``Box`` observation space
     :param xy_columns: the column of each slot's relative x (its relative y is the next column)
+    :param extra_features: features a subclass appends after these (they count in ``features_dim``)
     """
 
-    def __init__(self, observation_space: spaces.Box, xy_columns: Sequence[int]) -> None:
+    def __init__(
+        self, observation_space: spaces.Box, xy_columns: Sequence[int], extra_features: int = 0
+    ) -> None:
         columns = [int(c) for c in xy_columns]
         dim = get_flattened_obs_dim(observation_space)
         if not columns:
             raise ValueError("EntityPolarExtractor needs at least one slot (xy_columns is empty)")
         if min(columns) < 0 or max(columns) + 1 >= dim:
             raise ValueError(f"xy_columns must lie in [0, {dim - 2}] ({dim} columns), got {columns}")
-        super().__init__(observation_space, features_dim=dim + 3 * len(columns))
+        super().__init__(observation_space, features_dim=dim + 3 * len(columns) + int(extra_features))
         self.xy_columns = columns
         # index tensors move with the module (.to(device)) but stay out of the state dict: they are fixed
         self.register_buffer("_x_index", th.as_tensor(columns, dtype=th.long), persistent=False)
@@ -54,3 +57,41 @@ class EntityPolarExtractor(BaseFeaturesExtractor):
         distance = th.sqrt(x * x + y * y)
         inverse = th.where(distance > MIN_RANGE, 1.0 / distance.clamp_min(MIN_RANGE), th.zeros_like(distance))
         return th.cat([flat, distance, x * inverse, y * inverse], dim=1)
+
+
+class HerdCentredPolarExtractor(EntityPolarExtractor):
+    """:class:`EntityPolarExtractor` plus every other slot's range and bearing seen from the herd centre.
+
+    A slot's position relative to the robot minus the herd centre's is the entity's position relative to the
+    herd centre (the robot's own is minus the herd slot). Seen from there, where each teammate stands around
+    the herd is one bearing, where from the robot it is a difference of two. It is a change of origin
+    of the robot's own observation, like the range and bearing: it compares no teammate with a target, and
+    the scripted rows that read the same observation (``Claim`` spreads its guards around the herd from it)
+    stay the reference. An empty slot (all zeros) gets zeros here too.
+
+    :param observation_space: the robot's ``Box`` observation space
+    :param xy_columns: the column of each slot's relative x (its relative y is the next column)
+    :param centre_column: the herd centre slot's relative x column (one of ``xy_columns``)
+    """
+
+    def __init__(self, observation_space: spaces.Box, xy_columns: Sequence[int], centre_column: int) -> None:
+        columns = [int(c) for c in xy_columns]
+        if int(centre_column) not in columns:
+            raise ValueError(f"centre_column {centre_column} is not one of xy_columns {columns}")
+        others = [c for c in columns if c != int(centre_column)]
+        super().__init__(observation_space, columns, extra_features=3 * len(others))
+        self.centre_column = int(centre_column)
+        self.register_buffer("_other_x", th.as_tensor(others, dtype=th.long), persistent=False)
+        self.register_buffer("_other_y", th.as_tensor(others, dtype=th.long) + 1, persistent=False)
+
+    def forward(self, observations: th.Tensor) -> th.Tensor:
+        polar = super().forward(observations)
+        flat = th.flatten(observations, start_dim=1)
+        x, y = flat[:, self._other_x], flat[:, self._other_y]
+        present = ((x != 0) | (y != 0)).to(flat.dtype)
+        cx = flat[:, self.centre_column : self.centre_column + 1]
+        cy = flat[:, self.centre_column + 1 : self.centre_column + 2]
+        dx, dy = (x - cx) * present, (y - cy) * present
+        distance = th.sqrt(dx * dx + dy * dy)
+        inverse = th.where(distance > MIN_RANGE, 1.0 / distance.clamp_min(MIN_RANGE), th.zeros_like(distance))
+        return th.cat([polar, distance, dx * inverse, dy * inverse], dim=1)

@@ -17,7 +17,7 @@ import torch
 from torch import nn
 
 from sb3_ranch._validation import is_bool, is_integer, is_number
-from sb3_ranch.algos.entity_features import EntityPolarExtractor
+from sb3_ranch.algos.entity_features import EntityPolarExtractor, HerdCentredPolarExtractor
 
 
 class HyperparamError(ValueError):
@@ -127,7 +127,8 @@ def _features_extractor(name: str | None) -> type | None:
     # null keeps SB3's flat input (a preset or trial undoing a file's extractor)
     if name is None:
         return None
-    return _pick("policy_kwargs.features_extractor", name, {"entity_polar": EntityPolarExtractor})
+    extractors = {"entity_polar": EntityPolarExtractor, "entity_polar_herd": HerdCentredPolarExtractor}
+    return _pick("policy_kwargs.features_extractor", name, extractors)
 
 
 def _pick(name: str, value: Any, table: Mapping[str, Any]) -> Any:

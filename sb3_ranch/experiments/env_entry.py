@@ -11,6 +11,7 @@ from typing import Any
 
 from stable_baselines3 import TD3
 
+from sb3_ranch.algos.entity_features import HerdCentredPolarExtractor
 from sb3_ranch.envs import make_parallel_env
 from sb3_ranch.envs.core.base import SHAPED_MODES
 from sb3_ranch.experiments._hparam_checks import (
@@ -78,8 +79,10 @@ def entity_extractor(
     if layout is None:
         level = env_kwargs.get("role_hints", "the default")
         raise HyperparamError(f"{name}: needs role_hints local or none (entity slots), not {level}")
-    extractor = {"xy_columns": layout.position_columns()}
+    extractor: dict[str, Any] = {"xy_columns": layout.position_columns()}
     extractor_class = policy_kwargs["features_extractor"]
+    if issubclass(extractor_class, HerdCentredPolarExtractor):  # the herd slot's x column: the new origin
+        extractor["centre_column"] = layout.columns("herd").start
     return {**rest, "features_extractor_class": extractor_class, "features_extractor_kwargs": extractor}
 
 

@@ -9,7 +9,7 @@ import pytest
 import torch as th
 
 from sb3_ranch import DDQN
-from sb3_ranch.algos.entity_features import EntityPolarExtractor
+from sb3_ranch.algos.entity_features import EntityPolarExtractor, HerdCentredPolarExtractor
 from sb3_ranch.envs import make_parallel_env, make_vec_env
 from sb3_ranch.experiments.hparams import HyperparamError, load_entry
 from sb3_ranch.experiments.spec import RunSpec, resolve_run
@@ -27,6 +27,42 @@ def test_range_and_unit_vector_by_hand():
     expected = [0.3, -0.4, 0.9, 0.0, 0.0, 0.7, 0.5, 0.0, 0.6, 0.0, -0.8, 0.0]
     np.testing.assert_allclose(features.numpy()[0], expected, atol=1e-6)
     assert not list(extractor.state_dict())  # nothing learned or saved: the columns are fixed
+
+
+def test_herd_centred_range_and_unit_vector_by_hand():
+    space = gym.spaces.Box(-1.0, 1.0, (8,), np.float32)
+    # slots at columns 0 (a teammate), 3 (the herd centre) and 5 (empty)
+    extractor = HerdCentredPolarExtractor(space, xy_columns=[0, 3, 5], centre_column=3)
+    obs = th.tensor([[0.3, 0.4, 1.0, 0.0, 0.4, 0.0, 0.0, 0.5]])
+    features = extractor(obs).numpy()[0]
+    assert extractor.features_dim == 8 + 3 * 3 + 3 * 2
+    # robot-centred: ranges 0.5, 0.4, 0; unit vectors (0.6, 0.8), (0, 1), (0, 0)
+    np.testing.assert_allclose(features[8:17], [0.5, 0.4, 0.0, 0.6, 0.0, 0.0, 0.8, 1.0, 0.0], atol=1e-6)
+    # herd-centred: the teammate at (0.3, 0.4) - (0.0, 0.4) = (0.3, 0): range 0.3, unit (1, 0); the empty
+    # slot stays zero
+    np.testing.assert_allclose(features[17:], [0.3, 0.0, 1.0, 0.0, 0.0, 0.0], atol=1e-6)
+    with pytest.raises(ValueError, match="centre_column"):
+        HerdCentredPolarExtractor(space, xy_columns=[0, 5], centre_column=3)
+
+
+def test_loader_gives_the_herd_centred_extractor_the_herd_slot():
+    entry = load_entry(
+        "ddqn",
+        "RanchInterception-v0",
+        overrides={
+            "env_kwargs": {"role_hints": "none", "obs_role_target": False, "obs_role_direction": False},
+            "policy_kwargs": {"features_extractor": "entity_polar_herd"},
+        },
+    )
+    kwargs = entry.model_kwargs["policy_kwargs"]
+    assert kwargs["features_extractor_class"] is HerdCentredPolarExtractor
+    env = make_parallel_env("interception", **entry.env_kwargs)
+    obs, _ = env.reset(seed=5)
+    centre = kwargs["features_extractor_kwargs"]["centre_column"]
+    row = obs[env.agents[0]]
+    herd = (env.pasture.cattle_pos.mean(axis=0) - env.pasture.robot_pos[0]) / env.world.size
+    np.testing.assert_allclose(row[centre : centre + 2], herd, atol=1e-6)
+    env.close()
 
 
 @pytest.mark.parametrize("columns", [[], [-1], [5]])
