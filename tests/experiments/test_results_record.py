@@ -36,7 +36,8 @@ def test_every_marked_docs_table_rebuilds_exactly_from_the_record():
 def test_record_files_carry_row_task_seed_budget_metrics_versions_commit():
     for path in sorted(RECORD.glob("*.json")):
         summary = read_summary(path)
-        assert path.stat().st_size < 200_000  # kilobytes: no episodes, models or logs
+        # a few kilobytes per run (metrics and a compact curve): no episodes, models or logs
+        assert path.stat().st_size < 10_000 + 4_000 * len(summary["records"]), path.name
         for record in summary["records"]:
             assert {"algorithm", "task", "seed", "n_timesteps", "eval_episodes", "commit", "versions"} <= set(
                 record
