@@ -19,7 +19,7 @@ p value of that difference (5 seeds against Greedy's 5 evaluation sets; 0.0079 i
 van Elteren p over the tasks). A grid may also be an ablation under its own label, e.g.
 ``--level "local, no share=results/ladder_local_no_share"`` (``studies/ladder_local_no_share.yml``).
 
-Under each table a provenance line (:func:`sb3_ranch.experiments.tables.measured_with`: each row's
+Under each table a provenance line (:func:`sb3_ranch.experiments.run_tables.measured_with`: each row's
 hyperparameter file and optimizer, budget, seeds, episodes, commits) read from the grids' per-run
 summaries (``--summaries``; by default each ``OUT/summary.json``, with ``--from-json`` the committed
 ``results_record/ladder_*.json``): the ``--json`` record keeps only the scores, so each summary run is

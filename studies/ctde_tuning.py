@@ -9,7 +9,7 @@ The table gives per row and task the greedy success of every setting (with the e
 evaluation episodes in brackets) and the chosen setting: the highest success, ties broken by the higher
 return, then by the lower setting number (the files first). Settings missing from the records are shown
 as ``-`` and are not candidates. Under the table the provenance line of the records' runs
-(:func:`sb3_ranch.experiments.tables.measured_with`: each row's file and optimizer, budgets, seeds,
+(:func:`sb3_ranch.experiments.run_tables.measured_with`: each row's file and optimizer, budgets, seeds,
 episodes, commits) and the settings' presets, which override the files' keys.
 """
 
@@ -69,7 +69,7 @@ def table(settings: Mapping[str, Cells]) -> str:
 
 
 def provenance(paths: Sequence[Path]) -> str:
-    """The :func:`measured_with` line of every run of the records (rows in table order), then the presets."""
+    """The :func:`measured_with` line of every run of the records (rows sorted by name), then the presets."""
     summaries = [json.loads(path.read_text(encoding="utf-8")) for path in paths]
     records = [record for summary in summaries for record in summary["records"]]
     rows = sorted({record["algorithm"] for record in records})

@@ -146,7 +146,7 @@ def write_report(out: str | Path) -> Path:
     lines = ["# sb3-ranch comparison", "", *_setup_lines(results, out, rows, tasks)]
     if ignored:
         lines.append(f"- {ignored} result file(s) under `runs/` are not in this preset's grid: left out")
-    lines += ["", "## Greedy success per seed", "", *tables["success"]]
+    lines += ["", "## Success per seed (greedy evaluation)", "", *tables["success"]]
     lines += ["", "## Results beside the paper", ""]
     for task in tasks:
         lines += [f"### {task}", "", *tables[task], ""]
