@@ -18,6 +18,7 @@ in the columns from the env's layout (``ObsLayout.position_columns``).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import torch as th
 from gymnasium import spaces
@@ -26,6 +27,13 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 #: a slot closer than this (in pasture sizes) has no bearing: its unit vector is zero (empty slots are all 0)
 MIN_RANGE = 1e-6
+
+
+def range_and_bearing(x: th.Tensor, y: th.Tensor) -> list[th.Tensor]:
+    """``[range, unit x, unit y]`` of offsets ``(x, y)``; the unit vector is zero below ``MIN_RANGE``."""
+    distance = th.sqrt(x * x + y * y)
+    inverse = th.where(distance > MIN_RANGE, 1.0 / distance.clamp_min(MIN_RANGE), th.zeros_like(distance))
+    return [distance, x * inverse, y * inverse]
 
 
 class EntityPolarExtractor(BaseFeaturesExtractor):
@@ -53,10 +61,12 @@ class EntityPolarExtractor(BaseFeaturesExtractor):
 
     def forward(self, observations: th.Tensor) -> th.Tensor:
         flat = th.flatten(observations, start_dim=1)
-        x, y = flat[:, self._x_index], flat[:, self._y_index]
-        distance = th.sqrt(x * x + y * y)
-        inverse = th.where(distance > MIN_RANGE, 1.0 / distance.clamp_min(MIN_RANGE), th.zeros_like(distance))
-        return th.cat([flat, distance, x * inverse, y * inverse], dim=1)
+        return th.cat([flat, *range_and_bearing(flat[:, self._x_index], flat[:, self._y_index])], dim=1)
+
+    @classmethod
+    def layout_kwargs(cls, layout: Any) -> dict[str, Any]:
+        """The constructor's columns from an env's ``ObsLayout`` (what the hyperparameter loader passes)."""
+        return {"xy_columns": layout.position_columns()}
 
 
 class HerdCentredPolarExtractor(EntityPolarExtractor):
@@ -92,6 +102,9 @@ class HerdCentredPolarExtractor(EntityPolarExtractor):
         cx = flat[:, self.centre_column : self.centre_column + 1]
         cy = flat[:, self.centre_column + 1 : self.centre_column + 2]
         dx, dy = (x - cx) * present, (y - cy) * present
-        distance = th.sqrt(dx * dx + dy * dy)
-        inverse = th.where(distance > MIN_RANGE, 1.0 / distance.clamp_min(MIN_RANGE), th.zeros_like(distance))
-        return th.cat([polar, distance, dx * inverse, dy * inverse], dim=1)
+        return th.cat([polar, *range_and_bearing(dx, dy)], dim=1)
+
+    @classmethod
+    def layout_kwargs(cls, layout: Any) -> dict[str, Any]:
+        """The slot columns and the herd slot's x column, the new origin."""
+        return {**super().layout_kwargs(layout), "centre_column": layout.columns("herd").start}

@@ -11,7 +11,6 @@ from typing import Any
 
 from stable_baselines3 import TD3
 
-from sb3_ranch.algos.entity_features import HerdCentredPolarExtractor
 from sb3_ranch.envs import make_parallel_env
 from sb3_ranch.envs.core.base import SHAPED_MODES
 from sb3_ranch.experiments._hparam_checks import (
@@ -79,10 +78,8 @@ def entity_extractor(
     if layout is None:
         level = env_kwargs.get("role_hints", "the default")
         raise HyperparamError(f"{name}: needs role_hints local or none (entity slots), not {level}")
-    extractor: dict[str, Any] = {"xy_columns": layout.position_columns()}
     extractor_class = policy_kwargs["features_extractor"]
-    if issubclass(extractor_class, HerdCentredPolarExtractor):  # the herd slot's x column: the new origin
-        extractor["centre_column"] = layout.columns("herd").start
+    extractor = extractor_class.layout_kwargs(layout)
     return {**rest, "features_extractor_class": extractor_class, "features_extractor_kwargs": extractor}
 
 

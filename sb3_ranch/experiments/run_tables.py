@@ -55,6 +55,12 @@ def _percent(value: float) -> str:
     return f"{100.0 * value:.1f}".removesuffix(".0")
 
 
+def runs_of(records: Sequence[Record], row: str, task: str) -> list[Record]:
+    """The records of ``row`` on ``task``, seeds in increasing order."""
+    mine = (r for r in records if r["algorithm"] == row and r["task"] == task)
+    return sorted(mine, key=lambda r: r["seed"])
+
+
 def success_table(records: Sequence[Record], rows: Sequence[str], tasks: Sequence[str]) -> list[str]:
     """Greedy success per seed, then the mean over seeds, per row and task (``40 / 50: 45 %``, seeds in
     increasing order; ``–`` where a row did not run a task): the raw numbers behind the IQM columns."""
@@ -62,10 +68,7 @@ def success_table(records: Sequence[Record], rows: Sequence[str], tasks: Sequenc
     for row in rows:
         cells = []
         for task in tasks:
-            runs = sorted(
-                (r["seed"], r["success_rate"]) for r in records if r["algorithm"] == row and r["task"] == task
-            )
-            values = [value for _, value in runs]
+            values = [r["success_rate"] for r in runs_of(records, row, task)]
             per_seed = " / ".join(_percent(v) for v in values)
             cells.append(f"{per_seed}: {_percent(float(np.mean(values)))} %" if values else "–")
         lines.append(f"| {row} | " + " | ".join(cells) + " |")
@@ -159,14 +162,7 @@ def runs_table(records: Sequence[Record], rows: Sequence[str], tasks: Sequence[s
     metrics (:func:`task_metrics_text`) and the learning curve's success points (header: their timesteps,
     when every run shares them; else each cell names its own). A timesteps column only when budgets differ.
     """
-    chosen = [
-        r
-        for task in tasks
-        for row in rows
-        for r in sorted(
-            (r for r in records if r["algorithm"] == row and r["task"] == task), key=lambda r: r["seed"]
-        )
-    ]
+    chosen = [r for task in tasks for row in rows for r in runs_of(records, row, task)]
     distinct = any(_finite(r, "task/distinct_targets") is not None for r in chosen)
     outcomes = any(task_metrics_text(r) != "–" for r in chosen)
     budgets = len({int(r["n_timesteps"]) for r in chosen}) > 1
