@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -271,6 +272,20 @@ def test_shipped_presets():
     assert iddqn_runs and all(spec in grid_specs(ablations) for spec in iddqn_runs)  # reusable, equal specs
     for preset in (SMOKE, quick, standard, paper, ablations, variants):  # hyperparameters validate
         resolve_grid(grid_specs(preset)[: len(preset.algorithms) * len(preset.tasks)])  # raises if one fails
+
+
+STUDY_PRESETS = sorted(
+    path
+    for path in (Path(__file__).parents[2] / "studies").rglob("*.yml")
+    if "algorithms" in yaml.safe_load(path.read_text(encoding="utf-8"))
+)
+
+
+@pytest.mark.parametrize("path", STUDY_PRESETS, ids=lambda path: path.stem)
+def test_every_study_preset_loads_and_its_runs_resolve(path):
+    preset = load_preset(path)
+    assert not set(preset.seeds) & set(range(200, 205)) or not set(preset.seeds) & {100, 101}  # never both
+    resolve_grid(grid_specs(preset)[: len(preset.algorithms) * len(preset.tasks)])  # raises if one fails
 
 
 def test_joint_rows_of_a_preset_train_the_same_game_steps():
