@@ -4,6 +4,8 @@
     python benchmarks/heuristic_success.py --continuous     # the same with Box(-1, 1, (2,)) actions
     python benchmarks/heuristic_success.py --episodes 20 --tasks herding
     python benchmarks/heuristic_success.py --rows follower greedy claim --episodes 50 --seed 7000 --tuned
+    python benchmarks/heuristic_success.py --json results_record/heuristic_success/discrete.json
+    python benchmarks/heuristic_success.py --from-json results_record/heuristic_success/discrete.json
 
 Episode ``k`` uses ``reset(seed=SEED + k)`` with the default ``SEED = 1000`` (CI's tests use other seeds).
 Rows: ``heuristic`` (reads the true state), ``random``, and the observation-reading controllers of
@@ -14,14 +16,19 @@ interval 5, 5, 10 control steps, shaped reward, agent id). Prints the success ra
 Wilson interval, over the successful episodes the mean task completion time (s) and per-robot path length
 (m), the mean team return of all episodes, and the coordination metrics ``distinct_targets`` and
 ``heading_to_targets``
-(:mod:`sb3_ranch.envs.core.coverage`) over all episodes.
+(:mod:`sb3_ranch.envs.core.coverage`) over all episodes. ``--json`` also writes these per-row figures with
+the settings and the source commit; ``--from-json`` prints the same table from such a record without
+playing (the tables in docs/environments.md are the committed records', ``tests/test_heuristic_success.py``).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
+import sys
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -32,6 +39,7 @@ from sb3_ranch.envs.episodes import run_episode
 from sb3_ranch.envs.fingerprint import TUNED
 from sb3_ranch.envs.heuristics import RandomPolicy, make_heuristic
 from sb3_ranch.envs.scripted import make_controller
+from sb3_ranch.experiments.training import source_commit
 
 ROWS = ("heuristic", "random", "follower", "greedy", "claim")
 COORDINATION = ("distinct_targets", "heading_to_targets")
@@ -94,18 +102,101 @@ def play(task: str, policy: Any, n: int, seed: int, **env_kwargs: Any) -> dict[s
     return dict(zip(keys, np.array(rows, dtype=np.float64).T, strict=True))
 
 
-def summarise(task: str, name: str, result: dict[str, np.ndarray], seconds: float) -> str:
+def _mean_or_none(values: np.ndarray) -> float | None:
+    """The mean of the finite values, ``None`` (JSON ``null``) if there is none."""
+    finite = values[np.isfinite(values)]
+    return float(finite.mean()) if finite.size else None
+
+
+def row_figures(task: str, name: str, result: dict[str, np.ndarray]) -> dict[str, Any]:
+    """One row's figures: completion time and path over the successful episodes, the rest over all."""
     success = result["is_success"].astype(bool)
-    n, k = len(success), int(success.sum())
+    return {
+        "task": task,
+        "policy": name,
+        "episodes": int(success.size),
+        "successes": int(success.sum()),
+        "completion_time": _mean_or_none(result["completion_time"][success]),
+        "path_per_robot": _mean_or_none(result["team_path_length"][success]),
+        "team_return": _mean_or_none(result["team_return"]),
+        **{key: _mean_or_none(result[key]) for key in COORDINATION},
+    }
+
+
+HEADER = (
+    "| task | policy | success | 95 % CI | TCT (s) | path / robot (m) | team return | `distinct_targets` "
+    "| `heading_to_targets` |\n|---|---|---|---|---|---|---|---|---|"
+)
+
+
+def _cell(value: float | None, digits: int) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def table_line(row: dict[str, Any]) -> str:
+    n, k = row["episodes"], row["successes"]
     low, high = wilson(k, n)
-    tct = result["completion_time"][success].mean() if k else float("nan")
-    path = result["team_path_length"][success].mean() if k else float("nan")
-    return (
-        f"| {task} | {name} | {k}/{n} = {k / n:.0%} | [{low:.0%}, {high:.0%}] | {tct:.1f} | {path:.1f} "
-        f"| {result['team_return'].mean():.1f} | {np.nanmean(result['distinct_targets']):.2f} "
-        f"| {np.nanmean(result['heading_to_targets']):.2f} "
-        f"| {seconds:.0f} |"
+    cells = [
+        row["task"], row["policy"], f"{k}/{n} = {k / n:.0%}", f"[{low:.0%}, {high:.0%}]",
+        _cell(row["completion_time"], 1), _cell(row["path_per_robot"], 1), _cell(row["team_return"], 1),
+        *(_cell(row[key], 2) for key in COORDINATION),
+    ]  # fmt: skip
+    return "| " + " | ".join(cells) + " |"
+
+
+def provenance(record: dict[str, Any]) -> str:
+    """The record's settings as one line under its table."""
+    settings = record["settings"]
+    first, n = settings["seed"], settings["episodes"]
+    env = (
+        "decision interval 5 / 5 / 10 control steps, shaped reward, agent id "
+        "(envs.fingerprint.TUNED, hints aside)"
+        if settings["tuned"]
+        else "the env's defaults"
     )
+    leveled = any(row["policy"].startswith(("greedy", "claim")) for row in record["rows"])
+    level = f", greedy / claim at role_hints={settings['role_hints']}" if leveled else ""
+    return (
+        f"Measured with: {n} episodes per row, env seeds {first}-{first + n - 1}, {settings['actions']} "
+        f"actions, {env}{level}; commit {settings['commit']}."
+    )
+
+
+def table(record: dict[str, Any]) -> str:
+    """The Markdown table of a ``--json`` record, with its provenance line."""
+    lines = [HEADER, *(table_line(row) for row in record["rows"])]
+    return "\n".join(lines) + "\n\n" + provenance(record)
+
+
+def measure(args: argparse.Namespace) -> dict[str, Any]:
+    """Plays every row on every task; prints each table line as it is measured (and its wall time to
+    stderr) and returns the record."""
+    settings = {
+        "episodes": args.episodes,
+        "seed": args.seed,
+        "actions": "continuous" if args.continuous else "discrete",
+        "tuned": args.tuned,
+        "role_hints": args.role_hints,
+        "commit": source_commit(),
+    }
+    print(HEADER, flush=True)
+    rows = []
+    for task in args.tasks:
+        tuned = {k: v for k, v in TUNED[task].items() if not k.startswith("obs_role")} if args.tuned else {}
+        for row in args.rows:
+            hints = row_hints(row, task, args.role_hints)
+            start = time.perf_counter()
+            result = play(
+                task, row_policy(row, task, args.seed), args.episodes, args.seed,
+                continuous_actions=args.continuous, role_hints=hints, **tuned,
+            )  # fmt: skip
+            name = f"{row} ({hints})" if row in ("follower", "greedy", "claim") else row
+            rows.append(row_figures(task, name, result))
+            print(table_line(rows[-1]), flush=True)
+            print(f"{task} {name}: {time.perf_counter() - start:.0f} s wall", file=sys.stderr)
+    record = {"settings": settings, "rows": rows}
+    print("\n" + provenance(record))
+    return record
 
 
 def main() -> None:
@@ -119,24 +210,18 @@ def main() -> None:
     parser.add_argument("--role-hints", default="none", help="level of the greedy / claim rows")
     parser.add_argument("--tuned", action="store_true", help="the tuned files' env kwargs, hints aside")
     parser.add_argument("--continuous", action="store_true", help="Box(-1, 1, (2,)) actions")
+    parser.add_argument("--json", type=Path, help="also write the record (settings, commit, rows) here")
+    parser.add_argument("--from-json", type=Path, help="print the table of a --json record; play nothing")
     args = parser.parse_args()
-    mode = "continuous" if args.continuous else "discrete"
-    last = args.seed + args.episodes - 1
-    print(f"{args.episodes} episodes per row, seeds {args.seed}..{last}, {mode} actions")
-    print("| task | policy | success | 95 % CI | TCT (s) | path/robot (m) | team return | distinct targets "
-          "| heading to targets | wall (s) |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    for task in args.tasks:
-        tuned = {k: v for k, v in TUNED[task].items() if not k.startswith("obs_role")} if args.tuned else {}
-        for row in args.rows:
-            hints = row_hints(row, task, args.role_hints)
-            start = time.perf_counter()
-            result = play(
-                task, row_policy(row, task, args.seed), args.episodes, args.seed,
-                continuous_actions=args.continuous, role_hints=hints, **tuned,
-            )  # fmt: skip
-            name = f"{row} ({hints})" if row in ("follower", "greedy", "claim") else row
-            print(summarise(task, name, result, time.perf_counter() - start), flush=True)
+    if args.episodes < 1:
+        parser.error(f"--episodes must be >= 1, got {args.episodes}")
+    if args.from_json is not None:
+        print(table(json.loads(args.from_json.read_text(encoding="utf-8"))))
+        return
+    record = measure(args)
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
 
 
 if __name__ == "__main__":
