@@ -117,8 +117,8 @@ def task_table(task: str, scores: dict, levels: list[str]) -> list[str]:
         values = [per_seed[s]["success"] for s in sorted(per_seed)]
         versus = row in LEARNERS and bool(greedy)
         pvalue = ranksum_test(values, greedy).pvalue if versus else float("nan")
-        lead = round(100 * (np.mean(values) - np.mean(greedy)))  # an int: never printed as "-0"
-        gap = f"{lead:+d} points" if versus else "-"
+        # rounded to an int first, so a lead below half a point prints as "+0", never "-0"
+        gap = f"{round(100 * (np.mean(values) - np.mean(greedy))):+d} points" if versus else "-"
         distinct = _cell(per_seed, "distinct_targets")
         lines.append(
             f"| | {row} | {level} | {100 * np.mean(values):.0f} % | "
