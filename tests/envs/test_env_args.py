@@ -61,6 +61,8 @@ def test_bad_common_arguments_name_the_argument(task, kwargs, name):
             {"guard_weight": 3.0, "role_hints": "direction", "reward_mode": "shaped"},
             "guard_weight",
         ),
+        ("interception", {"guard_slots": True, "role_hints": "direction"}, "guard_slots"),
+        ("interception", {"guard_slots": 1, "role_hints": "none"}, "guard_slots"),
         ("herding", {"pen_size": 1.0}, "pen_size"),
         ("herding", {"pen_fraction": 1.5}, "pen_fraction"),
         ("herding", {"pen_fraction": 0.0}, "pen_fraction"),

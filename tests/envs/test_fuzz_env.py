@@ -54,7 +54,14 @@ COMMON = [
 ]
 TASK_ARGS = {
     "patrol": ["n_waypoints", "n_predators", "waypoint_radius", "reward"],
-    "interception": ["n_runaways", "area_radius", "breakaway_window", "reward", "guard_weight"],
+    "interception": [
+        "n_runaways",
+        "area_radius",
+        "breakaway_window",
+        "reward",
+        "guard_weight",
+        "guard_slots",
+    ],  # fmt: skip
     "herding": ["pen_size", "pen_fraction", "reward"],
 }
 #: the valid values a draw mixes in, so that contradictions between valid-looking values show up too
@@ -71,6 +78,7 @@ PLAUSIBLE = {
     "reward_mode": st.sampled_from(["paper", "shaped", "difference"]),
     "role_hints": st.sampled_from(["paper", "direction", "local", "none"]),
     "guard_weight": st.floats(0.0, 10.0),
+    "guard_slots": st.booleans(),
     "shaping_gamma": st.floats(0.0, 1.0),
     "n_waypoints": st.integers(1, 5),
     "n_predators": st.integers(0, 3),

@@ -224,3 +224,43 @@ def test_difference_potential_is_each_robots_marginal_share_of_the_team_potentia
     expected = [herd + n * (full - _cover_terms(e, np.delete(robots, i, axis=0))[0]) for i in range(n)]
     np.testing.assert_allclose(e._free_potential(), expected, atol=1e-9)
     assert np.ptp(expected) > 1e-3  # the robots' shares differ: a team value would fail
+
+
+@pytest.mark.parametrize("level", LEVELS)
+def test_guard_slots_list_the_potentials_ring_points_and_add_nothing_else(assignment_disabled, level):
+    env = _env("interception", level, reward_mode="difference", guard_slots=True)
+    plain = _env("interception", level, reward_mode="difference")
+    layout, plain_layout = env.unwrapped.obs_layout, plain.unwrapped.obs_layout
+    e, size, policy = env.unwrapped, env.unwrapped.world.size, RandomPolicy(6)
+    observations, _ = env.reset(seed=6)
+    plain_observations, _ = plain.reset(seed=6)
+    for _ in range(5):
+        obs = np.stack(list(observations.values())).astype(np.float64)
+        plain_obs = np.stack(list(plain_observations.values())).astype(np.float64)
+        for block in plain_layout.blocks:  # the default blocks are unchanged, value for value
+            np.testing.assert_array_equal(
+                layout.view(obs, block.name), plain_layout.view(plain_obs, block.name)
+            )
+        guard, ring = layout.view(obs, "guard"), e._guard_ring()
+        assert (guard[..., -1] == 1.0).all()  # every ring point is always listed
+        for i, robot in enumerate(e.pasture.robot_pos):
+            by_distance = ring[np.argsort(np.hypot(*(ring - robot).T), kind="stable")]
+            np.testing.assert_allclose(guard[i, :, :2] * size + robot, by_distance, atol=1e-4)
+        if level == "local":
+            mates = layout.view(obs, "teammates")
+            expected = target_local_features(guard[..., :2], guard[..., -1], mates[..., :2], mates[..., -1])
+            np.testing.assert_allclose(layout.view(obs, "guard_local"), expected, atol=1e-5)
+        actions = policy.act(env, observations)
+        for _ in range(6):  # a few decisions apart
+            observations, *_ = env.step(actions)
+            plain_observations, *_ = plain.step(actions)
+
+
+def test_guard_slots_swap_with_the_robots():
+    plain = _env("interception", "none", reward_mode="difference", guard_slots=True)
+    swapped = _env("interception", "none", reward_mode="difference", guard_slots=True)
+    plain.reset(seed=11)
+    first = plain.unwrapped._observations()
+    first_swapped = _swapped(swapped, 11)
+    for agent, other in zip(plain.possible_agents, ["robot_1", "robot_0", "robot_2"], strict=True):
+        np.testing.assert_allclose(first_swapped[agent], first[other], atol=1e-6)

@@ -106,7 +106,8 @@ interception_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous
                              obs_role_direction=False, reward_mode="paper", shaping_gamma=0.99,
                              role_hints="paper", local_teammate_features=True,
                              n_runaways=3, area_radius=30.0,
-                             breakaway_window=(6.0, 24.0), reward=None, guard_weight=1.0)
+                             breakaway_window=(6.0, 24.0), reward=None, guard_weight=1.0,
+                             guard_slots=False)
 ```
 
 `n_robots`, `n_cattle`, `max_cycles`, `continuous_actions`, `render_mode`, `k_nearest`, `world`, `herd`:
@@ -123,6 +124,12 @@ as in `patrol`. `predators` is accepted for a uniform signature; this scenario h
 `guard_weight`: at `role_hints="local"` / `"none"` with a shaped reward, the weight of the guard ring's cover
 against one loose runaway's in `Phi` (above; 0-100, default 1; `ValueError` at the hinted levels; unused by
 `reward_mode="paper"`, like `shaping_gamma`).
+
+`guard_slots`: at `role_hints="local"` / `"none"`, the observation also lists the guard ring's points that
+the assignment-free `Phi` asks the team to cover (block `guard`, `n_robots` slots: relative position,
+present; nearest first) and at `local` their `guard_local` features (as `runaways_local`'s). The points are
+a function of the herd centre alone: no teammate and no assignment enters them (default False: 63 / 75
+features become 72 / 96; `ValueError` at the hinted levels).
 
 `decision_interval`, `obs_agent_id`, `obs_role_target`, `obs_role_direction`, `reward_mode`,
 `shaping_gamma`: the learning options of every ranch env (`base.py`): an action is held for
@@ -200,6 +207,7 @@ class InterceptionEnv(InterceptionTask):
         breakaway_window: tuple[float, float] = (6.0, 24.0),
         reward: InterceptionRewardConfig | None = None,
         guard_weight: float = GUARD_WEIGHT,
+        guard_slots: bool = False,
     ) -> None:
         super().__init__(
             n_robots,
@@ -224,6 +232,7 @@ class InterceptionEnv(InterceptionTask):
             breakaway_window=breakaway_window,
             reward=reward,
             guard_weight=guard_weight,
+            guard_slots=guard_slots,
         )
 
     def _reset_task(self) -> None:
@@ -291,12 +300,14 @@ class InterceptionEnv(InterceptionTask):
 
     # ---- role_hints="local" / "none" (module docs, "Entity observation")
     def _entity_blocks(self, local: bool) -> list[Block]:
-        r = self.n_runaways
+        r, mates = self.n_runaways, self.local_teammate_features
+        targets = [("runaways", r)] + ([("guard", self.n_robots)] if self.guard_slots else [])
         blocks = [
             Block("area", 1, ("rel_x", "rel_y", "radius_share")),
             entity_block("runaways", r, ("escape_x", "escape_y")),
+            *([entity_block("guard", self.n_robots)] if self.guard_slots else []),
         ]
-        return [*blocks, local_block("runaways", r, self.local_teammate_features)] if local else blocks
+        return [*blocks, *(local_block(name, n, mates) for name, n in targets)] if local else blocks
 
     def _entity_observation(self, views: dict[str, np.ndarray]) -> None:
         p, size = self.pasture, self.world.size
@@ -310,6 +321,13 @@ class InterceptionEnv(InterceptionTask):
             ahead = LEAD / size  # the interception point, in the observation's units
             features = self.obs_layout.block("runaways_local").features
             write_local_features(views, "runaways", slots[..., :2] + ahead * slots[..., 2:4], features)
+        if "guard" in views:  # the potential's guard ring points, nearest first (all present)
+            ring, n = self._guard_ring(), self.n_robots
+            no_features, everyone = np.zeros((n, 0)), np.ones(n, dtype=bool)
+            entity_slots_kernel(p.robot_pos, ring, no_features, everyone, False, False, size, views["guard"])
+            if "guard_local" in views:
+                features = self.obs_layout.block("guard_local").features
+                write_local_features(views, "guard", features=features)
 
     def coordination_targets(self) -> tuple[np.ndarray, np.ndarray]:
         """The loose runaways' interception points (``LEAD`` m ahead on their escape lines)."""

@@ -12,6 +12,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from sb3_ranch._validation import check_bool
 from sb3_ranch.envs.core.base import RanchParallelEnv
 from sb3_ranch.envs.core.config import InterceptionRewardConfig, check_int, check_range
 from sb3_ranch.envs.interception.kernels import outside_kernel, turn_back_kernel
@@ -40,6 +41,7 @@ class InterceptionTask(RanchParallelEnv[InterceptionEvents]):
         breakaway_window: tuple[float, float],
         reward: InterceptionRewardConfig | None,
         guard_weight: float,
+        guard_slots: bool,
     ) -> None:
         check_int("n_runaways", n_runaways, 1, 10)
         if n_runaways > self.n_cattle:  # a contradiction between two arguments: name both
@@ -65,6 +67,10 @@ class InterceptionTask(RanchParallelEnv[InterceptionEvents]):
                 f"got role_hints={self.role_hints!r}"
             )
         self.guard_weight = float(guard_weight)
+        check_bool("guard_slots", guard_slots)
+        if guard_slots and not self.assignment_free:  # the hinted levels have no entity slots to add to
+            raise ValueError(f"guard_slots needs role_hints='local' or 'none', got {self.role_hints!r}")
+        self.guard_slots = bool(guard_slots)
         self.task_obs_dim = 3 + 5 * n_runaways
         self.task_state_dim = 2 + 6 * n_runaways
 
