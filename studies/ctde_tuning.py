@@ -1,4 +1,6 @@
-"""The centralised-training rows' tuning table (docs/tuning/ctde.md): one column per setting, the choice.
+"""A tuning table of one-seed settings: one column per setting, the choice. Used for the centralised-training
+rows' tuning (docs/tuning/ctde.md) and interception's levers (studies/interception_levers/,
+docs/tuning/coordination.md).
 
     sb3-ranch compare --preset studies/ctde_tuning/T0.yml --out results/ctde_tuning/T0 --jobs 2
     cp results/ctde_tuning/T0/summary.json results_record/ctde_tuning/T0.json    # T1-T3 alike
@@ -30,6 +32,11 @@ Cells = dict[tuple[str, str], tuple[float, float]]
 def setting_name(preset: str) -> str:
     """``ctde-tuning-T2`` -> ``T2`` (the preset's name carries the setting)."""
     return preset.rsplit("-", 1)[-1]
+
+
+def preset_folder(preset: str) -> str:
+    """``ctde-tuning-T2`` -> ``ctde_tuning``: the folder under ``studies/`` holding the setting's preset."""
+    return preset.rsplit("-", 1)[0].replace("-", "_")
 
 
 def read_setting(path: Path) -> tuple[str, Cells]:
@@ -75,9 +82,11 @@ def provenance(paths: Sequence[Path]) -> str:
     rows = sorted({record["algorithm"] for record in records})
     tasks = sorted({record["task"] for record in records})
     presets = sorted(summary["preset"] for summary in summaries)
+    folders = sorted({preset_folder(preset) for preset in presets})
+    where = ", ".join(f"`studies/{folder}/<setting>.yml`" for folder in folders)
     return (
         f"{measured_with(records, rows, tasks)} Settings: the presets {', '.join(presets)} "
-        "(`studies/ctde_tuning/<setting>.yml`), whose `hyperparameters` (if any) override the files' keys."
+        f"({where}), whose `hyperparameters` (if any) override the files' keys."
     )
 
 

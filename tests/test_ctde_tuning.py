@@ -1,5 +1,6 @@
-"""The centralised-training rows' tuning table (studies/ctde_tuning.py): the choice rule on hand-made
-records, and the table in docs/tuning/ctde.md is the committed records'."""
+"""The one-seed settings tables (studies/ctde_tuning.py): the choice rule on hand-made records, and the tables
+in docs/tuning/ctde.md (the centralised-training rows' tuning) and docs/tuning/coordination.md
+(interception's levers) are the committed records'."""
 
 import json
 import re
@@ -13,6 +14,7 @@ sys.path.insert(0, str(ROOT / "studies"))
 import ctde_tuning  # noqa: E402
 
 MARKED = re.compile(r"<!-- ctde-tuning-results -->\n(.*?)\n<!-- /ctde-tuning-results -->", re.S)
+LEVERS = re.compile(r"<!-- interception-levers -->\n(.*?)\n<!-- /interception-levers -->", re.S)
 
 
 def write_record(path: Path, setting: str, runs: list[tuple[str, str, float, float]]) -> Path:
@@ -55,6 +57,14 @@ def test_the_docs_show_the_committed_records_table():
     assert records, "no committed tuning records"
     assert shown.group(1) == ctde_tuning.text(records)
     assert shown.group(1).startswith(ctde_tuning.table(dict(ctde_tuning.read_setting(p) for p in records)))
+
+
+def test_the_coordination_page_shows_the_interception_levers_records_table():
+    shown = LEVERS.search((ROOT / "docs" / "tuning" / "coordination.md").read_text(encoding="utf-8"))
+    assert shown, "docs/tuning/coordination.md lacks the <!-- interception-levers --> block"
+    records = sorted((ROOT / "results_record" / "interception_levers").glob("L*.json"))
+    assert len(records) >= 2 and shown.group(1) == ctde_tuning.text(records)
+    assert "`studies/interception_levers/<setting>.yml`" in shown.group(1)
 
 
 def test_the_provenance_line_names_files_optimizers_budgets_commits_and_presets(tmp_path):
