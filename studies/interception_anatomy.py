@@ -1,6 +1,7 @@
 """Which part of interception's coordination decides success: the guard formation or the chase assignment?
 
-    python studies/interception_anatomy.py [RUN_FOLDER ...]
+    python studies/interception_anatomy.py [[LABEL=]RUN_FOLDER ...] [--json RECORD]
+    python studies/interception_anatomy.py --from-json RECORD      # the table of a record, nothing played
 
 Plays, at ``role_hints="none"`` with the tuned files' other env kwargs, 40 held-out episodes (env seeds
 7000-7039) of four rules that read only the robot's own observation (``sb3_ranch.envs.scripted``):
@@ -15,7 +16,10 @@ Then each trained run given (a ``compare`` / ``train`` run folder holding ``mode
 on the same episodes with its own env kwargs. For every policy it prints the success rate and the team's
 formation when the first runaway breaks away: the largest angle between two neighbouring robots seen from
 the herd centre (120 degrees: evenly spread, 360: one spot) and the robots' mean distance from the herd
-centre (the guard ring is 16 m).
+centre (the guard ring is 16 m). A run is shown under its ``LABEL`` (default: the folder). ``--json`` also
+writes the rows (label, success, gap, distance; for a run its commit, seed and env kwargs) with the source
+commit; ``--from-json`` prints the table from such a record (``tests/test_interception_anatomy.py`` checks
+that docs/tuning/coordination.md shows the committed record's).
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ from sb3_ranch.envs.fingerprint import TUNED
 from sb3_ranch.envs.scripted import Claim, Greedy
 from sb3_ranch.experiments.algorithms import get_algorithm
 from sb3_ranch.experiments.evaluation import model_policy
+from sb3_ranch.experiments.training import source_commit
 
 EPISODES, FIRST_SEED = 40, 7000
 
@@ -89,28 +94,73 @@ def play(env_kwargs: dict[str, Any], act: Any) -> dict[str, float]:
     return {"success": float(np.mean(successes)), "gap_deg": float(gap), "radius_m": float(radius)}
 
 
-def run_policy(folder: Path) -> tuple[dict[str, Any], Any]:
-    """A trained run's env kwargs and greedy policy."""
+def run_policy(folder: Path) -> tuple[dict[str, Any], Any, dict[str, Any]]:
+    """A trained run's env kwargs, greedy policy and provenance (commit, row, seed)."""
     result = json.loads((folder / "result.json").read_text())
     algorithm = get_algorithm(result["spec"]["algorithm"])
     model = algorithm.model_class.load(folder / "model.zip", device="cpu")
-    return dict(result["env_kwargs"]), model_policy(model)
+    origin = {
+        "commit": result["versions"].get("commit"),
+        "row": algorithm.name,
+        "seed": result["spec"]["seed"],
+    }
+    return dict(result["env_kwargs"]), model_policy(model), origin
+
+
+def labelled(argument: str) -> tuple[str, Path]:
+    """``LABEL=FOLDER`` or ``FOLDER`` (labelled by itself)."""
+    label, _, folder = argument.rpartition("=")
+    return (label or folder), Path(folder)
+
+
+def table(record: dict[str, Any]) -> str:
+    """The Markdown table of a record."""
+    lines = [
+        "| policy | success | largest gap at the first break-away | mean distance from the herd centre |",
+        "|---|---|---|---|",
+    ]
+    for row in record["rows"]:
+        lines.append(
+            f"| {row['label']} | {row['success']:.0%} | {row['gap_deg']:.0f} deg | {row['radius_m']:.1f} m |"
+        )
+    return "\n".join(lines)
+
+
+def measure(runs: list[str]) -> dict[str, Any]:
+    """Plays the rules and the runs; prints each table line as it is measured; returns the record."""
+    rule_kwargs = {k: v for k, v in TUNED["interception"].items() if not k.startswith("obs_role_")}
+    rule_kwargs["role_hints"] = "none"
+    rows = [(name, rule_kwargs, cls("interception").act, {}) for name, cls in RULES.items()]
+    for argument in runs:
+        label, folder = labelled(argument)
+        rows.append((label, *run_policy(folder)))
+    record: dict[str, Any] = {
+        "episodes": EPISODES,
+        "first_seed": FIRST_SEED,
+        "commit": source_commit(),
+        "rows": [],
+    }
+    print(table(record))
+    for label, kwargs, act, origin in rows:
+        record["rows"].append({"label": label, **play(kwargs, act), **origin, "env_kwargs": kwargs})
+        print(table({"rows": record["rows"][-1:]}).split("\n")[-1], flush=True)
+    return record
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("runs", nargs="*", type=Path, help="trained run folders (model.zip + result.json)")
+    parser.add_argument("runs", nargs="*", help="trained run folders (model.zip + result.json), LABEL=FOLDER")
+    parser.add_argument("--json", type=Path, help="also write the record here")
+    parser.add_argument("--from-json", type=Path, help="print the table of a --json record; play nothing")
     args = parser.parse_args()
+    if args.from_json is not None:
+        print(table(json.loads(args.from_json.read_text(encoding="utf-8"))))
+        return
     th.set_num_threads(1)
-    rule_kwargs = {k: v for k, v in TUNED["interception"].items() if not k.startswith("obs_role_")}
-    rule_kwargs["role_hints"] = "none"
-    print("| policy | success | largest gap at the first break-away | mean distance from the herd centre |")
-    print("|---|---|---|---|")
-    rows = [(name, rule_kwargs, cls("interception").act) for name, cls in RULES.items()]
-    rows += [(str(folder), *run_policy(folder)) for folder in args.runs]
-    for name, kwargs, act in rows:
-        out = play(kwargs, act)
-        print(f"| {name} | {out['success']:.0%} | {out['gap_deg']:.0f} deg | {out['radius_m']:.1f} m |")
+    record = measure(args.runs)
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
 
 
 if __name__ == "__main__":
