@@ -7,6 +7,8 @@ references on the same greedy evaluation episodes.
 
 ``train`` writes ``<out>/<algo>_seed<s>.json``; ``scripted`` writes ``<out>/scripted.json`` (its steering
 gain is picked on episodes of seeds 0-49, never the reported ones); ``table`` prints the Markdown table.
+The files behind docs/algorithm.md's table are committed in ``results_record/studies/simple_spread/``
+(``table --out`` that folder rebuilds it; ``tests/test_simple_spread_scale.py`` checks the page).
 
 Every row is evaluated greedily on the same 100 episodes (env seeds ``EVAL_SEED + i``, never a training
 seed). Per episode we keep the mpe2 team return (the sum over the 3 agents of their rewards, summed over
@@ -220,30 +222,27 @@ def train(algo: str, seed: int, joint_steps: int, out: Path, scale_rewards: bool
 
 
 # ----------------------------------------------------------------------------- table
-def table(out: Path) -> None:
+def table(out: Path) -> str:
+    """The Markdown table of the run and scripted files in ``out`` (each learner row: mean +- std over seeds
+    of the per-seed means)."""
     rows = [json.loads(p.read_text()) for p in sorted(out.glob("*_seed*.json"))]
     scripted_rows = json.loads((out / "scripted.json").read_text())["rows"]
-    print(
+    lines = [
         "| row | seeds | joint steps | team return | per agent | distance / step | collision pairs / ep "
-        "| EPyMARL scale |"
-    )
-    print("|---|---|---|---|---|---|---|---|")
+        "| EPyMARL scale |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for algo in ("VDN", "QMIX", "MADDQN", "VDN+scaled", "QMIX+scaled", "MADDQN+scaled"):
         runs = [r for r in rows if r["algo"] == algo]
         if runs:
             seed_means = {
                 k: [np.mean(r[k]) for r in runs] for k in ("team_return", "distance", "collision_pairs")
             }
-            print(_row(algo, f"{len(runs)}", f"{runs[0]['joint_steps']}", seed_means, spread=True))
+            lines.append(_row(algo, f"{len(runs)}", f"{runs[0]['joint_steps']}", seed_means, spread=True))
     for name, result in scripted_rows.items():
-        print(
-            _row(
-                name,
-                "-",
-                "-",
-                {k: [np.mean(result[k])] for k in ("team_return", "distance", "collision_pairs")},
-            )
-        )
+        means = {k: [np.mean(result[k])] for k in ("team_return", "distance", "collision_pairs")}
+        lines.append(_row(name, "-", "-", means))
+    return "\n".join(lines)
 
 
 def _row(name: str, seeds: str, steps: str, means: dict[str, list[float]], spread: bool = False) -> str:
@@ -320,7 +319,7 @@ def main() -> None:
     elif args.command == "scripted":
         scripted(args.out)
     else:
-        table(args.out)
+        print(table(args.out))
 
 
 if __name__ == "__main__":

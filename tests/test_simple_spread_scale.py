@@ -1,6 +1,7 @@
 """The simple_spread study's conversion to EPyMARL's MPE scale (studies/simple_spread.py): hand-computed
 values, and one real mpe2 episode scored with the original MPE's shared reward written out here."""
 
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -67,3 +68,11 @@ def test_bad_episode_shape_is_refused(kwargs, name):
         study.to_epymarl_scale(-1.0, **kwargs)
     with pytest.raises(ValueError, match=name):
         study.from_epymarl_scale(-1.0, **kwargs)
+
+
+def test_the_docs_show_the_committed_runs_table():
+    root = Path(__file__).resolve().parents[1]
+    page = (root / "docs" / "algorithm.md").read_text(encoding="utf-8")
+    shown = re.search(r"<!-- simple-spread -->\n(.*?)\n<!-- /simple-spread -->", page, re.S)
+    assert shown, "docs/algorithm.md lacks the <!-- simple-spread --> block"
+    assert shown.group(1) == study.table(root / "results_record" / "studies" / "simple_spread")
