@@ -130,10 +130,12 @@ HEADER = (
 
 
 def _cell(value: float | None, digits: int) -> str:
+    """A figure with ``digits`` decimals, ``-`` where there is none."""
     return "-" if value is None else f"{value:.{digits}f}"
 
 
 def table_line(row: dict[str, Any]) -> str:
+    """One row's table line: success with its 95 % Wilson interval, then the figures."""
     n, k = row["episodes"], row["successes"]
     low, high = wilson(k, n)
     cells = [
@@ -144,16 +146,22 @@ def table_line(row: dict[str, Any]) -> str:
     return "| " + " | ".join(cells) + " |"
 
 
+def tuned_kwargs(task: str) -> dict[str, Any]:
+    """The tuned files' env kwargs of ``task`` without their hints (``--tuned``)."""
+    return {k: v for k, v in TUNED[task].items() if not k.startswith("obs_role")}
+
+
 def provenance(record: dict[str, Any]) -> str:
     """The record's settings as one line under its table."""
     settings = record["settings"]
     first, n = settings["seed"], settings["episodes"]
-    env = (
-        "decision interval 5 / 5 / 10 control steps, shaped reward, agent id "
-        "(envs.fingerprint.TUNED, hints aside)"
-        if settings["tuned"]
-        else "the env's defaults"
-    )
+    env = "the env's defaults"
+    if settings["tuned"]:
+        per_task = settings["env_kwargs"].items()
+        env = "env kwargs " + "; ".join(
+            f"{task} " + ", ".join(f"{key}={value}" for key, value in kwargs.items())
+            for task, kwargs in per_task
+        )
     leveled = any(row["policy"].startswith(("greedy", "claim")) for row in record["rows"])
     level = f", greedy / claim at role_hints={settings['role_hints']}" if leveled else ""
     return (
@@ -177,12 +185,13 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
         "actions": "continuous" if args.continuous else "discrete",
         "tuned": args.tuned,
         "role_hints": args.role_hints,
+        "env_kwargs": {task: tuned_kwargs(task) for task in args.tasks} if args.tuned else {},
         "commit": source_commit(),
     }
     print(HEADER, flush=True)
     rows = []
     for task in args.tasks:
-        tuned = {k: v for k, v in TUNED[task].items() if not k.startswith("obs_role")} if args.tuned else {}
+        tuned = settings["env_kwargs"].get(task, {})
         for row in args.rows:
             hints = row_hints(row, task, args.role_hints)
             start = time.perf_counter()
@@ -216,7 +225,12 @@ def main() -> None:
     if args.episodes < 1:
         parser.error(f"--episodes must be >= 1, got {args.episodes}")
     if args.from_json is not None:
-        print(table(json.loads(args.from_json.read_text(encoding="utf-8"))))
+        record = json.loads(args.from_json.read_text(encoding="utf-8")) if args.from_json.is_file() else None
+        if not isinstance(record, dict) or not {"settings", "rows"} <= set(record):
+            parser.error(
+                f"--from-json: {args.from_json} is missing or not a heuristic_success record (settings, rows)"
+            )
+        print(table(record))
         return
     record = measure(args)
     if args.json is not None:

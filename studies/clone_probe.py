@@ -111,10 +111,17 @@ def main() -> None:
     parser.add_argument("--from-json", type=Path, help="print the table of a record; probe nothing")
     args = parser.parse_args()
     if args.from_json is not None:
-        print(table(json.loads(args.from_json.read_text(encoding="utf-8"))))
+        if args.task is not None:
+            parser.error("--from-json prints a record's table: give no TASK or RULE with it")
+        record = json.loads(args.from_json.read_text(encoding="utf-8")) if args.from_json.is_file() else None
+        if not isinstance(record, list) or not all(isinstance(p, dict) and "task" in p for p in record):
+            parser.error(f"--from-json: {args.from_json} is missing or not a clone-probe record")
+        print(table(record))
         return
     if args.task is None or args.rule is None:
         parser.error("give TASK and RULE (or --from-json RECORD)")
+    if args.steps < 1:
+        parser.error(f"steps must be >= 1, got {args.steps}")
     th.set_num_threads(1)
     x, y, none_columns = play(args.task, args.rule)
     print(f"{args.task} {args.rule}: {len(x)} samples, {x.shape[1]} local / {len(none_columns)} none columns")

@@ -31,6 +31,7 @@ def _json(path: Path) -> object:
     return json.loads(path.read_text(encoding="utf-8"))
 
 
+# the builders: each returns its block's table from the committed record(s), as its script prints it
 def _ladder() -> str:
     import coordination_ladder as ladder
 
@@ -131,18 +132,22 @@ def unlisted_blocks() -> list[str]:
     return found
 
 
-def study_blocks(write: bool) -> list[str]:
+def study_blocks(
+    write: bool, blocks: list[tuple[str, str, Callable[[], str]]] = BLOCKS, root: Path = ROOT
+) -> list[str]:
     """Check (or rewrite) every study block; returns the stale ones as ``page: name``."""
     stale = []
-    for page, name, build in BLOCKS:
-        path = ROOT / page
+    for page, name, build in blocks:
+        path = root / page
         text = path.read_text(encoding="utf-8")
         rewritten = rebuild(text, name, build())
+        state = "up to date"
         if rewritten != text:
             stale.append(f"{page}: {name}")
+            state = "rewritten" if write else "stale"
             if write:
                 path.write_text(rewritten, encoding="utf-8")
-        print(f"{page}: <!-- {name} -->{', rewritten' if rewritten != text else ', up to date'}")
+        print(f"{page}: <!-- {name} -->, {state}")
     return stale
 
 
@@ -159,7 +164,7 @@ def main() -> int:
         parser.error(f"blocks without a builder in BLOCKS: {unlisted}")
     code = sb3_ranch(["tables", "--write" if args.write else "--check", *map(str, page_paths())])
     stale = study_blocks(args.write)
-    return 0 if args.write or (code == 0 and not stale) else 1
+    return code if args.write else int(code != 0 or bool(stale))
 
 
 if __name__ == "__main__":

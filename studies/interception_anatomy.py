@@ -108,9 +108,15 @@ def run_policy(folder: Path) -> tuple[dict[str, Any], Any, dict[str, Any]]:
 
 
 def labelled(argument: str) -> tuple[str, Path]:
-    """``LABEL=FOLDER`` or ``FOLDER`` (labelled by itself)."""
-    label, _, folder = argument.rpartition("=")
-    return (label or folder), Path(folder)
+    """``FOLDER`` (labelled by itself) if it is one, else ``LABEL=FOLDER`` split at the last ``=`` whose
+    right side is a folder (labels may hold ``=``; a folder name too)."""
+    if Path(argument).is_dir() or "=" not in argument:
+        return argument, Path(argument)
+    for at in reversed([i for i, char in enumerate(argument) if char == "="]):
+        if Path(argument[at + 1 :]).is_dir():
+            return argument[:at], Path(argument[at + 1 :])
+    label, _, folder = argument.partition("=")
+    return label, Path(folder)  # no such folder: run_policy names it
 
 
 def table(record: dict[str, Any]) -> str:
@@ -154,7 +160,10 @@ def main() -> None:
     parser.add_argument("--from-json", type=Path, help="print the table of a --json record; play nothing")
     args = parser.parse_args()
     if args.from_json is not None:
-        print(table(json.loads(args.from_json.read_text(encoding="utf-8"))))
+        record = json.loads(args.from_json.read_text(encoding="utf-8")) if args.from_json.is_file() else None
+        if not isinstance(record, dict) or not isinstance(record.get("rows"), list):
+            parser.error(f"--from-json: {args.from_json} is missing or not an anatomy record")
+        print(table(record))
         return
     th.set_num_threads(1)
     record = measure(args.runs)

@@ -25,3 +25,14 @@ def test_a_page_without_the_block_is_an_error():
 def test_every_study_block_of_the_pages_has_a_builder():
     assert docs_tables.unlisted_blocks() == []
     assert {name for _, name, _ in docs_tables.BLOCKS} >= {"ladder-tables", "suite-tables", "clone-probe"}
+
+
+def test_a_stale_block_is_reported_in_check_mode_and_rewritten_with_write(tmp_path, capsys):
+    page = tmp_path / "page.md"
+    page.write_text("a\n<!-- probe -->\n| old |\n<!-- /probe -->\n", encoding="utf-8")
+    blocks = [("page.md", "probe", lambda: "| new |")]
+    assert docs_tables.study_blocks(False, blocks, tmp_path) == ["page.md: probe"]
+    assert "| old |" in page.read_text() and "probe -->, stale" in capsys.readouterr().out
+    assert docs_tables.study_blocks(True, blocks, tmp_path) == ["page.md: probe"]
+    assert "| new |" in page.read_text() and "rewritten" in capsys.readouterr().out
+    assert docs_tables.study_blocks(False, blocks, tmp_path) == []  # now up to date

@@ -55,8 +55,10 @@ def test_a_played_row_fills_the_record_and_survives_json():
     record = hs.measure(args)
     (row,) = record["rows"]
     assert row["task"] == "interception" and row["policy"] == "claim (none)" and row["episodes"] == 1
-    assert row["successes"] in (0, 1) and row["team_return"] is not None
+    assert row["team_return"] is not None
     assert (row["completion_time"] is None) == (row["successes"] == 0)  # TCT over successful episodes only
+    assert record["settings"]["env_kwargs"] == {"interception": hs.tuned_kwargs("interception")}
+    assert "interception obs_agent_id=True" in hs.table(record) and "decision_interval=5" in hs.table(record)
     assert hs.table(json.loads(json.dumps(record))) == hs.table(record)
 
 

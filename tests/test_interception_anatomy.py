@@ -19,16 +19,19 @@ def test_a_record_rebuilds_its_table():
     assert anatomy.table(record).split("\n")[-1] == "| Greedy | 48% | 344 deg | 16.0 m |"
 
 
-def test_labels_name_the_run_or_default_to_its_folder():
-    assert anatomy.labelled("MADDQN, seed 100=/tmp/run") == ("MADDQN, seed 100", Path("/tmp/run"))
-    assert anatomy.labelled("/tmp/run") == ("/tmp/run", Path("/tmp/run"))
+def test_labels_name_the_run_or_default_to_its_folder(tmp_path):
+    run = tmp_path / "lr=0.001"
+    run.mkdir()
+    assert anatomy.labelled(f"MADDQN, seed 100={run}") == ("MADDQN, seed 100", run)
+    assert anatomy.labelled(str(run)) == (str(run), run)  # a folder with "=" in its name is a folder
+    assert anatomy.labelled(f"a=b={run}") == ("a=b", run)
 
 
 def test_the_formation_of_a_played_rule(monkeypatch):
     monkeypatch.setattr(anatomy, "EPISODES", 1)
     kwargs = {"role_hints": "none", "decision_interval": 5, "reward_mode": "shaped"}
     out = anatomy.play(kwargs, anatomy.RULES["Claim"]("interception").act)
-    assert out["success"] in (0.0, 1.0)
+    assert out["success"] == 1.0  # Claim turns every runaway of env seed 7000 (the record: 100 % of 40)
     assert 360.0 / 3 <= out["gap_deg"] <= 360.0 and 0.0 < out["radius_m"] < 60.0  # 3 robots: a gap >= 120
 
 

@@ -277,7 +277,7 @@ def test_shipped_presets():
 STUDY_PRESETS = sorted(
     path
     for path in (Path(__file__).parents[2] / "studies").rglob("*.yml")
-    if "algorithms" in yaml.safe_load(path.read_text(encoding="utf-8"))
+    if "algorithms" in (yaml.safe_load(path.read_text(encoding="utf-8")) or {})
 )
 
 

@@ -129,7 +129,7 @@ against one loose runaway's in `Phi` (above; 0-100, default 1; `ValueError` at t
 the assignment-free `Phi` asks the team to cover (block `guard`, `n_robots` slots: relative position,
 present; nearest first) and at `local` their `guard_local` features (as `runaways_local`'s). The points are
 a function of the herd centre alone: no teammate and no assignment enters them (default False: 63 / 75
-features become 72 / 96; `ValueError` at the hinted levels).
+features become 72 / 96, 90 with `local_teammate_features=False`; `ValueError` at the hinted levels).
 
 `decision_interval`, `obs_agent_id`, `obs_role_target`, `obs_role_direction`, `reward_mode`,
 `shaping_gamma`: the learning options of every ranch env (`base.py`): an action is held for
