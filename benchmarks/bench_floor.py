@@ -4,6 +4,8 @@ Usage::
 
     python benchmarks/bench_floor.py [--algo IDDQN] [--tasks patrol interception herding]
                                      [--timesteps 60000] [--seed 11] [--no-profile] [--compile]
+                                     [--json RECORD]
+    python benchmarks/bench_floor.py --from-json RECORD      # the table of a record, nothing timed
 
 For each task the run ``sb3-ranch train --algo ALGO --task TASK --seed SEED`` builds (its ``zoo_hparams``
 hyperparameters and env kwargs) is trained for ``--timesteps`` SB3 timesteps and timed in CPU time of this
@@ -23,16 +25,22 @@ ratio, and (unless ``--no-profile``) where the rest goes, from a cProfile of a s
 length: the shares of the profiled time in the raw env step, the vector and monitor layers above it, the
 replay buffer's ``add`` and ``sample``, the rest of ``train()`` (the gradient step with SB3's bookkeeping),
 ``predict`` and the logger. Shares of a profiled run are approximate (cProfile slows Python calls more than
-compiled work); the ratio to the floor is measured without the profiler.
+compiled work); the ratio to the floor is measured without the profiler. ``--json`` also writes the figures
+with the settings, the machine (CPU, numpy's SIMD level, the load average before and after: a timing means
+something only on an otherwise idle machine) and the source commit; ``--from-json`` prints them again.
 """
 
 from __future__ import annotations
 
 import argparse
 import cProfile
+import json
+import os
+import platform
 import pstats
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -41,8 +49,9 @@ import torch.nn.functional as F
 from torch import nn
 
 from sb3_ranch.envs import make_parallel_env
+from sb3_ranch.envs.fingerprint import numerics_platform
 from sb3_ranch.experiments.spec import RunSpec, resolve_run
-from sb3_ranch.experiments.training import build_model
+from sb3_ranch.experiments.training import build_model, source_commit
 
 
 @dataclass(frozen=True)
@@ -226,6 +235,99 @@ def warm_up(algo: str, task: str, seed: int) -> None:
     model.learn(total_timesteps=int(model.learning_starts) + 64 * model.n_envs)
 
 
+def _cpu_model() -> str:
+    """The CPU's model name (Linux), else the machine type."""
+    cpuinfo = Path("/proc/cpuinfo")
+    lines = cpuinfo.read_text().splitlines() if cpuinfo.exists() else []
+    names = [line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")]
+    return names[0] if names else platform.machine()
+
+
+def _load_average() -> float:
+    """The 1-minute load average (a record shows whether the machine was otherwise idle)."""
+    return os.getloadavg()[0]
+
+
+def measure(args: argparse.Namespace) -> dict[str, Any]:
+    """Times every task's run and floor (and the optional parts); prints each table line as it is measured;
+    returns the record."""
+    settings = {
+        "algo": args.algo, "timesteps": args.timesteps, "seed": args.seed, "commit": source_commit(),
+        "platform": numerics_platform(), "cpu": _cpu_model(),
+        "load_average_start": _load_average(),
+    }  # fmt: skip
+    record: dict[str, Any] = {"settings": settings, "rows": []}
+    print(table_lines(record)[0] + "\n" + table_lines(record)[1], flush=True)
+    for task in args.tasks:
+        warm_up(args.algo, task, args.seed)
+        model, env_kwargs, n_copies = build(args.algo, task, args.seed, args.timesteps)
+        start = time.process_time()
+        model.learn(total_timesteps=args.timesteps)
+        end_to_end = time.process_time() - start
+        work = workload_of(model, n_copies, args.timesteps)
+        env, gradient, act = (
+            time_raw_env(task, env_kwargs, work, args.seed),
+            time_gradient_steps(model, work, args.seed),
+            time_action_selection(model, work),
+        )
+        row: dict[str, Any] = {
+            "task": task,
+            "end_to_end": end_to_end,
+            "env": env,
+            "gradient": gradient,
+            "act": act,
+        }
+        if args.compile:  # eager / compiled CPU time of the two network parts
+            row["compiled_speedup"] = {
+                "gradient": gradient / time_gradient_steps(model, work, args.seed, compiled=True),
+                "act": act / time_action_selection(model, work, compiled=True),
+            }
+        if not args.no_profile:
+            profiled, _, _ = build(args.algo, task, args.seed, args.timesteps)
+            row["profile_shares"] = profile_shares(profiled, args.timesteps)
+        record["rows"].append(row)
+        print(table_lines(record)[-1], flush=True)
+    settings["load_average_end"] = _load_average()
+    return record
+
+
+def table_lines(record: dict[str, Any]) -> list[str]:
+    """The table's header, rule and one line per task (CPU seconds of one process)."""
+    lines = [
+        "| task | end to end | floor | raw env | gradient steps | action selection | end to end / floor |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for row in record["rows"]:
+        floor = row["env"] + row["gradient"] + row["act"]
+        parts = " | ".join(f"{row[part]:.1f}" for part in ("env", "gradient", "act"))
+        ratio = row["end_to_end"] / floor
+        lines.append(f"| {row['task']} | {row['end_to_end']:.1f} | {floor:.1f} | {parts} | {ratio:.2f} |")
+    return lines
+
+
+def table(record: dict[str, Any]) -> str:
+    """The record's table, the optional compiled and profile lines, and its provenance line."""
+    lines = table_lines(record)
+    for row in record["rows"]:
+        if "compiled_speedup" in row:
+            speedup = row["compiled_speedup"]
+            lines.append(
+                f"\n{row['task']}, eager / torch.compile CPU time: gradient {speedup['gradient']:.2f}x, "
+                f"act {speedup['act']:.2f}x"
+            )
+        if "profile_shares" in row:
+            shares = ", ".join(f"{k} {v:.0%}" for k, v in row["profile_shares"].items())
+            lines.append(f"\n{row['task']}, shares of a profiled run: {shares}")
+    s = record["settings"]
+    load = f"{s['load_average_start']:.1f} -> {s.get('load_average_end', float('nan')):.1f}"
+    lines.append(
+        f"\nMeasured with: `python benchmarks/bench_floor.py`, {s['algo']}'s default run, {s['timesteps']:,} "
+        f"timesteps, seed {s['seed']}, one torch thread; {s['cpu']}, numpy SIMD {s['platform']['simd']}, "
+        f"load average {load}; commit {s['commit']}."
+    )
+    return "\n".join(lines)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--algo", default="IDDQN", help="comparison row (its zoo_hparams file)")
@@ -236,45 +338,23 @@ def main() -> None:
     parser.add_argument(
         "--compile", action="store_true", help="also time the gradient and act parts under torch.compile"
     )
+    parser.add_argument("--json", type=Path, help="also write the record (settings, machine, rows) here")
+    parser.add_argument("--from-json", type=Path, help="print the table of a --json record; time nothing")
     args = parser.parse_args()
+    if args.from_json is not None:
+        record = json.loads(args.from_json.read_text(encoding="utf-8")) if args.from_json.is_file() else None
+        if not isinstance(record, dict) or not {"settings", "rows"} <= set(record):
+            parser.error(f"--from-json: {args.from_json} is missing or not a bench_floor record")
+        print(table(record))
+        return
+    if args.timesteps < 1:
+        parser.error(f"--timesteps must be >= 1, got {args.timesteps}")
     torch.set_num_threads(1)
-    print(f"algo={args.algo} timesteps={args.timesteps} seed={args.seed}, CPU seconds of this process\n")
-    print("| task | end to end | floor | env | gradient | act | end to end / floor |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
-    breakdowns: dict[str, dict[str, float]] = {}
-    compiled_parts: dict[str, tuple[float, float]] = {}
-    for task in args.tasks:
-        warm_up(args.algo, task, args.seed)
-        model, env_kwargs, n_copies = build(args.algo, task, args.seed, args.timesteps)
-        start = time.process_time()
-        model.learn(total_timesteps=args.timesteps)
-        end_to_end = time.process_time() - start
-        work = workload_of(model, n_copies, args.timesteps)
-        parts = (
-            time_raw_env(task, env_kwargs, work, args.seed),
-            time_gradient_steps(model, work, args.seed),
-            time_action_selection(model, work),
-        )
-        floor = sum(parts)
-        print(
-            f"| {task} | {end_to_end:.1f} | {floor:.1f} | {parts[0]:.1f} | {parts[1]:.1f} | {parts[2]:.1f} "
-            f"| {end_to_end / floor:.2f} |"
-        )
-        if args.compile:
-            compiled_parts[task] = (
-                parts[1] / time_gradient_steps(model, work, args.seed, compiled=True),
-                parts[2] / time_action_selection(model, work, compiled=True),
-            )
-        if not args.no_profile:
-            profiled, _, _ = build(args.algo, task, args.seed, args.timesteps)
-            breakdowns[task] = profile_shares(profiled, args.timesteps)
-    for task, (gradient_speedup, act_speedup) in compiled_parts.items():
-        print(
-            f"\n{task}, eager / torch.compile CPU time: gradient {gradient_speedup:.2f}x, "
-            f"act {act_speedup:.2f}x"
-        )
-    for task, shares in breakdowns.items():
-        print(f"\n{task}, shares of a profiled run: " + ", ".join(f"{k} {v:.0%}" for k, v in shares.items()))
+    record = measure(args)
+    print("\n".join(table(record).split("\n")[len(table_lines(record)) :]))
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
 
 
 if __name__ == "__main__":
