@@ -98,7 +98,7 @@ BLOCKS: list[tuple[str, str, Callable[[], str]]] = [
         for path in sorted((RECORDS / "heuristic_success").glob("*.json"))
     ),
     ("docs/tuning/ctde.md", "ctde-tuning-results", _settings("ctde_tuning", "T*.json")),
-    ("docs/tuning/coordination.md", "interception-levers", _settings("interception_levers", "L*.json")),
+    ("docs/tuning/coordination.md", "interception-levers", _settings("interception_levers", "*.json")),
     ("docs/tuning/coordination.md", "interception-anatomy", _anatomy),
     ("docs/tuning/coordination.md", "clone-probe", _clone_probe),
     ("docs/replay_buffer.md", "suite-tables", _suite("suite_report.json")),

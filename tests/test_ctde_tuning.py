@@ -62,7 +62,7 @@ def test_the_docs_show_the_committed_records_table():
 def test_the_coordination_page_shows_the_interception_levers_records_table():
     shown = LEVERS.search((ROOT / "docs" / "tuning" / "coordination.md").read_text(encoding="utf-8"))
     assert shown, "docs/tuning/coordination.md lacks the <!-- interception-levers --> block"
-    records = sorted((ROOT / "results_record" / "interception_levers").glob("L*.json"))
+    records = sorted((ROOT / "results_record" / "interception_levers").glob("*.json"))
     assert len(records) >= 2 and shown.group(1) == ctde_tuning.text(records)
     assert "`studies/interception_levers/<setting>.yml`" in shown.group(1)
 
