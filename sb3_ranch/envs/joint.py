@@ -113,6 +113,8 @@ class JointVecEnv(ParallelCopiesVecEnv):
             raise ValueError("parallel_envs: at least one env copy is needed")
         self.parallel_envs = list(parallel_envs)
         first = self.parallel_envs[0]
+        if getattr(first.unwrapped, "common_reward", False):  # the team reward would be counted n times
+            raise ValueError("common_reward=True: the joint env sums the robots' rewards itself")
         self.possible_agents = list(first.possible_agents)
         self.n_agents = len(self.possible_agents)
         agent_obs_space, agent_action_space = _homogeneous_spaces(first)

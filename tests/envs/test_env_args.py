@@ -31,6 +31,7 @@ MODULES = {"patrol": patrol_v0, "interception": interception_v0, "herding": herd
         ({"world": {"size": 10}}, "world"),
         ({"herd": 3}, "herd"),
         ({"reward_mode": "sparse"}, "reward_mode"),
+        ({"common_reward": 1}, "common_reward"),
         ({"reward_mode": "difference"}, "'difference' needs role_hints"),  # at the default level "paper"
         ({"reward_mode": "difference", "role_hints": "direction"}, "'difference' needs role_hints"),
     ],
@@ -217,3 +218,29 @@ def test_integer_action_types_give_the_same_command():
     for kind in (np.int64, np.int32, np.int8, np.uint8, np.uint64, np.array):
         command = decode_actions({"robot_0": kind(3), "robot_2": kind(8)}, index, False)
         assert command.dtype == np.float64 and np.array_equal(command, expected), kind
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_common_reward_gives_every_robot_the_team_sum_and_changes_nothing_else(task):
+    kwargs = {"role_hints": "none", "reward_mode": "difference", "shaping_gamma": 0.95}
+    own, common = make_parallel_env(task, **kwargs), make_parallel_env(task, common_reward=True, **kwargs)
+    own.reset(seed=3)
+    common.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        actions = {a: int(rng.integers(9)) for a in own.agents}
+        obs, rewards, *_, infos = own.step(actions)
+        obs_c, rewards_c, *_, infos_c = common.step(actions)
+        team = sum(rewards.values())
+        assert all(r == pytest.approx(team) for r in rewards_c.values())
+        assert len(set(rewards.values())) > 1  # the robots' own rewards differ, so the check can fail
+        for agent in own.agents:
+            np.testing.assert_array_equal(obs[agent], obs_c[agent])
+            assert infos[agent]["reward_terms"] == infos_c[agent]["reward_terms"]
+
+
+def test_the_joint_env_refuses_common_reward():
+    from sb3_ranch.envs.joint import make_joint_vec_env
+
+    with pytest.raises(ValueError, match="common_reward"):
+        make_joint_vec_env("interception", common_reward=True)

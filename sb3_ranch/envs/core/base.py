@@ -87,6 +87,9 @@ class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskE
     :param local_teammate_features: at ``role_hints="local"``, include the features that compare the
         teammates' positions with the robot's own (``closer_teammates``, herding also ``left_teammates``);
         ``False`` drops them (an ablation: how much of the learned coordination they carry)
+    :param common_reward: every robot receives the team reward, the sum of the robots' rewards (EPyMARL's
+        ``common_reward`` with ``reward_scalarisation="sum"``); ``info["reward_terms"]`` keeps each robot's
+        own terms. The joint env of VDN / QMIX sums the robots' rewards itself and refuses it
     """
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -115,6 +118,7 @@ class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskE
         shaping_gamma: float = 0.99,
         role_hints: str = "paper",
         local_teammate_features: bool = True,
+        common_reward: bool = False,
         **task_kwargs: Any,
     ) -> None:
         EzPickle.__init__(
@@ -122,7 +126,7 @@ class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskE
             predators, decision_interval=decision_interval, obs_agent_id=obs_agent_id,
             obs_role_target=obs_role_target, obs_role_direction=obs_role_direction, reward_mode=reward_mode,
             shaping_gamma=shaping_gamma, role_hints=role_hints,
-            local_teammate_features=local_teammate_features,
+            local_teammate_features=local_teammate_features, common_reward=common_reward,
             **task_kwargs,
         )  # fmt: skip
         check_int("decision_interval", decision_interval, 1, 50)
@@ -137,6 +141,8 @@ class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskE
                 f"local_teammate_features=False needs role_hints='local', got role_hints={self.role_hints!r}"
             )
         self.local_teammate_features = bool(local_teammate_features)
+        check_bool("common_reward", common_reward)
+        self.common_reward = common_reward
         if reward_mode not in REWARD_MODES:
             raise ValueError(f"reward_mode must be one of {REWARD_MODES}, got {reward_mode!r}")
         if reward_mode == "difference" and not self.assignment_free:
@@ -274,6 +280,8 @@ class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskE
             potential_after = 0.0 if done else self._potential_now
             terms_lists["shaping"] = (self.shaping_gamma * potential_after - potential_before).tolist()
         total = [sum(column) for column in zip(*terms_lists.values(), strict=True)]
+        if self.common_reward:  # the team reward for every robot: independent learners, one shared signal
+            total = [sum(total)] * len(total)
         truncated = not done and self.steps >= self.max_cycles
         if self._coordination is not None:
             self._coordination.add(start, self.pasture.robot_pos, points, is_open)

@@ -88,7 +88,7 @@ herding_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_acti
                         render_mode=None, k_nearest=5, world=None, herd=None, predators=None,
                         decision_interval=1, obs_agent_id=False, obs_role_target=False,
                         obs_role_direction=False, reward_mode="paper", shaping_gamma=0.99,
-                        role_hints="paper", local_teammate_features=True,
+                        role_hints="paper", local_teammate_features=True, common_reward=False,
                         pen_size=20.0, pen_fraction=0.9, reward=None)
 ```
 
@@ -119,6 +119,8 @@ docs/environments.md, "The hint ladder".
 `local_teammate_features`: at `role_hints="local"`, `False` drops the local features that compare
 the teammates' positions with the robot's own (`closer_teammates`, `left_teammates`): an ablation of how much
 of the learned coordination they carry.
+
+`common_reward`: every robot receives the team reward (the sum of the robots' rewards), see `base.py`.
 """
 
 from __future__ import annotations
@@ -179,6 +181,7 @@ class HerdingEnv(HerdingTask):
         shaping_gamma: float = 0.99,
         role_hints: str = "paper",
         local_teammate_features: bool = True,
+        common_reward: bool = False,
         pen_size: float = 20.0,
         pen_fraction: float = 0.9,
         reward: HerdingRewardConfig | None = None,
@@ -201,6 +204,7 @@ class HerdingEnv(HerdingTask):
             shaping_gamma=shaping_gamma,
             role_hints=role_hints,
             local_teammate_features=local_teammate_features,
+            common_reward=common_reward,
             pen_size=pen_size,
             pen_fraction=pen_fraction,
             reward=reward,

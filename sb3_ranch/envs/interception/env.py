@@ -104,7 +104,7 @@ interception_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous
                              render_mode=None, k_nearest=5, world=None, herd=None, predators=None,
                              decision_interval=1, obs_agent_id=False, obs_role_target=False,
                              obs_role_direction=False, reward_mode="paper", shaping_gamma=0.99,
-                             role_hints="paper", local_teammate_features=True,
+                             role_hints="paper", local_teammate_features=True, common_reward=False,
                              n_runaways=3, area_radius=30.0,
                              breakaway_window=(6.0, 24.0), reward=None, guard_weight=1.0,
                              guard_slots=False)
@@ -145,6 +145,8 @@ assignment-free shaped reward); see `patrol` and docs/environments.md, "The hint
 `local_teammate_features`: at `role_hints="local"`, `False` drops the local features that compare
 the teammates' positions with the robot's own (`closer_teammates`): an ablation of how much
 of the learned coordination they carry.
+
+`common_reward`: every robot receives the team reward (the sum of the robots' rewards), see `base.py`.
 """
 
 from __future__ import annotations
@@ -202,6 +204,7 @@ class InterceptionEnv(InterceptionTask):
         shaping_gamma: float = 0.99,
         role_hints: str = "paper",
         local_teammate_features: bool = True,
+        common_reward: bool = False,
         n_runaways: int = 3,
         area_radius: float = 30.0,
         breakaway_window: tuple[float, float] = (6.0, 24.0),
@@ -227,6 +230,7 @@ class InterceptionEnv(InterceptionTask):
             shaping_gamma=shaping_gamma,
             role_hints=role_hints,
             local_teammate_features=local_teammate_features,
+            common_reward=common_reward,
             n_runaways=n_runaways,
             area_radius=area_radius,
             breakaway_window=breakaway_window,

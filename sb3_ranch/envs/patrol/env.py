@@ -98,7 +98,7 @@ patrol_v0.parallel_env(n_robots=3, n_cattle=20, max_cycles=500, continuous_actio
                        render_mode=None, k_nearest=5, world=None, herd=None, predators=None,
                        decision_interval=1, obs_agent_id=False, obs_role_target=False,
                        obs_role_direction=False, reward_mode="paper", shaping_gamma=0.99,
-                       role_hints="paper", local_teammate_features=True,
+                       role_hints="paper", local_teammate_features=True, common_reward=False,
                        n_waypoints=6, n_predators=2, waypoint_radius=3.0,
                        reward=None)
 ```
@@ -141,6 +141,8 @@ shaped reward.
 `local_teammate_features`: at `role_hints="local"`, `False` drops the local features that compare
 the teammates' positions with the robot's own (`closer_teammates`): an ablation of how much
 of the learned coordination they carry.
+
+`common_reward`: every robot receives the team reward (the sum of the robots' rewards), see `base.py`.
 """
 
 from __future__ import annotations
@@ -190,6 +192,7 @@ class PatrolEnv(PatrolTask):
         shaping_gamma: float = 0.99,
         role_hints: str = "paper",
         local_teammate_features: bool = True,
+        common_reward: bool = False,
         n_waypoints: int = 6,
         n_predators: int = 2,
         waypoint_radius: float = 3.0,
@@ -213,6 +216,7 @@ class PatrolEnv(PatrolTask):
             shaping_gamma=shaping_gamma,
             role_hints=role_hints,
             local_teammate_features=local_teammate_features,
+            common_reward=common_reward,
             n_waypoints=n_waypoints,
             n_predators=n_predators,
             waypoint_radius=waypoint_radius,

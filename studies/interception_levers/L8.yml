@@ -1,0 +1,22 @@
+# Interception's levers at role_hints=none (docs/tuning/coordination.md, "Levers at `none`"): MADDQN with the
+# range-and-bearing input and the difference-reward potential (studies/coordination_difference.yml's setting),
+# its file's entry otherwise; changed: the team's reward for every robot
+# (common_reward: every robot learns from the sum of the robots' rewards, the signal VDN's team Q is trained on).
+# sb3-ranch compare --preset studies/interception_levers/L8.yml --out results/interception_levers/L8 --jobs 2
+name: interception-levers-L8
+description: MADDQN on interception at role_hints=none, polar input, difference potential, common reward; tuning seed 100, 300k timesteps
+algorithms: [MADDQN]
+tasks: [interception]
+seeds: [100]            # tuning seed: never a reported seed
+eval_episodes: 20
+eval_freq: 50000
+curve_episodes: 3
+n_timesteps: 300000
+env_kwargs:
+  role_hints: none
+  obs_role_target: false
+  obs_role_direction: false
+  reward_mode: difference
+  common_reward: true
+hyperparameters:
+  MADDQN: {policy_kwargs: {features_extractor: entity_polar}}
