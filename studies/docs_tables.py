@@ -84,6 +84,12 @@ def _clone_probe() -> str:
     return clone_probe.table(_json(RECORDS / "studies" / "clone_probe.json"))
 
 
+def _floor() -> str:
+    import bench_floor
+
+    return bench_floor.table(_json(RECORDS / "benchmarks" / "floor.json"))
+
+
 def _simple_spread() -> str:
     import simple_spread
 
@@ -104,6 +110,7 @@ BLOCKS: list[tuple[str, str, Callable[[], str]]] = [
     ("docs/replay_buffer.md", "suite-tables", _suite("suite_report.json")),
     ("docs/replay_buffer.md", "suite-tuning-tables", _suite("suite_tuning.json")),
     ("docs/algorithm.md", "simple-spread", _simple_spread),
+    ("docs/benchmarks.md", "bench-floor", _floor),
 ]
 
 
