@@ -8,11 +8,12 @@ whose :class:`~sb3_ranch.envs.episodes.EpisodeResult` lists the per-episode metr
 turns a run's episodes into the numbers of the paper's table.
 
 **Two returns.** ``team_return`` sums the reward the run was trained on (the env's ``reward_mode``);
-``paper_return`` sums the paper's reward terms (eqs. (8)-(10), ``reward_mode="paper"``). For a run on the
-paper's reward they are the same number; for a run on the shaped reward each evaluation episode is
-replayed, action for action, on a copy of the env that pays the paper's reward
-(:func:`paper_reward_env`): the two reward modes share every dynamic and random draw, so the replay is
-the same episode (checked: same length, success and path length) scored the paper's way.
+``paper_return`` sums the paper's reward terms (eqs. (8)-(10), ``reward_mode="paper"``), each robot its
+own. For a run on the paper's reward they are the same number; for a run on the shaped reward (or on the
+team's, ``common_reward``) each evaluation episode is replayed, action for action, on a copy of the env that
+pays the paper's reward (:func:`paper_reward_env`): the two reward modes share every dynamic and random
+draw, so the replay is the same episode (checked: same length, success and path length) scored the
+paper's way.
 """
 
 from __future__ import annotations
@@ -69,7 +70,8 @@ def paper_reward_env(task: str, env_kwargs: Mapping[str, Any]) -> ParallelEnv:
     :param task: one of :data:`sb3_ranch.tasks.TASKS`
     :param env_kwargs: the run's env kwargs
     """
-    return make_parallel_env(task, **{**dict(env_kwargs), "reward_mode": "paper"})
+    # each robot's own paper terms: a run on the team's summed reward is scored robot by robot like any other
+    return make_parallel_env(task, **{**dict(env_kwargs), "reward_mode": "paper", "common_reward": False})
 
 
 def _recording(policy: Policy, actions: list[dict[str, Any]]) -> Policy:
@@ -92,7 +94,7 @@ def _play(
     env: ParallelEnv, policy: Policy, seed: int, record_trajectory: bool, paper_env: ParallelEnv | None
 ) -> EpisodeResult:
     """One episode with its paper-term return in ``task_metrics[PAPER_RETURN]`` (module docs)."""
-    if env.unwrapped.reward_mode == "paper":
+    if env.unwrapped.reward_mode == "paper" and not env.unwrapped.common_reward:
         episode = run_episode(env, policy, seed, record_trajectory=record_trajectory)
         return replace(episode, task_metrics={**episode.task_metrics, PAPER_RETURN: episode.team_return})
     if paper_env is None:

@@ -64,3 +64,21 @@ def test_shaped_episodes_are_rescored_on_the_papers_reward(task):
         assert (rescored.length, rescored.path_length) == (on_paper.length, on_paper.path_length)
     unscored = evaluate(make_parallel_env(task, **SHAPED), heuristic_policy(task), 1, seed=11)
     assert "paper_return" not in unscored[0].task_metrics
+
+
+def test_a_common_reward_run_is_scored_robot_by_robot():
+    """On the team's summed reward (``common_reward``) the paper return is each robot's own, the same number
+    as on the robots' own reward: the team sum would be n_robots times as large."""
+    own_kwargs = {**SHAPED, "reward_mode": "paper"}
+    common_kwargs = {**own_kwargs, "common_reward": True}
+    own = evaluate(make_parallel_env("patrol", **own_kwargs), heuristic_policy("patrol"), 2, seed=11)
+    common = evaluate(
+        make_parallel_env("patrol", **common_kwargs),
+        heuristic_policy("patrol"),
+        2,
+        seed=11,
+        paper_env=paper_reward_env("patrol", common_kwargs),
+    )
+    for mine, team in zip(own, common, strict=True):
+        assert team.task_metrics["paper_return"] == pytest.approx(mine.team_return, rel=1e-12)
+        assert team.team_return != pytest.approx(mine.team_return)  # the trained-on reward is the sum
