@@ -90,6 +90,18 @@ def _floor() -> str:
     return bench_floor.table(_json(RECORDS / "benchmarks" / "floor.json"))
 
 
+def _tau_trace() -> str:
+    import tau_trace
+
+    return tau_trace.table(_json(RECORDS / "studies" / "tau_trace.json"))
+
+
+def _learning() -> str:
+    import bench_learning
+
+    return bench_learning.table(_json(RECORDS / "benchmarks" / "learning.json"))
+
+
 def _simple_spread() -> str:
     import simple_spread
 
@@ -111,6 +123,8 @@ BLOCKS: list[tuple[str, str, Callable[[], str]]] = [
     ("docs/replay_buffer.md", "suite-tuning-tables", _suite("suite_tuning.json")),
     ("docs/algorithm.md", "simple-spread", _simple_spread),
     ("docs/benchmarks.md", "bench-floor", _floor),
+    ("docs/algorithm.md", "tau-trace", _tau_trace),
+    ("docs/algorithm.md", "bench-learning", _learning),
 ]
 
 
