@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import json
 import os
 import platform
 import pstats
@@ -50,6 +49,7 @@ from torch import nn
 
 from sb3_ranch.envs import make_parallel_env
 from sb3_ranch.envs.fingerprint import numerics_platform
+from sb3_ranch.experiments.script_records import add_record_options, read_record, write_record
 from sb3_ranch.experiments.spec import RunSpec, resolve_run
 from sb3_ranch.experiments.training import build_model, source_commit
 
@@ -338,14 +338,10 @@ def main() -> None:
     parser.add_argument(
         "--compile", action="store_true", help="also time the gradient and act parts under torch.compile"
     )
-    parser.add_argument("--json", type=Path, help="also write the record (settings, machine, rows) here")
-    parser.add_argument("--from-json", type=Path, help="print the table of a --json record; time nothing")
+    add_record_options(parser, "time nothing")
     args = parser.parse_args()
     if args.from_json is not None:
-        record = json.loads(args.from_json.read_text(encoding="utf-8")) if args.from_json.is_file() else None
-        if not isinstance(record, dict) or not {"settings", "rows"} <= set(record):
-            parser.error(f"--from-json: {args.from_json} is missing or not a bench_floor record")
-        print(table(record))
+        print(table(read_record(parser, args, {"settings", "rows"})))
         return
     if args.timesteps < 1:
         parser.error(f"--timesteps must be >= 1, got {args.timesteps}")
@@ -353,8 +349,7 @@ def main() -> None:
     record = measure(args)
     print("\n".join(table(record).split("\n")[len(table_lines(record)) :]))
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+        write_record(record, args.json)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,6 @@ Usage: ``python benchmarks/bench_learning.py [SEED ...] [--json RECORD]`` (defau
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
@@ -18,6 +17,7 @@ from typing import Any
 import torch
 
 from sb3_ranch import DDQN, IDDQN
+from sb3_ranch.experiments.script_records import add_record_options, read_record, write_record
 from sb3_ranch.experiments.training import source_commit
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "algos"))
@@ -61,16 +61,12 @@ def table(record: dict[str, Any]) -> str:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("seeds", type=int, nargs="*", default=[0], help="training seeds (default 0)")
-    parser.add_argument("--json", type=Path, help="also write the record here")
-    parser.add_argument("--from-json", type=Path, help="print the table of a --json record; train nothing")
+    add_record_options(parser, "train nothing")
     args = parser.parse_args()
     if args.from_json is not None:
-        if args.json is not None:
-            parser.error("--from-json prints a record; it takes no --json")
-        print(table(json.loads(args.from_json.read_text(encoding="utf-8"))))
+        print(table(read_record(parser, args, {"commit", "rows"})))
     else:
         measured = measure(args.seeds)
         print(table(measured))
         if args.json is not None:
-            args.json.parent.mkdir(parents=True, exist_ok=True)
-            args.json.write_text(json.dumps(measured, indent=1) + "\n", encoding="utf-8")
+            write_record(measured, args.json)

@@ -13,13 +13,12 @@ values as ``train/target_tau``.
 from __future__ import annotations
 
 import argparse
-import json
-from pathlib import Path
 from typing import Any
 
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
+from sb3_ranch.experiments.script_records import add_record_options, read_record, write_record
 from sb3_ranch.experiments.spec import RunSpec, resolve_run
 from sb3_ranch.experiments.training import build_model, source_commit
 
@@ -88,13 +87,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--tasks", nargs="+", choices=TASKS, default=list(TASKS))
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--json", type=Path, help="also write the record here")
-    parser.add_argument("--from-json", type=Path, help="print the table of a --json record; train nothing")
+    add_record_options(parser, "train nothing")
     args = parser.parse_args()
     if args.from_json is not None:
-        if args.json is not None:
-            parser.error("--from-json prints a record; it takes no --json")
-        print(table(json.loads(args.from_json.read_text(encoding="utf-8"))))
+        print(table(read_record(parser, args, {"commit", "points", "rows"})))
         return
     torch.set_num_threads(1)
     record = {
@@ -104,8 +100,7 @@ def main() -> None:
     }
     print(table(record))
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+        write_record(record, args.json)
 
 
 if __name__ == "__main__":
