@@ -6,6 +6,8 @@ without them.
     python studies/coordination_ladder.py --level local=results/ladder_local \
         --level none=results/ladder_none --figure ladder.png --json ladder.json
     python studies/coordination_ladder.py --from-json results_record/studies/ladder.json  # tables only
+    python studies/coordination_ladder.py --from-json results_record/studies/ladder.json \
+        --level "none, team reward=results/ladder_none_common_reward" --json ladder.json  # add a level
 
 Each ``compare`` grid trains the learners (MADDQN, IDDQN: the shipped files' settings, only the level
 changed) on 5 seeds per task; the ``none`` grid also plays the scripted rows that read the same
@@ -18,10 +20,12 @@ p value of that difference (5 seeds against Greedy's 5 evaluation sets; 0.0079 i
 5 can give), then IDDQN against MADDQN at every level both ran (exact rank-sum p per task, exact stratified
 van Elteren p over the tasks). A grid may also be an ablation under its own label, e.g.
 ``--level "local, no share=results/ladder_local_no_share"`` (``studies/ladder_local_no_share.yml``).
+With ``--from-json`` the ``--level`` grids add levels to the recorded ladder (a recorded level's seeds are
+updated), and the recorded ``Follower`` is kept.
 
 Under each table a provenance line (:func:`sb3_ranch.experiments.run_tables.measured_with`: each row's
 hyperparameter file and optimizer, budget, seeds, episodes, commits) read from the grids' per-run
-summaries (``--summaries``; by default each ``OUT/summary.json``, with ``--from-json`` the committed
+summaries (``--summaries``; by default each ``OUT/summary.json``, with ``--from-json`` also the committed
 ``results_record/ladder_*.json``): the ``--json`` record keeps only the scores, so each summary run is
 matched to the score with its row, task, seed, success and ``distinct_targets`` (a summary run without one
 is an error). The ``Follower``'s runs are this script's, in no summary.
@@ -289,26 +293,31 @@ def main() -> None:
         type=Path,
         nargs="+",
         help="the grids' summary.json files, for the provenance lines (default: each OUT/summary.json; "
-        "with --from-json, results_record/ladder_*.json)",
+        "with --from-json also results_record/ladder_*.json)",
     )
     args = parser.parse_args()
+    if args.from_json is None and not args.level:
+        parser.error("give --level LEVEL=OUT (one per grid) or --from-json FILE")
+    levels: dict[str, Path] = {}
+    for item in args.level:
+        level, _, out = item.partition("=")
+        if not out or not Path(out).is_dir():
+            parser.error(f"--level wants LEVEL=OUT with an existing folder, got {item!r}")
+        levels[level] = Path(out)
     summaries = list(args.summaries or [])
+    if args.summaries is None:
+        summaries = [out / "summary.json" for out in levels.values() if (out / "summary.json").is_file()]
+    scores: dict[tuple[str, str, str], dict[int, dict[str, float]]] = {}
+    level_names: list[str] = []
     if args.from_json is not None:
+        # a recorded ladder, to which --level grids add levels (the recorded follower is kept)
         scores, level_names = scores_from_json(args.from_json)
         if args.summaries is None:
-            summaries = sorted(RECORDED_SUMMARIES.glob(RECORDED_PATTERN))
-    else:
-        if not args.level:
-            parser.error("give --level LEVEL=OUT (one per grid) or --from-json FILE")
-        levels: dict[str, Path] = {}
-        for item in args.level:
-            level, _, out = item.partition("=")
-            if not out or not Path(out).is_dir():
-                parser.error(f"--level wants LEVEL=OUT with an existing folder, got {item!r}")
-            levels[level] = Path(out)
-            if args.summaries is None and (Path(out) / "summary.json").is_file():
-                summaries.append(Path(out) / "summary.json")
-        scores, level_names = grid_scores(levels), list(levels)
+            summaries += sorted(RECORDED_SUMMARIES.glob(RECORDED_PATTERN))
+    for key, per_seed in grid_scores(levels).items():
+        scores.setdefault(key, {}).update(per_seed)
+    level_names += [level for level in levels if level not in level_names]
+    if args.from_json is None:
         for task in TASKS:
             seeds = sorted({s for (row, _, t), per_seed in scores.items() if t == task for s in per_seed})
             scores[(FOLLOWER, follower_level(task), task)] = follower_scores(task, seeds, args.episodes)

@@ -97,3 +97,38 @@ def test_a_level_run_on_some_tasks_shows_those_tasks_and_no_stratified_p():
     # IDDQN 95 % against MADDQN 50 %: +45 points on patrol, interception and herding not run
     assert "| local | +45 / - / - |" in learners
     assert learners.rstrip().endswith("| - |")
+
+
+def test_a_grid_adds_its_level_to_the_recorded_ladder(tmp_path):
+    """``--from-json`` with ``--level``: the recorded levels and Follower stay, the grid's level follows."""
+    import json
+    import subprocess
+
+    grid = tmp_path / "grid"
+    for row, seed, success in (("MADDQN", 200, 0.85), ("IDDQN", 200, 0.95), ("IDDQN", 201, 0.75)):
+        run = grid / "runs" / "interception" / row / f"seed_{seed}"
+        run.mkdir(parents=True)
+        result = {"spec": {"algorithm": row, "task": "interception", "seed": seed},
+                  "summary": {"success_rate": success, "task/distinct_targets": 0.8}}  # fmt: skip
+        (run / "result.json").write_text(json.dumps(result), encoding="utf-8")
+    out = tmp_path / "ladder.json"
+    script = ROOT / "studies" / "coordination_ladder.py"
+    args = ["--from-json", str(RECORD), "--level", f"team reward={grid}", "--json", str(out)]
+    printed = subprocess.run([sys.executable, str(script), *args], check=True, capture_output=True, text=True)
+    scores, levels = ladder.scores_from_json(out)
+    recorded, recorded_levels = ladder.scores_from_json(RECORD)
+    assert levels == [*recorded_levels, "team reward"]
+
+    def plain(per_key):  # NaN (no distinct_targets) as None, so that equal scores compare equal
+        return {key: {seed: {name: None if math.isnan(value) else value for name, value in values.items()}
+                      for seed, values in per_seed.items()} for key, per_seed in per_key.items()}  # fmt: skip
+
+    # nothing recorded is lost or changed
+    assert plain({key: scores[key] for key in recorded}) == plain(recorded)
+    assert scores[("IDDQN", "team reward", "interception")] == {
+        200: {"success": 0.95, "distinct_targets": 0.8}, 201: {"success": 0.75, "distinct_targets": 0.8}
+    }  # fmt: skip
+    assert "| | IDDQN | team reward | 85 % | 95 / 75 | 0.80 |" in printed.stdout
+    assert (
+        "| team reward | - / +0 / - | - / 1.0000 / - | - |" in printed.stdout
+    )  # one task: its p, no stratified p
