@@ -62,7 +62,7 @@ def _train_spec(args: argparse.Namespace) -> RunSpec:
     if args.timesteps is not None:
         timesteps = args.timesteps
     elif preset is not None:
-        timesteps = preset.n_timesteps
+        timesteps = preset.budget(args.task)
     else:  # the file's budget (the run itself is resolved by execute_run's caller)
         timesteps = load_entry(row.hparams_key, env_id_of(args.task), path=args.hparams).n_timesteps
 

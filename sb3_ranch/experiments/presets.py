@@ -15,8 +15,10 @@ Keys of a preset file (unknown keys are rejected, naming them):
 ``seeds``
     a count ``n`` (seeds ``0 .. n-1``) or an explicit list.
 ``n_timesteps``
-    training budget per run in SB3 timesteps. Under parameter sharing one env step of 3 robots is 3 SB3
-    timesteps, so 10^4 episodes x 500 steps x 3 robots = 1.5e7. The rows that learn from joint
+    training budget per run in SB3 timesteps, one for every task or ``{task: budget}`` with one entry per
+    task of the preset (as the hyperparameter files give each task its own budget). Under parameter
+    sharing one env step of 3 robots is 3 SB3 timesteps, so 10^4 episodes x 500 steps x 3 robots = 1.5e7.
+    The rows that learn from joint
     transitions (VDN, QMIX, MATD3: a timestep is one game step of a copy, all its robots) get
     ``n_timesteps / n_robots`` of theirs, the same game steps (and ``eval_freq``, ``checkpoint_freq``
     scaled alike): :func:`grid_specs`.
@@ -70,7 +72,7 @@ class Preset:
     algorithms: tuple[str, ...]
     tasks: tuple[str, ...]
     seeds: tuple[int, ...]
-    n_timesteps: int
+    n_timesteps: int | Mapping[str, int]
     eval_episodes: int
     eval_freq: int = 0
     curve_episodes: int = 3
@@ -90,8 +92,8 @@ class Preset:
             raise ValueError(f"tasks: must be a non-empty subset of {list(TASKS)}, got {list(self.tasks)}")
         if not self.seeds or any(seed < 0 for seed in self.seeds) or len(set(self.seeds)) != len(self.seeds):
             raise ValueError(f"seeds: must be distinct integers >= 0, got {list(self.seeds)}")
+        self._check_budgets()
         for name, minimum in (
-            ("n_timesteps", 1),
             ("eval_episodes", 1),
             ("eval_freq", 0),
             ("curve_episodes", 1),
@@ -113,6 +115,32 @@ class Preset:
             self, "hyperparameters", _frozen({row: _frozen(kw) for row, kw in self.hyperparameters.items()})
         )
 
+    def _check_budgets(self) -> None:
+        budgets = self.n_timesteps
+        if isinstance(budgets, Mapping):
+            if set(budgets) != set(self.tasks):
+                raise ValueError(
+                    f"n_timesteps: a per-task budget needs one entry per task {list(self.tasks)}, "
+                    f"got {sorted(budgets)}"
+                )
+            object.__setattr__(self, "n_timesteps", _frozen(budgets))
+            budgets = dict(budgets)
+        else:
+            budgets = {"": budgets}
+        for task, value in budgets.items():
+            if not is_integer(value) or value < 1:
+                where = f"n_timesteps[{task}]" if task else "n_timesteps"
+                raise ValueError(f"{where}: must be an integer >= 1, got {value!r}")
+
+    def budget(self, task: str) -> int:
+        """The training budget of the task's runs in robot transitions (SB3 timesteps of a shared policy)."""
+        budgets = self.n_timesteps
+        if not isinstance(budgets, Mapping):
+            return int(budgets)
+        if task not in budgets:
+            raise ValueError(f"preset {self.name!r} has no budget for {task!r}: n_timesteps {dict(budgets)}")
+        return int(budgets[task])
+
     def overrides_for(self, algorithm: str) -> dict[str, Any]:
         """The preset's hyperparameter overrides for one row, each replacing the one before: the paper's
         settings (with ``paper_settings``), then ``"*"``, then the row's own."""
@@ -128,6 +156,8 @@ class Preset:
             list(self.tasks),
             list(self.seeds),
         )
+        if isinstance(self.n_timesteps, Mapping):
+            data["n_timesteps"] = dict(self.n_timesteps)
         data["env_kwargs"] = dict(self.env_kwargs)
         data["hyperparameters"] = {row: dict(kw) for row, kw in self.hyperparameters.items()}
         return data
@@ -162,9 +192,15 @@ def preset_from_dict(data: Mapping[str, Any], source: str = "preset") -> Preset:
     values["seeds"] = _seeds(values.get("seeds", 1), source)
     values["algorithms"] = tuple(values.get("algorithms", ()))
     values["tasks"] = tuple(values.get("tasks", TASKS))
-    for name in ("n_timesteps", "eval_freq"):  # YAML reads 1.5e7 as a float
-        if isinstance(values.get(name), float) and float(values[name]).is_integer():
-            values[name] = int(values[name])
+
+    def whole(value: Any) -> Any:  # YAML reads 1.5e7 as a float
+        return int(value) if isinstance(value, float) and value.is_integer() else value
+
+    for name in ("n_timesteps", "eval_freq"):
+        if isinstance(values.get(name), Mapping):
+            values[name] = {key: whole(value) for key, value in values[name].items()}
+        elif name in values:
+            values[name] = whole(values[name])
     try:
         return Preset(**values)
     except TypeError as error:  # a required key missing
@@ -212,7 +248,7 @@ def grid_specs(preset: Preset) -> list[RunSpec]:
                         algorithm=algorithm,
                         task=task,
                         seed=seed,
-                        n_timesteps=max(preset.n_timesteps // per_timestep, 1),
+                        n_timesteps=max(preset.budget(task) // per_timestep, 1),
                         eval_episodes=preset.eval_episodes,
                         eval_freq=preset.eval_freq // per_timestep,
                         curve_episodes=preset.curve_episodes,

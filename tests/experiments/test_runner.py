@@ -298,6 +298,33 @@ def test_joint_rows_of_a_preset_train_the_same_game_steps():
     assert robots_per_timestep("MAPPO", "herding", {}) == robots_per_timestep("Heuristic", "patrol", {}) == 1
 
 
+def test_a_per_task_budget_reaches_each_tasks_runs(tmp_path):
+    def preset(budgets: str) -> str:
+        path = tmp_path / "budgets.yml"
+        path.write_text(
+            "name: x\nalgorithms: [MADDQN, VDN]\ntasks: [patrol, interception]\nseeds: 1\n"
+            f"n_timesteps: {budgets}\neval_episodes: 1\neval_freq: 3000\n"
+        )
+        return load_preset(path)
+
+    grid = preset("{patrol: 300000, interception: 6.0e+5}")
+    budgets = {(spec.algorithm, spec.task): spec.n_timesteps for spec in grid_specs(grid)}
+    # robot transitions; the joint row VDN trains the same game steps (3 robots)
+    assert budgets == {("MADDQN", "patrol"): 300_000, ("VDN", "patrol"): 100_000,
+                       ("MADDQN", "interception"): 600_000, ("VDN", "interception"): 200_000}  # fmt: skip
+    assert grid.budget("interception") == 600_000 and grid.to_dict()["n_timesteps"]["patrol"] == 300_000
+    with pytest.raises(ValueError, match=r"has no budget for 'herding'"):
+        grid.budget("herding")
+    with pytest.raises(
+        ValueError, match=r"one entry per task \['patrol', 'interception'\], got \['patrol'\]"
+    ):
+        preset("{patrol: 300000}")
+    with pytest.raises(ValueError, match=r"n_timesteps\[interception\]: must be an integer >= 1, got 0"):
+        preset("{patrol: 300000, interception: 0}")
+    with pytest.raises(ValueError, match=r"n_timesteps: must be an integer >= 1, got 'many'"):
+        preset("many")
+
+
 def test_preset_errors_name_the_problem(tmp_path):
     bad = tmp_path / "bad.yml"
     bad.write_text("name: x\nalgorithms: [IDDQN]\nseeds: 2\nn_timesteps: 10\neval_episodes: 1\nepisodes: 3\n")
