@@ -8,12 +8,12 @@
 # (IDDQN, MADDQN, MADQN, PER-DDQN): docs/experiments.md, "Measured results"; docs/tuning/<task>.md the decisions and their evidence.
 # The env kwargs switch on the learnable env settings (docs/environments.md, "Learnable settings"):
 # an action held for decision_interval control steps of 0.2 s (gamma is per decision), the robot's
-# one-hot index, the hint level role_hints (docs/environments.md, "The hint ladder": patrol and herding
-# `none`, no hint at all, with the network's range-and-bearing input (policy_kwargs.features_extractor:
-# entity_polar), where both learners pass 80 %; interception `direction`, the scripted role assignment's
-# target and direction in the observation, as `local` and `none` stay below 80 % there) and the shaped reward
-# (task events + potential shaping with the learner's gamma; patrol reward_mode difference: each robot's
-# potential is its own share of the team's cover). The paper's
+# one-hot index, the hint level role_hints (docs/environments.md, "The hint ladder": `none` on every task,
+# no hint at all, with the network's range-and-bearing input (policy_kwargs.features_extractor:
+# entity_polar), where both learners pass 80 %) and the shaped reward (task events + potential shaping with
+# the learner's gamma; patrol and interception reward_mode difference: each robot's potential is its own
+# share of the team's cover; interception also common_reward, every robot learning from the team's summed
+# reward, with batch 256 and 600k timesteps: docs/tuning/coordination.md, "Levers at `none`"). The paper's
 # literal values (gamma 0.9, batch 128, lr 0.006,
 # tau 0.01, TN interval 2, 32x32, buffer 1e5, one decision per 0.2 s, eqs. (8)-(10) rewards) are the
 # rows IDDQN-paper / MADDQN-paper and the `paper` preset (sb3_ranch/experiments/algorithms.py).
@@ -50,13 +50,13 @@ RanchPatrol-v0:
     reward_mode: difference  # each robot's own share of the cover potential (docs/environments.md)
     shaping_gamma: 0.95
 RanchInterception-v0:
-  n_timesteps: 300000
+  n_timesteps: 600000
   n_envs: 4
   policy: MlpPolicy
   learning_rate: 0.001
   buffer_size: 200000
   learning_starts: 2000
-  batch_size: 128
+  batch_size: 256
   tau: 1.0
   gamma: 0.95
   train_freq: 4
@@ -66,6 +66,7 @@ RanchInterception-v0:
   exploration_initial_eps: 1.0
   exploration_final_eps: 0.05
   policy_kwargs:
+    features_extractor: entity_polar  # range and bearing of every slot (docs/algorithm.md)
     net_arch: [64, 64]
     optimizer_kwargs:
       fused: true
@@ -73,8 +74,9 @@ RanchInterception-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    role_hints: direction
-    reward_mode: shaped
+    role_hints: none  # no hint: raw entity slots (docs/environments.md, "The hint ladder")
+    reward_mode: difference  # each robot's own share of the cover potential (docs/environments.md)
+    common_reward: true  # every robot learns from the team's summed reward (docs/environments.md)
     shaping_gamma: 0.95
 RanchHerding-v0:
   n_timesteps: 300000

@@ -48,13 +48,15 @@ RanchInterception-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   policy_kwargs:
+    features_extractor: entity_polar  # range and bearing of every slot (docs/algorithm.md)
     net_arch: [64, 64]
   env_kwargs:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    role_hints: direction
-    reward_mode: shaped
+    role_hints: none  # no hint: raw entity slots (docs/environments.md, "The hint ladder")
+    reward_mode: difference  # each robot's own share of the cover potential (docs/environments.md)
+    common_reward: true  # every robot learns from the team's summed reward (docs/environments.md)
     shaping_gamma: 0.95
 RanchHerding-v0:
   n_timesteps: 300000

@@ -56,13 +56,14 @@ RanchInterception-v0:
   noise_type: normal
   noise_std: 0.1  # tuned (docs/tuning/ctde.md, setting T2)
   policy_kwargs:
+    features_extractor: entity_polar  # range and bearing of every slot (docs/algorithm.md)
     net_arch: [64, 64]
   env_kwargs:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    role_hints: direction
-    reward_mode: shaped
+    role_hints: none  # no hint: raw entity slots (docs/environments.md, "The hint ladder")
+    reward_mode: difference  # each robot's own share of the cover potential (docs/environments.md)
     shaping_gamma: 0.95
     continuous_actions: true
 RanchHerding-v0:

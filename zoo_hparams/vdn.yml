@@ -55,6 +55,7 @@ RanchInterception-v0:
   exploration_initial_eps: 1.0
   exploration_final_eps: 0.05
   policy_kwargs:
+    features_extractor: entity_polar  # range and bearing of every slot (docs/algorithm.md)
     net_arch: [64, 64]
     optimizer_kwargs:
       fused: true
@@ -62,8 +63,8 @@ RanchInterception-v0:
     n_robots: 3
     decision_interval: 5
     obs_agent_id: true
-    role_hints: direction
-    reward_mode: shaped
+    role_hints: none  # no hint: raw entity slots (docs/environments.md, "The hint ladder")
+    reward_mode: difference  # each robot's own share of the cover potential (docs/environments.md)
     shaping_gamma: 0.95
 RanchHerding-v0:
   n_timesteps: 100000

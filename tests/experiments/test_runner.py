@@ -264,7 +264,9 @@ def test_shipped_presets():
     assert paper.n_timesteps == 10**4 * 500 * 3 and paper.env_kwargs["max_cycles"] == 500
     ablations, quick = load_preset("ablations"), load_preset("quick")
     assert len(ablations.algorithms) == 7 and all(row.startswith("IDDQN") for row in ablations.algorithms)
-    assert ablations.n_timesteps == standard.n_timesteps  # the ablations run at the comparison's budget
+    # the ablations run at 300k (interception's files and the standard grid train 600k)
+    assert [ablations.budget(task) for task in TASKS] == [300_000] * 3
+    assert [standard.budget(task) for task in TASKS] == [300_000, 600_000, 300_000]
     assert {"IDDQN", "MADDQN"} <= set(quick.algorithms) and quick.tasks == SMOKE.tasks
     variants = load_preset("variants")
     assert {"IDDQN", "MADDQN", "PER-DDQN"} <= set(variants.algorithms) and variants.tasks == SMOKE.tasks

@@ -1,0 +1,17 @@
+# Centralised-training rows on interception at the files' level (role_hints none, the range-and-bearing
+# input, the difference-reward potential; the per-robot rows IPPO and MAPPO also the team's summed reward;
+# no env_kwargs here) and the DQN rows' budget, 600k robot transitions for every row (the joint-transition
+# row VDN trains the same 200k game steps), 5 report seeds, beside the scripted Greedy and Claim. IDDQN and
+# MADDQN on the same seeds and budget: studies/interception_common_reward_600k.yml. QMIX and MATD3 (2 % and
+# 76 % at interception's previous level `direction`, the costliest rows) are not run at this level.
+# docs/experiments.md, "Five seeds of the default command".
+# `sb3-ranch compare --preset studies/ctde_report_interception.yml --out results/ctde_report_interception --jobs 2`
+name: ctde-report-interception
+description: VDN, IPPO, MAPPO and the scripted Greedy and Claim on interception at the files' level, 5 report seeds, 600k timesteps
+algorithms: [VDN, IPPO, MAPPO, Greedy, Claim]
+tasks: [interception]
+seeds: [200, 201, 202, 203, 204]
+n_timesteps: 600000
+eval_episodes: 20
+eval_freq: 50000
+curve_episodes: 5
