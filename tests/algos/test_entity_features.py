@@ -103,10 +103,14 @@ def test_loader_fills_the_columns_of_the_runs_level():
     assert entry.raw["policy_kwargs"]["features_extractor"] == "entity_polar"  # the record keeps the name
 
 
+#: a hinted level (its observation has no entity slots), with the shaped reward that level needs
+HINTED = {"role_hints": "direction", "reward_mode": "shaped"}
+
+
 @pytest.mark.parametrize(
     ("algo", "env_id", "overrides", "message"),
     [
-        ("ddqn", "RanchInterception-v0", POLAR, "role_hints local or none"),  # the file's level: direction
+        ("ddqn", "RanchInterception-v0", {**POLAR, "env_kwargs": HINTED}, "role_hints local or none"),
         ("ddqn", "RanchPatrol-v0", {"policy_kwargs": {"features_extractor": "attention"}}, "entity_polar"),
     ],
 )
