@@ -1,5 +1,6 @@
 # Centralised-training rows on interception at the files' level (role_hints none, the range-and-bearing
-# input, the difference-reward potential; the per-robot rows IPPO and MAPPO also the team's summed reward;
+# input, the difference-reward potential; IPPO also the team's summed reward, which MAPPO, VDN and QMIX
+# train on by construction;
 # no env_kwargs here) and the DQN rows' budget, 600k robot transitions for every row (the joint-transition
 # row VDN trains the same 200k game steps), 5 report seeds, beside the scripted Greedy and Claim. IDDQN and
 # MADDQN on the same seeds and budget: studies/interception_common_reward_600k.yml. QMIX and MATD3 (2 % and

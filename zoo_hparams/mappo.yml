@@ -56,7 +56,6 @@ RanchInterception-v0:
     obs_agent_id: true
     role_hints: none  # no hint: raw entity slots (docs/environments.md, "The hint ladder")
     reward_mode: difference  # each robot's own share of the cover potential (docs/environments.md)
-    common_reward: true  # every robot learns from the team's summed reward (docs/environments.md)
     shaping_gamma: 0.95
 RanchHerding-v0:
   n_timesteps: 300000
