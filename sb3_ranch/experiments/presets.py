@@ -18,10 +18,9 @@ Keys of a preset file (unknown keys are rejected, naming them):
     training budget per run in SB3 timesteps, one for every task or ``{task: budget}`` with one entry per
     task of the preset (as the hyperparameter files give each task its own budget). Under parameter
     sharing one env step of 3 robots is 3 SB3 timesteps, so 10^4 episodes x 500 steps x 3 robots = 1.5e7.
-    The rows that learn from joint
-    transitions (VDN, QMIX, MATD3: a timestep is one game step of a copy, all its robots) get
-    ``n_timesteps / n_robots`` of theirs, the same game steps (and ``eval_freq``, ``checkpoint_freq``
-    scaled alike): :func:`grid_specs`.
+    The rows that learn from joint transitions (VDN, QMIX, MATD3: a timestep is one game step of a copy,
+    all its robots) get ``n_timesteps / n_robots`` of theirs, the same game steps (and ``eval_freq``,
+    ``checkpoint_freq`` scaled alike): :func:`grid_specs`.
 ``eval_episodes``
     greedy episodes of the final evaluation of every run (the table's numbers).
 ``eval_freq``, ``curve_episodes``
