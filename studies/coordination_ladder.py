@@ -7,7 +7,7 @@ without them.
         --level none=results/ladder_none --figure ladder.png --json ladder.json
     python studies/coordination_ladder.py --from-json results_record/studies/ladder.json  # tables only
     python studies/coordination_ladder.py --from-json results_record/studies/ladder.json \
-        --level "none, team reward=results/ladder_none_common_reward" --json ladder.json  # add a level
+        --level "none, team reward=results/ladder_none_team_reward" --json ladder.json  # add a level
 
 Each ``compare`` grid trains the learners (MADDQN, IDDQN: the shipped files' settings, only the level
 changed) on 5 seeds per task; the ``none`` grid also plays the scripted rows that read the same
@@ -305,7 +305,7 @@ def main() -> None:
             parser.error(f"--level wants LEVEL=OUT with an existing folder, got {item!r}")
         levels[level] = Path(out)
     summaries = list(args.summaries or [])
-    if args.summaries is None:
+    if args.summaries is None:  # each grid's own summary
         summaries = [out / "summary.json" for out in levels.values() if (out / "summary.json").is_file()]
     scores: dict[tuple[str, str, str], dict[int, dict[str, float]]] = {}
     level_names: list[str] = []
