@@ -115,20 +115,18 @@ class Preset:
         )
 
     def _check_budgets(self) -> None:
-        budgets = self.n_timesteps
-        if isinstance(budgets, Mapping):
-            if set(budgets) != set(self.tasks):
+        if isinstance(self.n_timesteps, Mapping):
+            if set(self.n_timesteps) != set(self.tasks):
                 raise ValueError(
                     f"n_timesteps: a per-task budget needs one entry per task {list(self.tasks)}, "
-                    f"got {sorted(budgets)}"
+                    f"got {sorted(self.n_timesteps)}"
                 )
-            object.__setattr__(self, "n_timesteps", _frozen(budgets))
-            budgets = dict(budgets)
+            object.__setattr__(self, "n_timesteps", _frozen(self.n_timesteps))
+            named = {f"n_timesteps[{task}]": value for task, value in self.n_timesteps.items()}
         else:
-            budgets = {"": budgets}
-        for task, value in budgets.items():
+            named = {"n_timesteps": self.n_timesteps}
+        for where, value in named.items():
             if not is_integer(value) or value < 1:
-                where = f"n_timesteps[{task}]" if task else "n_timesteps"
                 raise ValueError(f"{where}: must be an integer >= 1, got {value!r}")
 
     def budget(self, task: str) -> int:

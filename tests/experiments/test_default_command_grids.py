@@ -34,11 +34,10 @@ def _env_kwargs(kwargs: dict) -> dict:
 def test_the_grid_runs_what_the_default_command_trains(task: str, row: str) -> None:
     grid = [spec for spec in grid_specs(load_preset(STUDIES / DEFAULT_GRIDS[task])) if spec.task == task]
     spec = next(spec for spec in grid if spec.algorithm == row)
-    hparams_key = resolve_run(spec).entry.algo
-    budget = load_entry(hparams_key, env_id_of(task)).n_timesteps
+    ran = resolve_run(spec)
+    budget = load_entry(ran.entry.algo, env_id_of(task)).n_timesteps
     assert spec.n_timesteps == budget  # the files' budget
     default = resolve_run(RunSpec(row, task, spec.seed, n_timesteps=budget, eval_episodes=spec.eval_episodes))
-    ran = resolve_run(spec)
     assert ran.model_class is default.model_class
     assert ran.entry.model_kwargs == default.entry.model_kwargs
     assert ran.entry.n_envs == default.entry.n_envs

@@ -6,16 +6,13 @@ from __future__ import annotations
 
 import pytest
 
+from sb3_ranch.experiments.algorithms import ALGORITHMS
 from sb3_ranch.experiments.presets import load_preset
 from sb3_ranch.experiments.spec import RunSpec, resolve_run
 from sb3_ranch.experiments.training import build_model
 from sb3_ranch.tasks import TASKS
 
-LEARNERS = [
-    row
-    for row in load_preset("standard").algorithms
-    if not resolve_run(RunSpec(row, "patrol", 0, 1, 1)).is_heuristic
-]
+LEARNERS = [row for row in load_preset("standard").algorithms if not ALGORITHMS[row].is_heuristic]
 
 
 @pytest.mark.parametrize("task", TASKS)
