@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from sb3_ranch.envs import make_parallel_env
+from sb3_ranch.envs.core.hints import ROLE_HINTS
 from sb3_ranch.envs.episodes import run_episode
 from sb3_ranch.envs.fingerprint import TUNED
 from sb3_ranch.envs.scripted import make_controller
@@ -64,6 +65,17 @@ Provenance = dict[tuple[str, str, str, int], dict[str, Any]]
 def follower_level(task: str) -> str:
     """The hinted level the follower reads: the role target's unit vector, herding the target itself."""
     return "target" if task == "herding" else "direction"
+
+
+def ladder_order(levels: list[str]) -> list[str]:
+    """The learners' levels from most help to least (``ROLE_HINTS``' order), a labelled variant such as
+    ``"none, team reward"`` after its base level and otherwise in the order given; unknown labels last."""
+
+    def rank(level: str) -> int:
+        base = level.split(",")[0].strip()
+        return ROLE_HINTS.index(base) if base in ROLE_HINTS else len(ROLE_HINTS)
+
+    return sorted(levels, key=rank)  # stable: variants keep their order
 
 
 def grid_scores(levels: dict[str, Path]) -> dict[tuple[str, str, str], dict[int, dict[str, float]]]:
@@ -316,7 +328,7 @@ def main() -> None:
             summaries += sorted(RECORDED_SUMMARIES.glob(RECORDED_PATTERN))
     for key, per_seed in grid_scores(levels).items():
         scores.setdefault(key, {}).update(per_seed)
-    level_names += [level for level in levels if level not in level_names]
+    level_names = ladder_order(level_names + [level for level in levels if level not in level_names])
     if args.from_json is None:
         for task in TASKS:
             seeds = sorted({s for (row, _, t), per_seed in scores.items() if t == task for s in per_seed})

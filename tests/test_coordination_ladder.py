@@ -133,3 +133,11 @@ def test_a_grid_adds_its_level_to_the_recorded_ladder(tmp_path):
     assert (
         "| team reward | - / +0 / - | - / 1.0000 / - | - |" in printed.stdout
     )  # one task: its p, no stratified p
+
+
+def test_levels_are_ordered_from_most_help_to_least():
+    """Hinted levels added after the entity levels still come first; a variant stays after its base level."""
+    given = ["local", "none", "none, team reward", "team reward", "target", "direction", "local, no share"]
+    assert ladder.ladder_order(given) == [
+        "direction", "target", "local", "local, no share", "none", "none, team reward", "team reward"
+    ]  # fmt: skip
