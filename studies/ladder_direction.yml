@@ -12,6 +12,6 @@ eval_freq: 50000
 curve_episodes: 5
 env_kwargs:
   role_hints: direction
-  reward_mode: shaped   # the team's cover potential (the files' patrol entry now uses difference)
-hyperparameters:   # the files' input encoding undone: these runs read the raw slots
+  reward_mode: shaped   # at a hinted level: the role-target potential and role events
+hyperparameters:   # the files' entity-slot input encoding undone: a hinted level observes no entity slots
   "*": {policy_kwargs: {features_extractor: null}}
