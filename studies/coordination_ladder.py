@@ -193,23 +193,26 @@ def provenance_line(provenance: Provenance, keys: list[tuple[str, str, str, int]
 
 
 def write_figure(scores: dict, levels: list[str], path: Path) -> None:
-    """Success by row and level, one panel per task: bars at the seed mean, dots at the seeds."""
+    """Success by row and level, one panel per task: horizontal bars at the seed mean (table order, top to
+    bottom), dots at the seeds, the 80 % goal dashed."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(TASKS), figsize=(4.2 * len(TASKS), 4.2), sharey=True)
-    for ax, task in zip(axes, TASKS, strict=True):
-        keys = [key for key in table_rows(task, levels) if scores.get((*key, task))]
-        for x, (row, level) in enumerate(keys):
+    keys_per_task = [[key for key in table_rows(task, levels) if scores.get((*key, task))] for task in TASKS]
+    height = 1.2 + 0.24 * max(len(keys) for keys in keys_per_task)
+    fig, axes = plt.subplots(1, len(TASKS), figsize=(5.0 * len(TASKS), height), sharex=True)
+    for ax, task, keys in zip(axes, TASKS, keys_per_task, strict=True):
+        for y, (row, level) in enumerate(keys):
             values = [v["success"] for v in scores[(row, level, task)].values()]
-            ax.bar(x, 100 * np.mean(values), color="tab:blue" if row in LEARNERS else "tab:gray")
-            ax.scatter(np.full(len(values), x), 100 * np.asarray(values), color="black", s=8, zorder=3)
-        ax.set_xticks(range(len(keys)), [f"{r}\n{lv}" for r, lv in keys], fontsize=7, rotation=60, ha="right")
+            ax.barh(y, 100 * np.mean(values), color="tab:blue" if row in LEARNERS else "tab:gray")
+            ax.scatter(100 * np.asarray(values), np.full(len(values), y), color="black", s=8, zorder=3)
+        ax.set_yticks(range(len(keys)), [f"{r} · {lv}" for r, lv in keys], fontsize=7)
+        ax.invert_yaxis()
         ax.set_title(task)
-        ax.axhline(80, color="tab:red", lw=0.8, ls="--")
-    axes[0].set_ylabel("greedy success (%)")
+        ax.axvline(80, color="tab:red", lw=0.8, ls="--")
+        ax.set_xlabel("greedy success (%)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
