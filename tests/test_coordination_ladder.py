@@ -49,8 +49,7 @@ def test_the_docs_show_the_committed_records_tables():
     summaries = sorted(ladder.RECORDED_SUMMARIES.glob(ladder.RECORDED_PATTERN))
     assert [path.stem for path in summaries] == [
         "ladder_direction", "ladder_local", "ladder_local_no_share", "ladder_none", "ladder_none_difference",
-        "ladder_none_polar", "ladder_none_team_reward", "ladder_paper",
-        "ladder_target",
+        "ladder_none_polar", "ladder_none_team_reward", "ladder_paper", "ladder_target",
     ]  # fmt: skip
     records = [record for path in summaries for record in read_summary(path)["records"]]
     provenance = ladder.match_summaries(scores, records)
