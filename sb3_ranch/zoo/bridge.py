@@ -81,14 +81,16 @@ class RanchExperimentManager(ExperimentManager):
         saved = {**entry.raw, "env_kwargs": dict(entry.env_kwargs)}
         return hyperparams, {key: saved[key] for key in sorted(saved)}
 
-    def objective(self, trial: Any) -> float:
-        """rl_zoo3's trial, its sampled ``policy_kwargs`` laid over the file's."""
+    def hyperparameters_optimization(self) -> None:
+        """rl_zoo3's study, every trial's sampled ``policy_kwargs`` laid over the file's. The sampler is
+        wrapped once for the whole study, not per trial: with ``--n-jobs`` > 1 optuna runs trials in
+        threads, and per-trial swaps of the shared table would restore each other's entries out of order."""
         sampler = HYPERPARAMS_SAMPLER[self.algo]
         HYPERPARAMS_SAMPLER[self.algo] = lambda *args: with_file_policy_kwargs(
             sampler(*args), self._hyperparams
         )
         try:
-            return super().objective(trial)
+            super().hyperparameters_optimization()
         finally:
             HYPERPARAMS_SAMPLER[self.algo] = sampler
 

@@ -4,6 +4,8 @@ of the command line overrides."""
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import optuna
 import pytest
@@ -14,7 +16,7 @@ from sb3_ranch.experiments.hparams import algorithm_class, load_entry
 from sb3_ranch.zoo.bridge import make_ranch_vec_env
 from sb3_ranch.zoo.cli import main
 from sb3_ranch.zoo.enjoy import enjoy_ranch
-from sb3_ranch.zoo.samplers import NET_ARCHS
+from sb3_ranch.zoo.samplers import NET_ARCHS, SEARCH_SPACES
 
 # short episodes keep the evaluation episodes cheap; everything else comes from zoo_hparams/*.yml
 SHORT = ["--env-kwargs", "max_cycles:40"]
@@ -103,6 +105,35 @@ def test_optimize_two_trials_on_sqlite_then_train_from_a_trial(tmp_path):
     # herding's file reads the entity slots' range and bearing: the trial keeps that encoding
     assert model.policy_kwargs["features_extractor_class"] is EntityPolarExtractor
     assert isinstance(model.q_net.features_extractor, EntityPolarExtractor)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n_jobs", [1, 2])
+def test_trials_share_one_sampler_wrapper_and_the_table_is_restored(tmp_path, monkeypatch, n_jobs):
+    """Trials in optuna's threads (``--n-jobs 2``) all sample through one wrapper of the registered space,
+    keep the file's encoding, and leave rl_zoo3's table as it was: per-trial swaps of the shared table
+    would give each trial its own wrapper and, run concurrently, restore each other's entries."""
+    from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
+
+    space, converter = SEARCH_SPACES["iddqn"]
+    both_sampling = threading.Barrier(n_jobs, timeout=120)  # n_jobs 2: both trials inside sampling at once
+    seen = []
+
+    def sampler(trial, *args):
+        both_sampling.wait()
+        seen.append(HYPERPARAMS_SAMPLER["iddqn"])  # the entry a trial samples through
+        return space(trial, *args)
+
+    monkeypatch.setitem(SEARCH_SPACES, "iddqn", (sampler, converter))
+    argv = ["optimize", "--algo", "iddqn", "--env", "RanchHerding-v0", "-n", "600", "--n-trials", "2"]
+    argv += ["--n-jobs", str(n_jobs), "--n-evaluations", "1", "--eval-episodes", "1", "--sampler", "random"]
+    argv += ["--optimization-log-path", str(tmp_path / "trials"), "-f", str(tmp_path / "logs")]
+    assert main([*argv, "--seed", "0", "--verbose", "0", *SHORT]) == 0
+    assert len(seen) == 2 and seen[0] is seen[1] and seen[0] is not sampler
+    assert HYPERPARAMS_SAMPLER["iddqn"] is sampler  # restored after the study
+    for trial in (0, 1):
+        model = algorithm_class("iddqn").load(tmp_path / "trials" / f"trial_{trial}" / "best_model.zip")
+        assert isinstance(model.q_net.features_extractor, EntityPolarExtractor)
 
 
 @pytest.mark.slow
