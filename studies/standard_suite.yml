@@ -23,36 +23,41 @@ rows:
   DDQN: {algo: DDQN}
   DDQN-tau0.01: {algo: DDQN, tau: 0.01}  # DDQN at IDDQN's class default tau: the target's share of a drop-in's loss
   PER-DDQN: {algo: DDQN, replay_buffer_class: PrioritizedReplayBuffer}
+  # IDDQN's class defaults: eq. (4) admission once the ER is full, FIFO eviction (the suite's choice)
   IDDQN: {algo: IDDQN}
   IDDQN-class-tau: {algo: IDDQN, tau: 0.01}
+  # the paper's mechanisms, every option that differs from the class written out: eq. (4) admission from
+  # the first flush, eq. (5) eviction; the base of every row below (a YAML merge key, so one source)
   IDDQN-paper-mechanisms:
     algo: IDDQN
     adaptive_target_update: true
-    replay_buffer_kwargs: {admission_mode: eq4, use_ts_staging: true, use_value_admission: true,
-      use_value_eviction: true, use_balanced_sampling: true, use_refresh: true, importance_sampling: false}
+    replay_buffer_kwargs: &paper {admission_mode: eq4, admit_all_until_full: false, use_ts_staging: true,
+      use_value_admission: true, use_value_eviction: true, use_balanced_sampling: true, use_refresh: true,
+      importance_sampling: false}
+  IDDQN-paper-mechanisms-class-tau: {algo: IDDQN, tau: 0.01, replay_buffer_kwargs: *paper}
   # the paper's mechanisms, one switched off at a time
-  IDDQN-no-ts-staging: {algo: IDDQN, replay_buffer_kwargs: {use_ts_staging: false}}
-  IDDQN-no-value-admission: {algo: IDDQN, replay_buffer_kwargs: {use_value_admission: false}}
-  IDDQN-no-value-eviction: {algo: IDDQN, replay_buffer_kwargs: {use_value_eviction: false}}
-  IDDQN-no-balanced-sampling: {algo: IDDQN, replay_buffer_kwargs: {use_balanced_sampling: false}}
-  IDDQN-no-refresh: {algo: IDDQN, replay_buffer_kwargs: {use_refresh: false}}
-  IDDQN-no-adaptive-target: {algo: IDDQN, adaptive_target_update: false}
-  # repairs (docs/replay_buffer.md, "Repairs")
-  IDDQN-admit-when-full: {algo: IDDQN, replay_buffer_kwargs: {admit_all_until_full: true}}
-  IDDQN-unbiased: {algo: IDDQN, replay_buffer_kwargs: {admission_mode: thinning, importance_sampling: true}}
-  # staleness under memory pressure (MountainCar's full ER): admit-when-full with one ER-side mechanism changed
+  IDDQN-no-ts-staging: {algo: IDDQN, replay_buffer_kwargs: {<<: *paper, use_ts_staging: false}}
+  IDDQN-no-value-admission: {algo: IDDQN, replay_buffer_kwargs: {<<: *paper, use_value_admission: false}}
+  IDDQN-no-value-eviction: {algo: IDDQN, replay_buffer_kwargs: {<<: *paper, use_value_eviction: false}}
+  IDDQN-no-balanced-sampling: {algo: IDDQN, replay_buffer_kwargs: {<<: *paper, use_balanced_sampling: false}}
+  IDDQN-no-refresh: {algo: IDDQN, replay_buffer_kwargs: {<<: *paper, use_refresh: false}}
+  IDDQN-no-adaptive-target: {algo: IDDQN, adaptive_target_update: false, replay_buffer_kwargs: *paper}
+  # repairs of the paper's mechanisms (docs/replay_buffer.md, "Repairs")
+  IDDQN-admit-when-full: {algo: IDDQN, replay_buffer_kwargs: {<<: *paper, admit_all_until_full: true}}
+  IDDQN-unbiased:
+    algo: IDDQN
+    replay_buffer_kwargs: {<<: *paper, admission_mode: thinning, importance_sampling: true}
+  # staleness under memory pressure (MountainCar's full ER): admit-when-full with one ER-side mechanism
+  # changed; the FIFO-eviction one is the class default (row IDDQN)
   IDDQN-admit-when-full-fifo0.75:
     algo: IDDQN
-    replay_buffer_kwargs: {admit_all_until_full: true, eviction_fifo_fraction: 0.75}
-  IDDQN-admit-when-full-fifo-eviction:
-    algo: IDDQN
-    replay_buffer_kwargs: {admit_all_until_full: true, use_value_eviction: false}
+    replay_buffer_kwargs: {<<: *paper, admit_all_until_full: true, eviction_fifo_fraction: 0.75}
   IDDQN-admit-when-full-uniform-sampling:
     algo: IDDQN
-    replay_buffer_kwargs: {admit_all_until_full: true, use_balanced_sampling: false}
+    replay_buffer_kwargs: {<<: *paper, admit_all_until_full: true, use_balanced_sampling: false}
   IDDQN-admit-when-full-age1:  # eq. (5) with the age repair: e times likelier to go per FIFO lifetime of age
     algo: IDDQN
-    replay_buffer_kwargs: {admit_all_until_full: true, eviction_age_weight: 1.0}
+    replay_buffer_kwargs: {<<: *paper, admit_all_until_full: true, eviction_age_weight: 1.0}
   IDDQN-admit-when-full-age3:
     algo: IDDQN
-    replay_buffer_kwargs: {admit_all_until_full: true, eviction_age_weight: 3.0}
+    replay_buffer_kwargs: {<<: *paper, admit_all_until_full: true, eviction_age_weight: 3.0}

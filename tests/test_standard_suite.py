@@ -33,8 +33,12 @@ def test_rows_share_dqns_general_values_and_differ_by_their_overrides():
     assert ddqn.hyperparams == iddqn.hyperparams and iddqn.hyperparams["tau"] == 1.0  # SB3 DQN's default
     assert drop_in.hyperparams == {**iddqn.hyperparams, "tau": 0.01}  # IDDQN's own class default
     assert ddqn.n_timesteps == 50_000 and ddqn.threshold == 475
+    paper = suite.make_spec(study, "CartPole-v1", "IDDQN-paper-mechanisms", 100, "tuning")
+    paper_kwargs = paper.hyperparams["replay_buffer_kwargs"]  # what differs from the class, written out
+    assert paper_kwargs["admit_all_until_full"] is False and paper_kwargs["use_value_eviction"] is True
     no_admission = suite.make_spec(study, "CartPole-v1", "IDDQN-no-value-admission", 100, "tuning")
-    assert no_admission.hyperparams["replay_buffer_kwargs"] == {"use_value_admission": False}
+    assert no_admission.hyperparams["replay_buffer_kwargs"] == {**paper_kwargs, "use_value_admission": False}
+    assert "replay_buffer_kwargs" not in iddqn.hyperparams  # the class's own mechanism defaults
 
 
 def test_table_reports_iqm_solve_rate_and_median_time_to_threshold():

@@ -1,5 +1,8 @@
-# sb3_ranch IDDQN, the paper's improved Double DQN (TS staging, value admission eq. (4), eviction
-# eq. (5), balanced sampling eq. (6), adaptive target update), under parameter sharing.
+# sb3_ranch IDDQN, the paper's improved Double DQN (TS staging, value admission eq. (4), balanced
+# sampling eq. (6), refresh, adaptive target update), under parameter sharing, with the class's mechanism
+# defaults (the standard suite's choice, docs/replay_buffer.md): eq. (4) admission only once the ER is full
+# and FIFO eviction; the paper's admission from the first flush and eq. (5) eviction are the rows
+# IDDQN-paper-mechanisms (this file otherwise) and IDDQN-paper (the paper's hyperparameters too).
 # The TS buffer's constants (K, chi, beta, phi, eta, w, mu, z, epsilon: not given by the paper) keep the
 # buffer's documented defaults (not tuned). Ablations switch one use_* flag off (key-by-key overrides).
 # RL-Zoo format, keyed by gymnasium ids (sb3_ranch/tasks.py). Read by
@@ -42,9 +45,10 @@ RanchPatrol-v0:
   adaptive_target_update: true
   replay_buffer_kwargs:
     admission_ratio: 0.7
+    admit_all_until_full: true  # eq. (4) selects once the ER is full (class default; the paper: from the start)
     use_ts_staging: true
     use_value_admission: true
-    use_value_eviction: true
+    use_value_eviction: false  # FIFO overwrite (class default; the paper: eq. (5))
     use_balanced_sampling: true
     use_refresh: true
   policy_kwargs:
@@ -78,9 +82,10 @@ RanchInterception-v0:
   adaptive_target_update: true
   replay_buffer_kwargs:
     admission_ratio: 0.7
+    admit_all_until_full: true  # eq. (4) selects once the ER is full (class default; the paper: from the start)
     use_ts_staging: true
     use_value_admission: true
-    use_value_eviction: true
+    use_value_eviction: false  # FIFO overwrite (class default; the paper: eq. (5))
     use_balanced_sampling: true
     use_refresh: true
   policy_kwargs:
@@ -115,9 +120,10 @@ RanchHerding-v0:
   adaptive_target_update: true
   replay_buffer_kwargs:
     admission_ratio: 0.7
+    admit_all_until_full: true  # eq. (4) selects once the ER is full (class default; the paper: from the start)
     use_ts_staging: true
     use_value_admission: true
-    use_value_eviction: true
+    use_value_eviction: false  # FIFO overwrite (class default; the paper: eq. (5))
     use_balanced_sampling: true
     use_refresh: true
   policy_kwargs:

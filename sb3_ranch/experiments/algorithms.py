@@ -34,6 +34,7 @@ beside each robot's observation (:func:`trains_with_global_state`).
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -299,7 +300,16 @@ for _spec in (
     _scripted("Claim", "the nearest open target I am the closest robot to (decentralised)"),
     _ablation("use_ts_staging", what="temporary-storage staging"),
     _ablation("use_value_admission", what="TD-error admission (eq. 4)"),
-    _ablation("use_value_eviction", what="value-based eviction (eq. 5)"),
+    _iddqn_row(
+        "IDDQN-value-eviction",
+        {"replay_buffer_kwargs": {"use_value_eviction": True}},
+        "IDDQN ablation: eq. (5) eviction (the paper's) instead of FIFO",
+    ),
+    _iddqn_row(
+        "IDDQN-admit-from-start",
+        {"replay_buffer_kwargs": {"admit_all_until_full": False}},
+        "IDDQN ablation: eq. (4) admission from the first flush (the paper's), not only once the ER is full",
+    ),
     _ablation("use_balanced_sampling", what="balanced sampling (eq. 6)"),
     _ablation("use_refresh", what="TD-error refresh"),
     _ablation("adaptive_target_update", buffer_switch=False, what="adaptive target update"),
@@ -313,7 +323,12 @@ for _spec in (
     _variant(
         "admit-when-full-fifo-eviction",
         {"admit_all_until_full": True, "use_value_eviction": False},
-        "eq. (4) admission only once the ER is full, FIFO eviction (the standard suite's choice)",
+        "eq. (4) admission only once the ER is full, FIFO eviction: IDDQN's defaults, written out",
+    ),
+    _iddqn_row(
+        "IDDQN-paper-mechanisms",
+        copy.deepcopy(dict(PAPER_IDDQN_MECHANISMS)),
+        "IDDQN with the paper's mechanisms (every option written out) on iddqn.yml's hyperparameters",
     ),
     _paper_row(_IDDQN, PAPER_IDDQN_MECHANISMS),
     _paper_row(_MADDQN, PAPER_DDQN_MECHANISMS),

@@ -32,7 +32,10 @@ def _optimizers(records: Sequence[Record], row: str) -> str:
         return f"{row} scripted (nothing trained)"
     files = sorted({str(r.get("hparams_file")) for r in mine})
     optimizers = sorted({str(r.get("optimizer")) for r in mine})
-    return f"{row} `{'`, `'.join(files)}` with {', '.join(optimizers)}"
+    # a run recorded under a row name whose mechanisms have since changed names what it ran
+    mechanisms = sorted({str(r["mechanisms"]) for r in mine if r.get("mechanisms")})
+    ran = f", {'; '.join(mechanisms)}" if mechanisms else ""
+    return f"{row} `{'`, `'.join(files)}` with {', '.join(optimizers)}{ran}"
 
 
 def measured_with(records: Sequence[Record], rows: Sequence[str], tasks: Sequence[str]) -> str:

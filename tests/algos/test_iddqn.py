@@ -32,6 +32,9 @@ def test_defaults_are_the_papers() -> None:
     assert hidden == [32, 32]
     assert type(model.replay_buffer) is TSValueReplayBuffer
     assert model.adaptive_target_update and model.target_update_rule.tau_base == 0.01
+    config = model.replay_buffer.config  # the mechanisms: the standard suite's choice, not the paper's
+    assert config.admit_all_until_full and not config.use_value_eviction
+    assert config.use_ts_staging and config.use_value_admission and config.use_balanced_sampling
     # a user's net_arch wins
     assert (
         IDDQN("MlpPolicy", "CartPole-v1", buffer_size=100, policy_kwargs={"net_arch": [8]})
@@ -48,7 +51,19 @@ def test_buffer_gets_the_seed_and_the_td_error_hook() -> None:
     model.learn(600)
     stats = model.replay_buffer.stats()
     assert stats["buffer/ts_flushes"] > 0 and stats["buffer/refreshed"] > 0
-    assert stats["buffer/admitted"] < 600  # value admission discarded part of each TS flush
+    # the ER (2000) has room for everything: IDDQN's default admits every staged transition
+    assert model.replay_buffer.n_discarded == 0
+    assert stats["buffer/admitted"] + model.replay_buffer.n_staged == 600
+
+
+def test_replay_buffer_kwargs_override_the_mechanism_defaults_key_by_key() -> None:
+    paper = {"admit_all_until_full": False, "use_value_eviction": True}
+    model = IDDQN("MlpPolicy", "CartPole-v1", seed=42, replay_buffer_kwargs=paper, **SMALL)
+    assert model.replay_buffer_kwargs == {**paper, "seed": 42}
+    model.learn(600)
+    assert model.replay_buffer.n_discarded > 0  # eq. (4) from the first flush, as the paper has it
+    plain = IDDQN("MlpPolicy", "CartPole-v1", replay_buffer_class=ReplayBuffer, **SMALL)
+    assert plain.replay_buffer_kwargs == {}  # SB3's buffer gets no TS options
 
 
 def test_ddqn_with_the_ts_buffer_is_iddqn_without_adaptive_target() -> None:
@@ -150,8 +165,15 @@ def is_circularly_sorted(values: np.ndarray) -> bool:
     return int((np.diff(np.r_[values, values[0]]) < 0).sum()) <= 1
 
 
-def ablation_run(**kwargs) -> IDDQN:
-    return IDDQN("MlpPolicy", "CartPole-v1", seed=0, **ABLATION, **kwargs).learn(400)
+#: the paper's admission from the first flush and eq. (5) eviction, so that every mechanism acts
+PAPER_MECHANISMS = {"admit_all_until_full": False, "use_value_eviction": True}
+
+
+def ablation_run(replay_buffer_kwargs: dict | None = None, **kwargs) -> IDDQN:
+    buffer_kwargs = {**PAPER_MECHANISMS, **(replay_buffer_kwargs or {})}
+    model = IDDQN("MlpPolicy", "CartPole-v1", seed=0, replay_buffer_kwargs=buffer_kwargs, **ABLATION,
+                  **kwargs)  # fmt: skip
+    return model.learn(400)
 
 
 def sampled_priority_ratio(buffer: TSValueReplayBuffer) -> float:

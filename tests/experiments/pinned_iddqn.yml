@@ -1,5 +1,6 @@
 # A copy of zoo_hparams/iddqn.yml at commit 77133af, read by tests/experiments/test_pinned_runs.py, with
-# target_update_interval stated as SB3 applies it (the same schedule as the 2 and 1000 of that commit).
+# target_update_interval stated as SB3 applies it (the same schedule as the 2 and 1000 of that commit) and
+# IDDQN's admission default of that commit written out (admit_all_until_full: false).
 # sb3_ranch IDDQN, the paper's improved Double DQN (TS staging, value admission eq. (4), eviction
 # eq. (5), balanced sampling eq. (6), adaptive target update), under parameter sharing.
 # The TS buffer's constants (K, chi, beta, phi, eta, w, mu, z, epsilon: not given by the paper) keep the
@@ -39,6 +40,7 @@ RanchPatrol-v0:
     use_ts_staging: true
     use_value_admission: true
     use_value_eviction: true
+    admit_all_until_full: false  # the class default of that commit, written out since the class's moved
     use_balanced_sampling: true
     use_refresh: true
   policy_kwargs:
@@ -72,6 +74,7 @@ RanchInterception-v0:
     use_ts_staging: true
     use_value_admission: true
     use_value_eviction: true
+    admit_all_until_full: false  # the class default of that commit, written out since the class's moved
     use_balanced_sampling: true
     use_refresh: true
   policy_kwargs:
@@ -105,6 +108,7 @@ RanchHerding-v0:
     use_ts_staging: true
     use_value_admission: true
     use_value_eviction: true
+    admit_all_until_full: false  # the class default of that commit, written out since the class's moved
     use_balanced_sampling: true
     use_refresh: true
   policy_kwargs:

@@ -129,6 +129,10 @@ def test_success_table_lists_each_seed_in_order_then_the_mean():
     ]
     assert lines[-1].startswith("Measured with: A `zoo_hparams/ddqn.yml` with Adam; B scripted")
     assert lines[-1].endswith("commit abc.")
+    # a run recorded under a row name whose mechanisms changed since says what it ran
+    records[0] = {**records[0], "mechanisms": "the paper's"}
+    line = success_table(records, ["A", "B"], ["patrol", "herding"])[-1]
+    assert line.startswith("Measured with: A `zoo_hparams/ddqn.yml` with Adam, the paper's; B scripted")
 
 
 def test_runs_table_lists_each_run_with_its_task_metrics_and_curve():

@@ -263,7 +263,7 @@ def test_shipped_presets():
     assert not set(standard.seeds) & {100, 101}  # tuning seeds are never reported
     assert paper.n_timesteps == 10**4 * 500 * 3 and paper.env_kwargs["max_cycles"] == 500
     ablations, quick = load_preset("ablations"), load_preset("quick")
-    assert len(ablations.algorithms) == 7 and all(row.startswith("IDDQN") for row in ablations.algorithms)
+    assert len(ablations.algorithms) == 8 and all(row.startswith("IDDQN") for row in ablations.algorithms)
     # the ablations run at 300k (interception's files and the standard grid train 600k)
     assert [ablations.budget(task) for task in TASKS] == [300_000] * 3
     assert [standard.budget(task) for task in TASKS] == [300_000, 600_000, 300_000]
@@ -342,19 +342,26 @@ def test_preset_errors_name_the_problem(tmp_path):
         load_preset("huge")
 
 
-def test_ablation_rows_switch_exactly_one_mechanism_off():
-    def switches(row):
+def test_ablation_rows_change_exactly_one_mechanism_option():
+    def options(row):
         kwargs = resolve_run(RunSpec(row, "herding", 0, n_timesteps=10, eval_episodes=1)).entry.model_kwargs
-        buffer = {k: v for k, v in kwargs["replay_buffer_kwargs"].items() if k.startswith("use_")}
+        buffer_kwargs = kwargs["replay_buffer_kwargs"]
+        buffer = {k: v for k, v in buffer_kwargs.items() if k.startswith(("use_", "admit_all"))}
         return {**buffer, "adaptive_target_update": kwargs.get("adaptive_target_update", True)}
 
-    full = switches("IDDQN")
-    assert all(full.values()) and len(full) == 6
-    for row in load_preset("ablations").algorithms[1:]:
-        off = [name for name, on in switches(row).items() if not on]
-        assert len(off) == 1 and off[0].removeprefix("use_").startswith(row.split("-no-")[1].split("-")[0]), (
-            row
-        )
+    full = options("IDDQN")
+    assert full == {"use_ts_staging": True, "use_value_admission": True, "use_value_eviction": False,
+                    "use_balanced_sampling": True, "use_refresh": True, "admit_all_until_full": True,
+                    "adaptive_target_update": True}  # fmt: skip
+    changed_by = {
+        "IDDQN-no-ts-staging": "use_ts_staging", "IDDQN-no-value-admission": "use_value_admission",
+        "IDDQN-value-eviction": "use_value_eviction", "IDDQN-admit-from-start": "admit_all_until_full",
+        "IDDQN-no-balanced-sampling": "use_balanced_sampling", "IDDQN-no-refresh": "use_refresh",
+        "IDDQN-no-adaptive-target": "adaptive_target_update",
+    }  # fmt: skip
+    assert list(load_preset("ablations").algorithms) == ["IDDQN", *changed_by]
+    for row, option in changed_by.items():
+        assert [name for name, value in options(row).items() if value != full[name]] == [option], row
 
 
 def test_edited_hyperparameter_file_makes_finished_runs_stale(tmp_path, monkeypatch):

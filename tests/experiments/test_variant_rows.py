@@ -1,5 +1,5 @@
 """The TS-buffer variants as comparison rows: each row's model trains with the variant switched on in
-its replay buffer, and differs from the paper's IDDQN only there."""
+its replay buffer, and differs from IDDQN only there."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ VARIANTS = {
     "IDDQN-diversified": {"count_diversified_sampling": True},
     "IDDQN-admit-when-full-fifo-eviction": {"admit_all_until_full": True, "use_value_eviction": False},
 }
-SMALL = {"learning_starts": 60, "buffer_size": 2000, "n_envs": 1}
+SMALL = {"learning_starts": 60, "buffer_size": 100, "n_envs": 1}  # the ER fills: admission under pressure
 
 
 def _run(row):
@@ -53,7 +53,8 @@ def test_ablations_preset_fills_the_buffer_so_eviction_acts():
         spec = RunSpec(row, "interception", 0, n_timesteps=preset.n_timesteps, eval_episodes=1,
                        hyperparameters=preset.hyperparameters.get("*", {}))  # fmt: skip
         kwargs = resolve_run(spec).entry.model_kwargs
-        admitted_share = kwargs["replay_buffer_kwargs"]["admission_ratio"]
-        if not kwargs["replay_buffer_kwargs"].get("use_value_admission", True):
-            admitted_share = 1.0
+        buffer_kwargs = kwargs["replay_buffer_kwargs"]
+        admitted_share = buffer_kwargs["admission_ratio"]
+        if not buffer_kwargs.get("use_value_admission", True) or buffer_kwargs["admit_all_until_full"]:
+            admitted_share = 1.0  # everything staged is admitted until the ER is full
         assert kwargs["buffer_size"] / admitted_share < 0.6 * preset.n_timesteps, row

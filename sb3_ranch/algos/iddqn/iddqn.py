@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import inspect
 import warnings
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -41,6 +43,14 @@ class IDDQN(DDQN):
       environment complexity and task difficulty within ``[tau_min, tau_max]``; the interval stays
       ``target_update_interval``.
 
+    The TS buffer's mechanism options default to the standard suite's choice, :attr:`mechanism_defaults`
+    (docs/replay_buffer.md, "The standard suite"): eq. (4) selects only once a flush would overflow the ER
+    (``admit_all_until_full=True``; the paper discards ``1 - admission_ratio`` of every TS from the start)
+    and the ER overwrites in FIFO order (``use_value_eviction=False``; the paper evicts by eq. (5)). TS
+    staging, eq. (4) admission under memory pressure, balanced sampling (eq. (6)), refresh and the adaptive
+    target update stay on. ``replay_buffer_kwargs`` override them key by key; the paper's literal reading
+    is the row ``IDDQN-paper`` (every option written out).
+
     Default hyperparameters are the paper's: gamma 0.9, batch 128, learning rate 0.006, TN learning rate
     (``tau``) 0.01, TN update interval 2, buffer 1e5, hidden layers 32 x 32. The paper does not give
     ``learning_starts``, ``train_freq`` or the exploration schedule; those keep SB3's DQN defaults.
@@ -66,7 +76,8 @@ class IDDQN(DDQN):
         ``ReplayBuffer`` for the uniform-replay ablation.
     :param replay_buffer_kwargs: Keyword arguments to pass to the replay buffer on creation (the TS buffer's
         hyperparameters and ablation switches ``use_ts_staging``, ``use_value_admission``,
-        ``use_value_eviction``, ``use_balanced_sampling``, ``use_refresh``; see docs/replay_buffer.md).
+        ``use_value_eviction``, ``use_balanced_sampling``, ``use_refresh``; see docs/replay_buffer.md),
+        merged over :attr:`mechanism_defaults` when the buffer is a :class:`TSValueReplayBuffer`.
     :param optimize_memory_usage: Enable a memory efficient variant of the replay buffer. The TS buffer
         cannot share next observations and raises ``ValueError`` for ``True``; pass
         ``replay_buffer_class`` (e.g. SB3's ``ReplayBuffer``: uniform replay) to use it anyway
@@ -98,6 +109,12 @@ class IDDQN(DDQN):
         Setting it to auto, the code will be run on the GPU if possible.
     :param _init_setup_model: Whether or not to build the network at the creation of the instance
     """
+
+    #: the TS buffer's options where IDDQN's default differs from the buffer's own (the paper's reading):
+    #: the standard suite's choice, which loses to DDQN on none of its tasks (docs/replay_buffer.md)
+    mechanism_defaults: ClassVar[Mapping[str, Any]] = MappingProxyType(
+        {"admit_all_until_full": True, "use_value_eviction": False}
+    )
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
         "MlpPolicy": MlpPolicy,
@@ -192,6 +209,8 @@ class IDDQN(DDQN):
     def _setup_model(self) -> None:
         if self.replay_buffer_class is None:
             self._choose_default_buffer()
+        if self.replay_buffer_class is not None and issubclass(self.replay_buffer_class, TSValueReplayBuffer):
+            self.replay_buffer_kwargs = {**self.mechanism_defaults, **self.replay_buffer_kwargs}
         super()._setup_model()
 
     def _choose_default_buffer(self) -> None:
