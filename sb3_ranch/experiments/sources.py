@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from sb3_ranch.buffers import TSValueReplayBuffer
 from sb3_ranch.envs.core.base import SHAPED_MODES
 from sb3_ranch.experiments._hparam_checks import _constructor_defaults
 from sb3_ranch.experiments.algorithms import get_algorithm
@@ -86,6 +87,11 @@ def default_layers(algo: str, replay_buffer_class: str | None = None) -> list[La
         (f"class default ({algo_cls.__name__})", own),
         (f"class default ({buffer_cls.__name__})", {"replay_buffer_kwargs": buffer_options(buffer_cls)}),
     ]
+    # IDDQN merges its own mechanism defaults over the TS buffer's (IDDQN.mechanism_defaults)
+    mechanism_defaults = getattr(algo_cls, "mechanism_defaults", None)
+    if mechanism_defaults and issubclass(buffer_cls, TSValueReplayBuffer):
+        label = f"class default ({algo_cls.__name__}.mechanism_defaults)"
+        layers.append((label, {"replay_buffer_kwargs": dict(mechanism_defaults)}))
     if "target_update_kwargs" in constructor:
         target = {"target_update_kwargs": target_update_options()}
         layers.append(("class default (AdaptiveTargetUpdateConfig)", target))

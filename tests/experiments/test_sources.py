@@ -70,6 +70,22 @@ def test_print_config_shows_shaping_gamma_derived_from_gamma(tmp_path, capsys):
     assert not (tmp_path / "runs").exists()
 
 
+def test_print_config_names_iddqns_mechanism_defaults(tmp_path, capsys):
+    entry = read_file(hparams_path("iddqn"))["RanchPatrol-v0"]
+    for key in ("admit_all_until_full", "use_value_eviction"):  # a file that leaves them to the class
+        del entry["replay_buffer_kwargs"][key]
+    custom = tmp_path / "iddqn.yml"
+    custom.write_text(yaml.safe_dump({"RanchPatrol-v0": entry}))
+    argv = ["train", "--algo", "IDDQN", "--task", "patrol", "--hparams", str(custom), "--out", str(tmp_path),
+            "--print-config"]  # fmt: skip
+    assert main(argv) == 0
+    lines = {line.split()[0]: line.split(maxsplit=2) for line in capsys.readouterr().out.splitlines()[3:]}
+    source = "class default (IDDQN.mechanism_defaults)"
+    assert lines["replay_buffer_kwargs.admit_all_until_full"][1:] == ["true", source]
+    assert lines["replay_buffer_kwargs.use_value_eviction"][1:] == ["false", source]
+    assert lines["replay_buffer_kwargs.balance_weight"][2] == "class default (TSValueReplayBuffer)"
+
+
 def test_print_config_credits_the_paper_preset_and_the_row(capsys, tmp_path):
     argv = ["train", "--algo", "IDDQN-no-refresh", "--task", "herding", "--preset", "paper",
             "--out", str(tmp_path), "--print-config"]  # fmt: skip
