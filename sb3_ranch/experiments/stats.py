@@ -289,6 +289,36 @@ def stratified_bootstrap_ci(
     return _percentile_interval(estimate, np.asarray(statistic(pooled, axis=1)), confidence)
 
 
+def difference_bootstrap_ci(
+    x: Sequence[float],
+    y: Sequence[float],
+    statistic: Callable[..., np.ndarray] = iqm,
+    n_boot: int = DEFAULT_BOOTSTRAP_SAMPLES,
+    confidence: float = DEFAULT_CONFIDENCE,
+    seed: int = 0,
+) -> Interval:
+    """Point estimate and percentile CI of ``statistic(x) - statistic(y)`` on one task, each group
+    resampled with replacement on its own (the runs of two rows are independent seeds).
+
+    :param x: per-run scores of the first group.
+    :param y: per-run scores of the second group.
+    :param statistic: a function ``f(array, axis=None)`` that reduces along ``axis`` (default :func:`iqm`).
+    :param n_boot: number of bootstrap replicates.
+    :param confidence: coverage of the interval, in (0, 1).
+    :param seed: seed of the ``np.random.Generator`` drawing the resamples.
+    """
+    _check_bootstrap_args(n_boot, confidence)
+    x_arr, y_arr = _finite(x), _finite(y)
+    if x_arr.size == 0 or y_arr.size == 0:
+        return Interval(float("nan"), float("nan"), float("nan"))
+    rng = np.random.default_rng(seed)
+    estimate = float(statistic(x_arr, axis=None)) - float(statistic(y_arr, axis=None))
+    replicates = statistic(_resample(x_arr, n_boot, rng), axis=1) - statistic(
+        _resample(y_arr, n_boot, rng), axis=1
+    )
+    return _percentile_interval(estimate, np.asarray(replicates), confidence)
+
+
 def _pairwise_improvement(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """P(X > Y) + P(X = Y) / 2 along the last axis pair: x (..., n), y (..., m) -> (...)."""
     greater = (x[..., :, None] > y[..., None, :]).mean(axis=(-2, -1))

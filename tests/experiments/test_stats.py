@@ -161,6 +161,22 @@ def test_stratified_bootstrap_resamples_within_tasks():
     assert (interval.estimate, interval.low, interval.high) == (0.5, 0.5, 0.5)
 
 
+def test_difference_bootstrap_interval_by_hand():
+    # x = [0, 1]: a resample's IQM (the mean of two values) is 0, 0.5 or 1 with probability 1/4, 1/2, 1/4;
+    # y = [0, 0] always gives 0. So the difference's 30th and 70th percentiles are both 0.5, and the 95 %
+    # interval spans the support [0, 1].
+    central = stats.difference_bootstrap_ci([0.0, 1.0], [0.0, 0.0], confidence=0.4, n_boot=20_000, seed=0)
+    assert (central.estimate, central.low, central.high) == (0.5, 0.5, 0.5)
+    wide = stats.difference_bootstrap_ci([0.0, 1.0], [0.0, 0.0], n_boot=20_000, seed=0)
+    assert (wide.low, wide.high) == (0.0, 1.0)
+    # groups that never overlap: every replicate difference is positive
+    apart = stats.difference_bootstrap_ci([0.9, 0.95, 1.0], [0.1, 0.2, 0.3], n_boot=2000, seed=1)
+    assert apart.low > 0 and apart.estimate == pytest.approx(0.75)
+    assert math.isnan(stats.difference_bootstrap_ci([1.0], [float("nan")]).estimate)  # y has no finite score
+    with pytest.raises(ValueError, match="n_boot"):
+        stats.difference_bootstrap_ci([1.0], [0.0], n_boot=0)
+
+
 def test_stratified_bootstrap_interval_properties():
     rng = np.random.default_rng(0)
     few = [rng.normal(size=5)]
