@@ -28,6 +28,8 @@ def markdown_header(labels: Sequence[str]) -> list[str]:
 
 def _optimizers(records: Sequence[Record], row: str) -> str:
     mine = [r for r in records if r["algorithm"] == row]
+    if not mine:
+        return f"{row} not run"
     if not any(r.get("hparams_file") for r in mine):
         return f"{row} scripted (nothing trained)"
     files = sorted({str(r.get("hparams_file")) for r in mine})

@@ -133,6 +133,9 @@ def test_success_table_lists_each_seed_in_order_then_the_mean():
     records[0] = {**records[0], "mechanisms": "the paper's"}
     line = success_table(records, ["A", "B"], ["patrol", "herding"])[-1]
     assert line.startswith("Measured with: A `zoo_hparams/ddqn.yml` with Adam, the paper's; B scripted")
+    # a row without runs is named as not run, not as scripted
+    line = success_table(records, ["A", "B", "C"], ["patrol", "herding"])[-1]
+    assert "; C not run; " in line
 
 
 def test_runs_table_lists_each_run_with_its_task_metrics_and_curve():

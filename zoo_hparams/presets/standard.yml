@@ -5,11 +5,12 @@
 # shared values tuned on MADDQN, ISTD3's on itself, the CTDE rows' on their own equal budget,
 # docs/tuning/ctde.md) at the files' levels (every task `none`, no hint) and budgets (patrol and herding 300k
 # robot transitions, interception 600k; the joint rows the same game steps), on the report seeds 200-204
-# (tuning used seeds 100-104). MADDQN's runs are those of the hint ladder's grids with the same resolved
-# settings: interception studies/interception_common_reward_600k.yml, herding studies/ladder_none_polar.yml,
-# patrol studies/ladder_none_difference.yml (those grids' specs name the level explicitly; the resolved
-# inputs are equal); IDDQN's those of studies/candidate_default_levels.yml (its mechanism defaults written
-# out under another row name).
+# (tuning used seeds 100-104). Its recorded runs were trained by smaller grids with equal run specs
+# (studies/ctde_report.yml, ctde_report_interception.yml, standard_rest.yml) or equal resolved inputs
+# (interception_common_reward_600k.yml names the level's env kwargs; candidate_default_levels.yml writes
+# IDDQN's mechanism defaults out under another row name); studies/standard_record.py names the source of
+# each row and task and builds the preset's tables from the records (docs/experiments.md, "The `standard`
+# preset").
 # 10 learner rows x 3 tasks x 5 seeds = 150 runs at 2-12 CPU-min each (about 11 CPU-h; a rerun resumes):
 # `sb3-ranch compare --preset standard --out results/standard --jobs 2`.
 # The IDDQN ablations and variants run on the same seeds at 300k timesteps: ablations.yml, variants.yml.
