@@ -102,6 +102,12 @@ def _learning() -> str:
     return bench_learning.table(_json(RECORDS / "benchmarks" / "learning.json"))
 
 
+def _standard() -> str:
+    import standard_record
+
+    return standard_record.tables()
+
+
 def _simple_spread() -> str:
     import simple_spread
 
@@ -119,6 +125,7 @@ BLOCKS: list[tuple[str, str, Callable[[], str]]] = [
     ("docs/tuning/coordination.md", "interception-levers", _settings("interception_levers", "*.json")),
     ("docs/tuning/coordination.md", "interception-anatomy", _anatomy),
     ("docs/tuning/coordination.md", "clone-probe", _clone_probe),
+    ("docs/experiments.md", "standard-tables", _standard),
     ("docs/replay_buffer.md", "suite-tables", _suite("suite_report.json")),
     ("docs/replay_buffer.md", "suite-tuning-tables", _suite("suite_tuning.json")),
     ("docs/algorithm.md", "simple-spread", _simple_spread),
