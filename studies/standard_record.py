@@ -88,7 +88,9 @@ def summary(records: Path = RECORDS) -> dict[str, Any]:
     chosen = []
     for row in preset.algorithms:
         for task, (name, recorded_row) in SOURCES.get(row, {}).items():
-            record = read.setdefault(name, read_summary(records / f"{name}.json"))
+            if name not in read:  # each record read once
+                read[name] = read_summary(records / f"{name}.json")
+            record = read[name]
             runs = _runs(record, recorded_row or row, task)
             if sorted(r["seed"] for r in runs) != sorted(preset.seeds):
                 raise ValueError(f"{name}.json: {row} on {task} has seeds {[r['seed'] for r in runs]}")
