@@ -24,7 +24,9 @@ from sb3_ranch.experiments.results import SUMMARY_VERSION, read_summary
 from sb3_ranch.experiments.tables import summary_tables
 
 RECORDS = Path(__file__).resolve().parents[1] / "results_record"
-TASKS = ("patrol", "interception", "herding")
+#: the preset whose tables this builds: its rows, tasks, seeds and run specs are the reference
+PRESET = load_preset("standard")
+TASKS = PRESET.tasks
 #: the tables this study prints, in order (``sb3-ranch report``'s names): greedy success per seed, the
 #: paper's layout per task (IQM [95 % CI] and Holm-adjusted p vs IDDQN), the aggregate over the tasks
 TABLES = ("success", *TASKS, "aggregate")
@@ -65,7 +67,7 @@ def expected_runs() -> dict[tuple[str, str, int], tuple[int, int]]:
     """(row, task, seed) -> (n_timesteps, eval_episodes) of every run of the ``standard`` preset."""
     return {
         (spec.algorithm, spec.task, spec.seed): (spec.n_timesteps, spec.eval_episodes)
-        for spec in grid_specs(load_preset("standard"))
+        for spec in grid_specs(PRESET)
     }
 
 
@@ -80,7 +82,7 @@ def summary(records: Path = RECORDS) -> dict[str, Any]:
     :raises ValueError: if a source run's seed, budget or episodes differ from the preset's run spec, or a
         source lacks some of the preset's seeds
     """
-    preset, expected = load_preset("standard"), expected_runs()
+    preset, expected = PRESET, expected_runs()
     unknown = set(SOURCES) - set(preset.algorithms)
     if unknown:
         raise ValueError(f"SOURCES names rows the standard preset does not run: {sorted(unknown)}")
