@@ -4,7 +4,8 @@ Each run trains one row (``studies/standard_suite.yml``) on one task with the in
 ``hyperparams/dqn.yml`` entry for that task (plus the row's overrides), evaluates it greedily on held-out
 env seeds during training (learning curve, timesteps to the task's threshold) and after it (final
 return), and writes one JSON file per run under ``OUT/SEED_SET/TASK/ROW/seed_N.json``. Finished runs are
-skipped (resume); a run whose stored settings differ from the current ones is an error. At the end the
+skipped (resume); a run whose stored settings or class defaults (IDDQN's mechanism defaults, which a
+row's hyperparameters may leave out) differ from the current ones is an error. At the end the
 table is printed: per task and row, the IQM of the final returns with a 95 % stratified bootstrap
 interval, the solve rate (share of seeds whose final return reaches the threshold), the median timesteps
 to threshold and the two-sided rank-sum p against the reference row; ``summary.csv`` holds one line per run.
@@ -190,6 +191,12 @@ def make_spec(
     )
 
 
+def class_defaults(algo: str) -> dict[str, Any]:
+    """The class defaults a run depends on that its hyperparameters may leave out: IDDQN's mechanism
+    defaults (``IDDQN.mechanism_defaults``). Stored with each run, so a resume notices when they change."""
+    return dict(getattr(ALGORITHM_CLASSES[algo], "mechanism_defaults", {}))
+
+
 def greedy_returns(model: Any, env_id: str, seeds: Sequence[int]) -> list[float]:
     """Undiscounted return of one greedy episode per env seed (``predict(deterministic=True)``)."""
     env = gym.make(env_id)
@@ -264,6 +271,7 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     reached = [t for t, value in callback.curve if value >= spec.threshold]
     return {
         "spec": asdict(spec),
+        "class_defaults": class_defaults(spec.algo),
         "final_return": float(np.mean(returns)),
         "eval_returns": returns,
         "solved": bool(np.mean(returns) >= spec.threshold),
@@ -283,6 +291,7 @@ def run_and_store(spec: RunSpec, out: str) -> dict[str, Any]:
         result = json.loads(path.read_text())
         if result["spec"] != json.loads(json.dumps(asdict(spec))):
             raise SystemExit(f"{path} holds a run with other settings; use another --out or delete it")
+        _check_class_defaults(result, spec, path)
         return result
     result = run_one(spec)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -292,6 +301,17 @@ def run_and_store(spec: RunSpec, out: str) -> dict[str, Any]:
     print(f"{spec.task} {spec.row} seed {spec.seed}: {result['final_return']:.1f} ({result['cpu_s']} CPU-s)",
           flush=True)  # fmt: skip
     return result
+
+
+def _check_class_defaults(result: Mapping[str, Any], spec: RunSpec, path: Path) -> None:
+    today = class_defaults(spec.algo)
+    stored = result.get("class_defaults")
+    if stored is None and today:
+        print(f"{path}: stored without class defaults (before they were recorded), taken as is", flush=True)
+    elif stored is not None and stored != today:
+        raise SystemExit(
+            f"{path} ran with class defaults {stored}, today's are {today}; use another --out or delete it"
+        )
 
 
 def main() -> None:

@@ -41,6 +41,21 @@ def test_rows_share_dqns_general_values_and_differ_by_their_overrides():
     assert "replay_buffer_kwargs" not in iddqn.hyperparams  # the class's own mechanism defaults
 
 
+def test_resume_refuses_a_run_stored_under_other_class_defaults(tmp_path):
+    study = suite.Study.read()
+    spec = suite.make_spec(study, "CartPole-v1", "IDDQN", 100, "tuning")
+    path = tmp_path / spec.path
+    path.parent.mkdir(parents=True)
+    stored = {"spec": suite.asdict(spec), "final_return": 500.0}
+    changed = {**suite.class_defaults("IDDQN"), "use_value_eviction": True}
+    path.write_text(suite.json.dumps({**stored, "class_defaults": changed}))
+    with pytest.raises(SystemExit, match="class defaults"):
+        suite.run_and_store(spec, str(tmp_path))  # refused before any training
+    path.write_text(suite.json.dumps({**stored, "class_defaults": suite.class_defaults("IDDQN")}))
+    assert suite.run_and_store(spec, str(tmp_path))["final_return"] == 500.0  # today's defaults: reused
+    assert suite.class_defaults("DQN") == {}
+
+
 def test_table_reports_iqm_solve_rate_and_median_time_to_threshold():
     def result(row, seed, final, reached):
         spec = {"task": "CartPole-v1", "row": row, "seed": seed, "n_timesteps": 50_000}
