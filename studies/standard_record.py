@@ -46,12 +46,7 @@ SOURCES: dict[str, dict[str, tuple[str, str | None]]] = {
         "interception": ("ladder_none_team_reward", None),
         "herding": ("ctde_report", None),
     },
-    # studies/standard_rest.yml has run these on patrol and herding; interception and ISTD3 are to come
-    **{
-        row: {"patrol": ("standard_rest", None), "herding": ("standard_rest", None)}
-        for row in ("MADQN", "PER-DDQN", "Heuristic")
-    },
-    **{row: {"patrol": ("ctde_report", None), "herding": ("ctde_report", None)} for row in ("QMIX", "MATD3")},
+    **{row: _same("standard_rest") for row in ("MADQN", "PER-DDQN", "ISTD3", "Heuristic")},
     **{
         row: {
             "patrol": ("ctde_report", None),
@@ -60,6 +55,7 @@ SOURCES: dict[str, dict[str, tuple[str, str | None]]] = {
         }
         for row in ("VDN", "IPPO", "MAPPO", "Greedy", "Claim")
     },
+    **{row: {"patrol": ("ctde_report", None), "herding": ("ctde_report", None)} for row in ("QMIX", "MATD3")},
 }
 
 
