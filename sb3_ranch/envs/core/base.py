@@ -401,13 +401,3 @@ class RanchParallelEnv(EnvInspection, ParallelEnv, EzPickle, ScenarioHooks[TaskE
         robot is a harder scene (docs/environments.md)."""
         load = float(self._task_load())
         return load / (load + self.n_robots)
-
-    # ------------------------------------------------------------------ herd placement
-    def herd_disc(self, centre: np.ndarray, spacing: float = 1.6) -> np.ndarray:
-        """Initial herd positions: a jittered sunflower disc around ``centre`` (no overlapping bodies)."""
-        n = self.n_cattle
-        k = np.arange(n) + 0.5
-        radius = spacing * 0.55 * np.sqrt(k)
-        angle = k * np.pi * (3.0 - np.sqrt(5.0)) + self.np_random.uniform(0, 2 * np.pi)
-        disc = np.stack([np.cos(angle), np.sin(angle)], axis=1) * radius[:, None]
-        return centre + disc + self.np_random.uniform(-0.15, 0.15, (n, 2))

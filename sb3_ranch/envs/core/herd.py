@@ -25,6 +25,18 @@ from sb3_ranch.envs.core.config import HerdConfig
 from sb3_ranch.envs.core.herd_kernels import HERD_PARAMS, herd_kernel
 
 
+def herd_disc(
+    rng: np.random.Generator, n_cattle: int, centre: np.ndarray, spacing: float = 1.6
+) -> np.ndarray:
+    """Initial herd positions: a jittered sunflower disc of ``n_cattle`` bodies around ``centre`` (no
+    overlapping bodies), drawn from the env's seeded ``rng``."""
+    k = np.arange(n_cattle) + 0.5
+    radius = spacing * 0.55 * np.sqrt(k)
+    angle = k * np.pi * (3.0 - np.sqrt(5.0)) + rng.uniform(0, 2 * np.pi)
+    disc = np.stack([np.cos(angle), np.sin(angle)], axis=1) * radius[:, None]
+    return centre + disc + rng.uniform(-0.15, 0.15, (n_cattle, 2))
+
+
 class Herd:
     """State of the herd model beyond positions and velocities: headings and flight-zone radii.
 

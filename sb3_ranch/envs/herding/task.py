@@ -15,6 +15,7 @@ import numpy as np
 
 from sb3_ranch.envs.core.base import RanchParallelEnv
 from sb3_ranch.envs.core.config import HerdingRewardConfig, check_range
+from sb3_ranch.envs.core.herd import herd_disc
 from sb3_ranch.envs.herding.kernels import box_distance_kernel, nearest_mean_distance_kernel
 
 
@@ -46,7 +47,7 @@ class HerdingTask(RanchParallelEnv[None]):
         angle = rng.uniform(0, 2 * np.pi, self.n_robots)
         ring = rng.uniform(15.0, 25.0, self.n_robots)
         robots = herd_centre + ring[:, None] * np.stack([np.cos(angle), np.sin(angle)], axis=1)
-        return np.clip(robots, 2.0, size - 2.0), self.herd_disc(herd_centre)
+        return np.clip(robots, 2.0, size - 2.0), herd_disc(self.np_random, self.n_cattle, herd_centre)
 
     def _reset_task(self) -> None:
         self._update_task()

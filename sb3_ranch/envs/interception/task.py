@@ -15,6 +15,7 @@ import numpy as np
 from sb3_ranch._validation import check_bool
 from sb3_ranch.envs.core.base import RanchParallelEnv
 from sb3_ranch.envs.core.config import InterceptionRewardConfig, check_int, check_range
+from sb3_ranch.envs.core.herd import herd_disc
 from sb3_ranch.envs.interception.kernels import outside_kernel, turn_back_kernel
 
 GUARD_WEIGHT = (
@@ -85,7 +86,7 @@ class InterceptionTask(RanchParallelEnv[InterceptionEvents]):
         across = np.array([-outward[1], outward[0]])
         offsets = (np.arange(self.n_robots) - (self.n_robots - 1) / 2.0)[:, None] * 2.0 * across
         robots = herd_centre + ROBOT_START_DISTANCE * outward + offsets
-        return robots, self.herd_disc(herd_centre)
+        return robots, herd_disc(self.np_random, self.n_cattle, herd_centre)
 
     def _reset_task(self) -> None:
         r = self.n_runaways

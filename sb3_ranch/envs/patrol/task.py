@@ -15,6 +15,7 @@ import numpy as np
 from sb3_ranch.envs.core.base import RanchParallelEnv
 from sb3_ranch.envs.core.config import PatrolRewardConfig, check_int, check_range
 from sb3_ranch.envs.core.geometry import length
+from sb3_ranch.envs.core.herd import herd_disc
 from sb3_ranch.envs.patrol.kernels import open_targets_kernel, patrol_update_kernel, target_distances_kernel
 
 GUARD_RADIUS = 15.0  # once every target is done, "closer to the target" means toward this ring (m)
@@ -70,7 +71,7 @@ class PatrolTask(RanchParallelEnv[PatrolEvents]):
         robots = base + np.stack(
             [np.arange(self.n_robots) * 2.0 - self.n_robots + 1.0, np.zeros(self.n_robots)], 1
         )
-        return robots, self.herd_disc(centre)
+        return robots, herd_disc(self.np_random, self.n_cattle, centre)
 
     def _reset_task(self) -> None:
         self.visited = np.zeros(self.n_waypoints, dtype=bool)
