@@ -53,9 +53,8 @@ SOURCES: dict[str, dict[str, tuple[str, str | None]]] = {
             "interception": ("ctde_report_interception", None),
             "herding": ("ctde_report", None),
         }
-        for row in ("VDN", "IPPO", "MAPPO", "Greedy", "Claim")
+        for row in ("VDN", "QMIX", "IPPO", "MAPPO", "MATD3", "Greedy", "Claim")
     },
-    **{row: {"patrol": ("ctde_report", None), "herding": ("ctde_report", None)} for row in ("QMIX", "MATD3")},
 }
 
 
