@@ -191,10 +191,13 @@ def make_spec(
     )
 
 
-def class_defaults(algo: str) -> dict[str, Any]:
-    """The class defaults a run depends on that its hyperparameters may leave out: IDDQN's mechanism
-    defaults (``IDDQN.mechanism_defaults``). Stored with each run, so a resume notices when they change."""
-    return dict(getattr(ALGORITHM_CLASSES[algo], "mechanism_defaults", {}))
+def class_defaults(spec: RunSpec) -> dict[str, Any]:
+    """The class defaults ``spec``'s run depends on: IDDQN's mechanism defaults
+    (``IDDQN.mechanism_defaults``) that its ``replay_buffer_kwargs`` leave out. Stored with each run, so a
+    resume notices when they change."""
+    defaults = getattr(ALGORITHM_CLASSES[spec.algo], "mechanism_defaults", {})
+    written_out = spec.hyperparams.get("replay_buffer_kwargs") or {}
+    return {key: value for key, value in defaults.items() if key not in written_out}
 
 
 def greedy_returns(model: Any, env_id: str, seeds: Sequence[int]) -> list[float]:
@@ -271,7 +274,7 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     reached = [t for t, value in callback.curve if value >= spec.threshold]
     return {
         "spec": asdict(spec),
-        "class_defaults": class_defaults(spec.algo),
+        "class_defaults": class_defaults(spec),
         "final_return": float(np.mean(returns)),
         "eval_returns": returns,
         "solved": bool(np.mean(returns) >= spec.threshold),
@@ -304,7 +307,7 @@ def run_and_store(spec: RunSpec, out: str) -> dict[str, Any]:
 
 
 def _check_class_defaults(result: Mapping[str, Any], spec: RunSpec, path: Path) -> None:
-    today = class_defaults(spec.algo)
+    today = class_defaults(spec)
     stored = result.get("class_defaults")
     if stored is None and today:
         print(f"{path}: stored without class defaults (before they were recorded), taken as is", flush=True)

@@ -47,13 +47,15 @@ def test_resume_refuses_a_run_stored_under_other_class_defaults(tmp_path):
     path = tmp_path / spec.path
     path.parent.mkdir(parents=True)
     stored = {"spec": suite.asdict(spec), "final_return": 500.0}
-    changed = {**suite.class_defaults("IDDQN"), "use_value_eviction": True}
+    changed = {**suite.class_defaults(spec), "use_value_eviction": True}
     path.write_text(suite.json.dumps({**stored, "class_defaults": changed}))
     with pytest.raises(SystemExit, match="class defaults"):
         suite.run_and_store(spec, str(tmp_path))  # refused before any training
-    path.write_text(suite.json.dumps({**stored, "class_defaults": suite.class_defaults("IDDQN")}))
+    path.write_text(suite.json.dumps({**stored, "class_defaults": suite.class_defaults(spec)}))
     assert suite.run_and_store(spec, str(tmp_path))["final_return"] == 500.0  # today's defaults: reused
-    assert suite.class_defaults("DQN") == {}
+    assert suite.class_defaults(suite.make_spec(study, "CartPole-v1", "DQN", 100, "tuning")) == {}
+    paper = suite.make_spec(study, "CartPole-v1", "IDDQN-paper-mechanisms", 100, "tuning")
+    assert suite.class_defaults(paper) == {}  # every option written out: no class default to depend on
 
 
 def test_table_reports_iqm_solve_rate_and_median_time_to_threshold():
