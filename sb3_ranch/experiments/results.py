@@ -187,6 +187,7 @@ def _record(result: Mapping[str, Any]) -> dict[str, Any]:
         "seed": spec["seed"],
         "n_timesteps": spec["n_timesteps"],
         "eval_episodes": spec["eval_episodes"],
+        "curve_episodes": spec.get("curve_episodes"),
         "hparams_file": hparams_file(spec),
         "optimizer": optimizer_label(result.get("hyperparameters")),
         **result["summary"],

@@ -3,7 +3,8 @@ ends every table (:func:`measured_with`).
 
 - the success table: greedy success per seed and its mean, per row and task (the report opens with it);
 - the runs table, for a grid of a few single-seed study runs (not in the report): one line per run with its
-  success, ``distinct_targets``, the task's own metrics and the learning curve's success points.
+  success, ``distinct_targets``, the task's own metrics and the learning curve's success points;
+- the curves table (not in the report, which plots them): the mean greedy learning curve per row and task.
 
 The statistical tables (IQM, tests, aggregate) are :mod:`sb3_ranch.experiments.tables`, which also builds
 these into ``sb3-ranch tables``.
@@ -191,3 +192,33 @@ def runs_table(records: Sequence[Record], rows: Sequence[str], tasks: Sequence[s
         cells.append(text if shared_grid or not curve else f"{text} at {_grid_text(curve)}")
         lines.append("| " + " | ".join(cells) + " |")
     return [*lines, "", measured_with(records, rows, tasks)]
+
+
+def curves_table(records: Sequence[Record], rows: Sequence[str], tasks: Sequence[str]) -> list[str]:
+    """Mean greedy learning curves: one line per task and row, the mean success over its seeds at each
+    curve point (columns: every point any run has, to the thousand timesteps; ``–`` where no run of the
+    line has that point), the number of seeds in the line.
+    """
+    chosen = [r for task in tasks for row in rows for r in runs_of(records, row, task) if r.get("curve")]
+    points = sorted({round(float(p["timesteps"]), -3) for r in chosen for p in r["curve"]})
+    lines = markdown_header(["Task", "Algorithm", "Seeds", *(_steps_text(p) for p in points)])
+    for task in tasks:
+        for row in rows:
+            mine = [r for r in runs_of(records, row, task) if r.get("curve")]
+            if not mine:
+                continue
+            cells = [task, row, str(len(mine))]
+            for point in points:
+                values = [
+                    p["success_rate"]
+                    for r in mine
+                    for p in r["curve"]
+                    if round(float(p["timesteps"]), -3) == point
+                    and math.isfinite(p.get("success_rate", math.nan))
+                ]
+                cells.append(f"{100 * float(np.mean(values)):.0f}" if values else "–")
+            lines.append("| " + " | ".join(cells) + " |")
+    episodes = sorted({int(r["curve_episodes"]) for r in chosen if r.get("curve_episodes") is not None})
+    of = f" of {', '.join(map(str, episodes))} episodes" if episodes else ""  # records before the field: none
+    note = f"Mean greedy success (%) over the seeds at each learning-curve evaluation{of}."
+    return [*lines, "", f"{note} {measured_with(records, rows, tasks)}"]

@@ -34,7 +34,14 @@ from sb3_ranch.experiments import stats as st
 from sb3_ranch.experiments.algorithms import REFERENCE_ROW
 from sb3_ranch.experiments.paper import paper_value
 from sb3_ranch.experiments.results import read_summary
-from sb3_ranch.experiments.run_tables import Record, markdown_header, measured_with, runs_table, success_table
+from sb3_ranch.experiments.run_tables import (
+    Record,
+    curves_table,
+    markdown_header,
+    measured_with,
+    runs_table,
+    success_table,
+)
 
 
 @dataclass(frozen=True)
@@ -233,7 +240,7 @@ def all_tables(
     records: Sequence[Record], statistics: Mapping[str, Any], rows: Sequence[str], tasks: Sequence[str]
 ) -> dict[str, list[str]]:
     """Every table by name (``success``, ``success-excerpt``, ``<task>``, ``<task>-extra``, ``tests``,
-    ``aggregate``, in report order, then ``runs``, which the report does not print).
+    ``aggregate``, in report order, then ``runs`` and ``curves``, which the report does not print).
 
     :param records: per-run records
     :param statistics: :func:`compute_statistics` of the records
@@ -250,6 +257,7 @@ def all_tables(
     tables["aggregate"] = aggregate_table(records, statistics, rows, tasks)
     # one line per run with its task metrics and curve: a grid of a few single-seed study runs
     tables["runs"] = runs_table(records, rows, tasks)
+    tables["curves"] = curves_table(records, rows, tasks)
     return tables
 
 

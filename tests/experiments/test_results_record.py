@@ -13,7 +13,7 @@ import pytest
 
 from sb3_ranch.experiments.cli import main
 from sb3_ranch.experiments.results import read_summary
-from sb3_ranch.experiments.run_tables import runs_table, success_table
+from sb3_ranch.experiments.run_tables import curves_table, runs_table, success_table
 from sb3_ranch.experiments.tables import MARKED_REGION, record_tables, rewrite_marked, summary_tables
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -94,9 +94,11 @@ def test_report_tables_equal_the_rebuild_from_its_summary(report_dir):
         "tests",
         "aggregate",
         "runs",
+        "curves",
     }
     for name, table in tables.items():
-        assert name == "runs" or table in text, name  # the runs table is for study grids, not the report
+        # the runs table is for study grids; the report plots the curves
+        assert name in ("runs", "curves") or table in text, name
 
 
 def test_marl_eval_json_layout(report_dir):
@@ -187,3 +189,32 @@ def test_runs_table_lists_each_run_with_its_task_metrics_and_curve():
     )
     assert lines[2].endswith("| 200,000 | 80 % | 0.72 | 5.5 / 6 waypoints, 1.8 / 2 predators, 15 % predator "
                              "reached the herd | 0, 33 % at 0, 50k |")  # fmt: skip
+
+
+def test_curves_table_means_each_point_over_the_seeds():
+    def run(row, seed, curve, episodes=5):
+        points = [{"timesteps": t, "success_rate": s} for t, s in curve]
+        return {"algorithm": row, "task": "patrol", "seed": seed, "n_timesteps": 100_000, "eval_episodes": 20,
+                "curve_episodes": episodes, "hparams_file": "zoo_hparams/ddqn.yml", "optimizer": "Adam",
+                "commit": "abc", "curve": points}  # fmt: skip
+
+    records = [
+        run("A", 1, [(0.0, 0.0), (50004.0, 0.2), (100008.0, 0.6)]),
+        run("A", 0, [(0.0, 0.0), (50004.0, 0.4), (100008.0, float("nan"))]),  # a point without a value
+        run("B", 0, [(0.0, 0.2), (50004.0, 1.0)]),  # a shorter curve: no value at 100k
+        {**run("C", 0, []), "curve": []},  # no curve: no line
+    ]
+    lines = curves_table(records, ["A", "B", "C"], ["patrol"])
+    assert lines[:4] == [
+        "| Task | Algorithm | Seeds | 0 | 50k | 100k |",
+        "|---|---|---|---|---|---|",
+        "| patrol | A | 2 | 0 | 30 | 60 |",
+        "| patrol | B | 1 | 20 | 100 | – |",
+    ]
+    assert lines[4] == "" and lines[5].startswith(
+        "Mean greedy success (%) over the seeds at each learning-curve evaluation of 5 episodes. "
+        "Measured with:"
+    )
+    # records written before the curve_episodes field name no episode count
+    old = [{k: v for k, v in r.items() if k != "curve_episodes"} for r in records]
+    assert "evaluation. Measured with:" in curves_table(old, ["A"], ["patrol"])[-1]
