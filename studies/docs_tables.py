@@ -108,6 +108,15 @@ def _standard() -> str:
     return standard_record.tables()
 
 
+def _buffer_stats(name: str) -> Callable[[], str]:
+    def build() -> str:
+        import buffer_stats
+
+        return buffer_stats.table(_json(RECORDS / "studies" / f"{name}.json"))
+
+    return build
+
+
 def _simple_spread() -> str:
     import simple_spread
 
@@ -126,6 +135,7 @@ BLOCKS: list[tuple[str, str, Callable[[], str]]] = [
     ("docs/tuning/coordination.md", "interception-anatomy", _anatomy),
     ("docs/tuning/coordination.md", "clone-probe", _clone_probe),
     ("docs/experiments.md", "standard-tables", _standard),
+    ("docs/experiments.md", "ablations-buffer", _buffer_stats("ablations_buffer")),
     ("docs/replay_buffer.md", "suite-tables", _suite("suite_report.json")),
     ("docs/replay_buffer.md", "suite-tuning-tables", _suite("suite_tuning.json")),
     ("docs/algorithm.md", "simple-spread", _simple_spread),

@@ -2,6 +2,7 @@
 a switched-off mechanism reads zero, a row without the TS buffer has no TS counters, and the record
 round-trips through ``--json`` / ``--from-json``."""
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -66,3 +67,13 @@ def test_bad_input_is_a_clear_error(tmp_path):
     for args in ([], [str(tmp_path)], ["--from-json", str(tmp_path / "missing.json")]):
         run = subprocess.run([sys.executable, str(SCRIPT), *args], capture_output=True, text=True)
         assert run.returncode == 2 and "error:" in run.stderr
+
+
+def test_the_docs_show_the_committed_record():
+    root = Path(__file__).resolve().parents[1]
+    record = json.loads((root / "results_record/studies/ablations_buffer.json").read_text(encoding="utf-8"))
+    page = (root / "docs/experiments.md").read_text(encoding="utf-8")
+    block = page.split("<!-- ablations-buffer -->\n", 1)[1].split("\n<!-- /ablations-buffer -->", 1)[0]
+    assert block == buffer_stats.table(record)
+    iddqn = [run for run in record["runs"] if run["algorithm"] == "IDDQN" and run["task"] == "patrol"]
+    assert len(iddqn) == 5 and all(run["admitted"] - run["evicted"] == run["stored"] for run in iddqn)

@@ -4,8 +4,8 @@
 # sb3_ranch/experiments/algorithms.py: a use_* switch or adaptive_target_update off, or one of IDDQN's two
 # default repairs undone (IDDQN-value-eviction: eq. (5) instead of FIFO; IDDQN-admit-from-start: eq. (4)
 # from the first flush, the paper's).
-# 8 rows x 3 tasks x 5 seeds = 120 runs: about 3.5 hours on the 2-core CPU with --jobs 2 (IDDQN
-# runs take 3-4 CPU-min each; a rerun resumes).
+# 8 rows x 3 tasks x 5 seeds = 120 runs: about 4.5 hours on the 2-core CPU with --jobs 2 (3.5-4.9
+# CPU-min per run on patrol; a rerun resumes).
 # Buffer 1e5 (the paper's size) instead of the files' 2e5, so that the ER is full for most of the run and
 # what acts only then (eq. (4) admission under IDDQN's default, eviction) acts: admitting everything
 # until it is full the ER fills at 100k of the 300k timesteps (IDDQN-admit-from-start, at 0.7, at
